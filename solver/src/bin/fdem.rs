@@ -1,0 +1,116 @@
+//! The `fdem` command-line program.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use fdem::run::{RunOptions, Stop, build, run};
+use fdem::scene::{Scene, builtin};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+#[derive(Parser)]
+#[command(name = "fdem", version, about = "2D combined finite-discrete element solver for crack propagation in rock")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene: a TOML file, or `builtin:NAME` (default: builtin:single-flaw).
+    Run {
+        /// Scene file or `builtin:NAME`.
+        scene: Option<String>,
+        /// Output folder (default: out/<scene name>).
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+        /// Number of steps, overriding the scene's `time.steps`.
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Validate and mesh only; print the figures and do not step.
+        #[arg(long)]
+        check: bool,
+    },
+    /// List the embedded scenes.
+    Scenes,
+    /// Print an embedded scene's TOML, as a starting point for your own.
+    Show { name: String },
+}
+
+fn load(spec: &str) -> Result<Scene> {
+    Ok(match spec.strip_prefix("builtin:") {
+        Some(name) => builtin::load(name)?,
+        None => Scene::from_file(std::path::Path::new(spec))?,
+    })
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Scenes => {
+            for (name, text) in builtin::SCENES {
+                let desc = Scene::from_toml(text, name, std::path::Path::new("."))
+                    .map(|s| s.description)
+                    .unwrap_or_default();
+                println!("builtin:{name:<14} {desc}");
+            }
+        }
+        Command::Show { name } => {
+            let text = builtin::text(&name).with_context(|| format!("no embedded scene `{name}` (see `fdem scenes`)"))?;
+            print!("{text}");
+        }
+        Command::Run { scene, out, steps, check } => {
+            let spec = scene.unwrap_or_else(|| format!("builtin:{}", builtin::DEFAULT));
+            let scene = load(&spec)?;
+            let (mesh, sim) = build(&scene)?;
+            let st = mesh.stats();
+            let p = sim.params;
+            eprintln!(
+                "{}: {} elements, {} interfaces ({} on flaws), min angle {:.1} deg, dt {:.3e} s ({:.2} of the computed limit {:.3e} s)",
+                scene.name,
+                sim.model.elements.len(),
+                sim.model.interfaces.len(),
+                sim.model.interfaces.flaw.iter().filter(|&&f| f != u32::MAX).count(),
+                st.min_angle_deg,
+                p.dt,
+                p.dt / p.dt_limit,
+                p.dt_limit
+            );
+            if check {
+                return Ok(());
+            }
+            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+            let total = steps.unwrap_or(scene.time.steps);
+            let bar = ProgressBar::new(total);
+            if !std::io::stderr().is_terminal() {
+                bar.set_draw_target(ProgressDrawTarget::hidden());
+            }
+            bar.set_style(
+                ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  eta {eta}")
+                    .expect("valid template"),
+            );
+            let opts = RunOptions { out: out.clone(), steps };
+            let result = run(&scene, &mesh, sim, &opts, &mut |s, _| bar.set_position(s));
+            bar.finish_and_clear();
+            let (summary, _) = result.with_context(|| format!("run stopped; what was written so far is in {}", out.display()))?;
+            let why = match &summary.stop {
+                Stop::Steps => "all steps taken".to_string(),
+                Stop::Converged => format!("converged (unbalanced-force ratio {:.2e})", summary.unbalanced_ratio),
+                Stop::Error(e) => e.clone(),
+            };
+            println!(
+                "{}: {} elements, {} steps ({:.4e} s simulated), {:.2} s wall, {:.3e} element-steps/s; {}",
+                scene.name,
+                summary.elements,
+                summary.steps,
+                summary.time,
+                summary.wall_seconds,
+                summary.element_steps_per_second,
+                why
+            );
+            println!("output: {} (elements.pvd, interfaces.pvd, history.csv, summary.json)", out.display());
+        }
+    }
+    Ok(())
+}

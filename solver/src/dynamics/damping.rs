@@ -1,0 +1,42 @@
+//! Local non-viscous damping (seed eq. 9; Cundall's local damping).
+//!
+//! Per node and per component,
+//!
+//! ```text
+//! F_d = -alpha |F| sign(v(t - dt/2))
+//! ```
+//!
+//! with `F` the unbalanced force (N) and `alpha` in [0, 1) (0.8 by default).
+//! It always opposes the velocity, so its power `F_d v` is never positive:
+//! it only dissipates. It damps each node in proportion to how far it is
+//! from equilibrium, so it vanishes at the quasi-static solution and does
+//! not change it.
+
+/// The damping force for unbalanced force `f` and half-step velocity `v`.
+#[inline(always)]
+pub fn local_damping(f: f64, v: f64, alpha: f64) -> f64 {
+    if v > 0.0 {
+        -alpha * f.abs()
+    } else if v < 0.0 {
+        alpha * f.abs()
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::local_damping;
+
+    #[test]
+    fn opposes_motion_and_is_bounded() {
+        for &f in &[-3.0, 0.0, 2.5] {
+            for &v in &[-1.0, 0.0, 1e-30, 4.0] {
+                let d = local_damping(f, v, 0.8);
+                assert!(d * v <= 0.0);
+                assert!(d.abs() <= 0.8 * f64::abs(f));
+            }
+        }
+        assert_eq!(local_damping(2.0, 0.0, 0.8), 0.0);
+    }
+}

@@ -1,0 +1,56 @@
+//! Central differences (seed eqs. 10-11) with boundary conditions.
+//!
+//! ```text
+//! v(t + dt/2) = v(t - dt/2) + (F(t) + F_d(t)) / m * dt
+//! x(t + dt)   = x(t) + v(t + dt/2) * dt
+//! ```
+//!
+//! A constrained component takes its prescribed velocity instead (zero for
+//! fixed and roller conditions, the platen speed for a velocity boundary);
+//! the force it would have felt is the boundary's reaction. The loop also
+//! returns the kinetic energy `sum m v^2 / 2` at the new half step and the
+//! first node whose state is not finite or has moved more than
+//! `max_travel` metres, which marks a diverged run.
+
+use super::damping::local_damping;
+use crate::model::Nodes;
+
+/// What one integration pass saw.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct IntegrateOut {
+    /// Kinetic energy at `t + dt/2`, J.
+    pub kinetic: f64,
+    /// The first node found non-finite or beyond `max_travel`.
+    pub diverged: Option<u32>,
+}
+
+/// Advance every node by one step.
+pub fn integrate(nodes: &mut Nodes, dt: f64, alpha: f64, max_travel: f64) -> IntegrateOut {
+    let mut kinetic = 0.0;
+    let mut diverged = None;
+    let max2 = max_travel * max_travel;
+    for i in 0..nodes.pos.len() {
+        let m = nodes.mass[i];
+        let fixed = nodes.fixed[i];
+        let mut v = nodes.vel[i];
+        for c in 0..2 {
+            if fixed & (1 << c) != 0 {
+                v[c] = nodes.vel_bc[i][c];
+            } else {
+                let f = nodes.force[i][c];
+                v[c] += (f + local_damping(f, v[c], alpha)) * (dt / m);
+            }
+        }
+        let p = &mut nodes.pos[i];
+        p[0] += v[0] * dt;
+        p[1] += v[1] * dt;
+        nodes.vel[i] = v;
+        kinetic += m * (v[0] * v[0] + v[1] * v[1]);
+        let (ux, uy) = (p[0] - nodes.pos0[i][0], p[1] - nodes.pos0[i][1]);
+        let d2 = ux * ux + uy * uy;
+        if diverged.is_none() && !(d2 <= max2) {
+            diverged = Some(i as u32);
+        }
+    }
+    IntegrateOut { kinetic: 0.5 * kinetic, diverged }
+}

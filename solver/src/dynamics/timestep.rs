@@ -1,0 +1,67 @@
+//! The stable time step (seed eqs. 12-14, after UDEC), by Gershgorin.
+//!
+//! Central differences on `M a = -K u` are stable while
+//! `dt < 2 / omega_max`, `omega_max^2 = lambda_max(M^-1 K)`. With a
+//! diagonal (lumped) mass, Gershgorin's theorem bounds
+//!
+//! ```text
+//! lambda_max <= max over dofs r of  k_r / m_r,   k_r = sum_c |K_rc|
+//! ```
+//!
+//! so each node i has its own limit `dt_i = 2 sqrt(m_i / k_i)` (seed eq. 12,
+//! with `k_i` the largest absolute row sum of its two dofs) and
+//! `dt = safety * min_i dt_i` is stable for the linear system whatever the
+//! mesh. `k_i` sums the linear CST stiffness `A t B^T D B` of the node's
+//! element and, for every intact end spring at the node, the bound
+//! `2 (max(kn, ks) + |kn - ks| / 2)` of its row sum over all orientations.
+//! The block criterion of eq. 13 (`2 f sqrt(M_min/K_max)`, f about 0.1) is
+//! meant for rigid blocks; for deformable elements this nodal bound is the
+//! sharper one and is what is used. The bound is an upper bound on the
+//! frequency, so the true limit (measured by bisection in the tests) lies
+//! above the computed step.
+
+use crate::element::cst::linear_stiffness;
+use crate::model::Model;
+
+/// Per-node Gershgorin limits `2 sqrt(m_i / k_i)`, s.
+pub fn nodal_limits(model: &Model, lame: (f64, f64), t: f64, kn: f64, ks: f64) -> Vec<f64> {
+    let n = model.nodes.len();
+    let mut row = vec![[0.0f64; 2]; n];
+    for e in 0..model.elements.len() {
+        let k = linear_stiffness(&model.elements.grad[e], model.elements.area[e], lame, t);
+        for (r, krow) in k.iter().enumerate() {
+            let s: f64 = krow.iter().map(|v| v.abs()).sum();
+            row[3 * e + r / 2][r % 2] += s;
+        }
+    }
+    let spring = 2.0 * (kn.max(ks) + 0.5 * (kn - ks).abs());
+    let ifs = &model.interfaces;
+    for i in 0..ifs.len() {
+        for k in 0..2 {
+            if ifs.state[i][k].is_intact() {
+                for node in [ifs.a[i][k], ifs.b[i][k]] {
+                    row[node as usize][0] += spring;
+                    row[node as usize][1] += spring;
+                }
+            }
+        }
+    }
+    (0..n)
+        .map(|i| {
+            let k = row[i][0].max(row[i][1]);
+            2.0 * (model.nodes.mass[i] / k).sqrt()
+        })
+        .collect()
+}
+
+/// The smallest nodal limit and the node it belongs to.
+pub fn stable_step(model: &Model, lame: (f64, f64), t: f64, kn: f64, ks: f64) -> (f64, u32) {
+    let lim = nodal_limits(model, lame, t, kn, ks);
+    let mut best = (f64::INFINITY, 0u32);
+    for (i, &d) in lim.iter().enumerate() {
+        if d < best.0 {
+            best = (d, i as u32);
+        }
+    }
+    best
+}

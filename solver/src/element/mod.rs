@@ -1,0 +1,3 @@
+//! Elements: constant-strain triangles (seed eqs. 2-5).
+
+pub mod cst;

@@ -1,0 +1,94 @@
+//! Typed errors of the solver library. Each says where: the file, key,
+//! element or step, and why.
+
+use std::path::PathBuf;
+
+/// A scene file (or a scene given as text) that cannot be turned into a
+/// typed [`crate::scene::Scene`].
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{file}: cannot read the scene file: {source}")]
+    Io {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// TOML syntax, a wrong type, an unknown or a missing key, as reported by
+    /// the TOML parser (its message names the line and the key).
+    #[error("{file}: {message}")]
+    Parse { file: String, message: String },
+    /// A value that parses but is out of its allowed range or inconsistent.
+    #[error("{file}: key `{key}`: {reason}")]
+    Invalid {
+        file: String,
+        key: String,
+        reason: String,
+    },
+    /// The mesh of the scene could not be built or read.
+    #[error("{file}: {source}")]
+    Mesh {
+        file: String,
+        #[source]
+        source: MeshError,
+    },
+}
+
+/// A mesh that cannot be used: generated or read from gmsh.
+#[derive(Debug, thiserror::Error)]
+pub enum MeshError {
+    #[error("cannot read mesh file {file}: {reason}")]
+    Read { file: PathBuf, reason: String },
+    #[error("triangle {element} is degenerate (area {area:e} m^2)")]
+    Degenerate { element: usize, area: f64 },
+    #[error("triangle {element} is inverted (clockwise nodes, signed area {area:e} m^2)")]
+    Inverted { element: usize, area: f64 },
+    #[error("triangle {element} duplicates triangle {other} (same three nodes)")]
+    Duplicate { element: usize, other: usize },
+    #[error("triangle {element} refers to node {node}, but the mesh has {nodes} nodes")]
+    MissingNode {
+        element: usize,
+        node: usize,
+        nodes: usize,
+    },
+    #[error("boundary `{group}`: edge {a}-{b} is not an edge of any triangle")]
+    StrayBoundaryEdge { group: String, a: usize, b: usize },
+    #[error("the mesh has no triangles")]
+    Empty,
+    #[error("meshing failed: {0}")]
+    Generate(String),
+}
+
+/// An error while stepping a simulation.
+#[derive(Debug, thiserror::Error)]
+pub enum SolverError {
+    /// A node's state became non-finite or absurdly large: the explicit
+    /// integration is unstable (time step above its limit) or the loading is
+    /// unphysical. Nothing non-finite is written.
+    #[error(
+        "diverged at step {step}: {what} at node {node} of element {element} (time step {dt:e} s; the computed stable step is {dt_stable:e} s)"
+    )]
+    Diverged {
+        step: u64,
+        element: u32,
+        node: u32,
+        what: String,
+        dt: f64,
+        dt_stable: f64,
+    },
+    /// A user-given time step above the computed stability limit.
+    #[error(
+        "key `time.dt`: the time step {dt:e} s is above the stability limit {limit:e} s of this mesh; use at most {limit:e} s, or leave `time.dt` out for the automatic step"
+    )]
+    UnstableTimeStep { dt: f64, limit: f64 },
+    /// An element turned inside out.
+    #[error("element {element} inverted at step {step} (signed area ratio {ratio:e})")]
+    InvertedElement { element: u32, step: u64, ratio: f64 },
+    /// Output could not be written.
+    #[error("cannot write {file}: {source}")]
+    Output {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}

@@ -1,0 +1,80 @@
+//! The history table: one row per `output.history_every` steps, kept in
+//! memory and rewritten atomically as `history.csv` at each frame and at the
+//! end, so the file on disk is always complete.
+//!
+//! Columns: `step, time` (s), `kinetic_energy` (J), `unbalanced_ratio`, and
+//! per constrained or loaded edge group `G`: `G_ux, G_uy` (mean displacement
+//! of its nodes, m) and `G_fx, G_fy` (force of the boundary on the body, N;
+//! compression on the top platen is negative `G_fy`).
+
+use std::io::Write;
+use std::path::Path;
+
+use super::atomic::write_atomic;
+use crate::error::SolverError;
+use crate::pipeline::Simulation;
+
+#[derive(Debug, Clone, Default)]
+pub struct History {
+    /// Indices of the groups recorded.
+    pub groups: Vec<usize>,
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl History {
+    /// Record the groups named in `names` (in that order).
+    pub fn new(sim: &Simulation, names: &[&str]) -> History {
+        let mut header: Vec<String> = ["step", "time", "kinetic_energy", "unbalanced_ratio"].map(String::from).to_vec();
+        let mut groups = Vec::new();
+        for name in names {
+            if let Some(g) = sim.model.groups.iter().position(|g| g.name == *name)
+                && !groups.contains(&g)
+            {
+                groups.push(g);
+                for s in ["ux", "uy", "fx", "fy"] {
+                    header.push(format!("{name}_{s}"));
+                }
+            }
+        }
+        History { groups, header, rows: Vec::new() }
+    }
+
+    /// Append the current state.
+    pub fn record(&mut self, sim: &Simulation) {
+        let mut row = vec![sim.step as f64, sim.time, sim.kinetic, sim.unbalanced_ratio()];
+        for &g in &self.groups {
+            let (f, u) = sim.group_load(g);
+            row.extend_from_slice(&[u[0], u[1], f[0], f[1]]);
+        }
+        self.rows.push(row);
+    }
+
+    /// The column named `name`, if any.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let c = self.header.iter().position(|h| h == name)?;
+        Some(self.rows.iter().map(|r| r[c]).collect())
+    }
+
+    pub fn write_csv(&self, path: &Path) -> Result<(), SolverError> {
+        write_atomic(path, |w| {
+            writeln!(w, "{}", self.header.join(","))?;
+            for r in &self.rows {
+                let mut first = true;
+                for (i, v) in r.iter().enumerate() {
+                    if !first {
+                        w.write_all(b",")?;
+                    }
+                    first = false;
+                    if i == 0 {
+                        write!(w, "{}", *v as u64)?;
+                    } else {
+                        write!(w, "{v:e}")?;
+                    }
+                }
+                w.write_all(b"\n")?;
+            }
+            Ok(())
+        })
+    }
+}

@@ -1,0 +1,171 @@
+//! Running a scene: mesh it, build the simulation, step it with the output
+//! schedule and the quasi-static stop, and write what it produced.
+//!
+//! The output folder holds `elements.pvd` / `interfaces.pvd` with their
+//! `.vtu` frames, `history.csv` (see [`crate::output::history`]) and
+//! `summary.json` (the scene as validated, mesh figures, step counts, wall
+//! time, why the run stopped). Each is rewritten atomically at every frame,
+//! so whatever stops the run, what is on disk is complete and says how far
+//! it got.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::error::{SceneError, SolverError};
+use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
+use crate::output::history::History;
+use crate::output::{atomic::write_atomic, vtu};
+use crate::pipeline::{Params, Simulation};
+use crate::scene::{MeshSource, Scene};
+
+/// Mesh a scene and build its simulation.
+pub fn build(scene: &Scene) -> Result<(ConformingMesh, Simulation), SceneError> {
+    let mesh = match &scene.mesh {
+        MeshSource::Generated(s) => generate::specimen(s),
+        MeshSource::Gmsh(path) => gmsh::read(path),
+    }
+    .map_err(|source| SceneError::Mesh { file: scene.origin.clone(), source })?;
+    let sim = Simulation::new(scene, &mesh)?;
+    Ok((mesh, sim))
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub enum Stop {
+    /// It took `time.steps` steps.
+    Steps,
+    /// The unbalanced-force ratio fell below `time.stop_unbalanced_ratio`.
+    Converged,
+    /// The solver stopped with this error.
+    Error(String),
+}
+
+/// What a run reports at its end, also written as `summary.json`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Summary {
+    pub scene: Scene,
+    pub mesh: MeshStats,
+    pub elements: usize,
+    pub nodes: usize,
+    pub interfaces: usize,
+    pub flaw_interfaces: usize,
+    pub params: Params,
+    pub steps: u64,
+    pub time: f64,
+    pub wall_seconds: f64,
+    pub element_steps_per_second: f64,
+    pub unbalanced_ratio: f64,
+    pub stop: Stop,
+}
+
+/// Options of a run beyond the scene.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub out: PathBuf,
+    /// Override `time.steps`.
+    pub steps: Option<u64>,
+}
+
+/// Steps between convergence checks of a quasi-static run.
+const CHECK_EVERY: u64 = 10;
+
+/// Run a built simulation. `progress(step, steps)` is called every few
+/// hundred steps. The returned summary is also on disk; on a solver error
+/// the files say so and the error is returned after they are written.
+pub fn run(
+    scene: &Scene,
+    mesh: &ConformingMesh,
+    mut sim: Simulation,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<(Summary, Simulation), SolverError> {
+    let out = &opts.out;
+    std::fs::create_dir_all(out).map_err(|source| SolverError::Output { file: out.clone(), source })?;
+    let steps = opts.steps.unwrap_or(scene.time.steps);
+    let names: Vec<&str> = scene.boundaries.iter().map(|b| b.edge.as_str()).collect();
+    let mut history = History::new(&sim, &names);
+    let mut frames: Vec<(f64, String)> = Vec::new();
+    let o = scene.output;
+    let start = Instant::now();
+    let mut stop = Stop::Steps;
+    let mut result = Ok(());
+
+    history.record(&sim);
+    let frame = |sim: &Simulation, frames: &mut Vec<(f64, String)>, history: &History| -> Result<(), SolverError> {
+        if o.vtu {
+            let name = format!("{:06}", sim.step);
+            vtu::write_elements(sim, &out.join(format!("elements_{name}.vtu")))?;
+            vtu::write_interfaces(sim, &out.join(format!("interfaces_{name}.vtu")))?;
+            frames.push((sim.time, name));
+            let list = |kind: &str| frames.iter().map(|(t, n)| (*t, format!("{kind}_{n}.vtu"))).collect::<Vec<_>>();
+            vtu::write_pvd(&out.join("elements.pvd"), &list("elements"))?;
+            vtu::write_pvd(&out.join("interfaces.pvd"), &list("interfaces"))?;
+        }
+        history.write_csv(&out.join("history.csv"))
+    };
+    frame(&sim, &mut frames, &history)?;
+    let progress_every = (steps / 200).max(1);
+    while sim.step < steps {
+        if let Err(e) = sim.step() {
+            stop = Stop::Error(e.to_string());
+            result = Err(e);
+            break;
+        }
+        let s = sim.step;
+        if s % o.history_every == 0 {
+            history.record(&sim);
+        }
+        if let Some(tol) = scene.time.stop_unbalanced_ratio
+            && s % CHECK_EVERY == 0
+            && sim.unbalanced_ratio() < tol
+        {
+            stop = Stop::Converged;
+            break;
+        }
+        if s % o.every == 0 {
+            frame(&sim, &mut frames, &history)?;
+        }
+        if s % progress_every == 0 {
+            progress(s, steps);
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    if result.is_ok() {
+        if history.rows.last().map(|r| r[0] as u64) != Some(sim.step) {
+            history.record(&sim);
+        }
+        if frames.last().map(|f| f.1.as_str()) != Some(format!("{:06}", sim.step).as_str()) {
+            frame(&sim, &mut frames, &history)?;
+        } else {
+            history.write_csv(&out.join("history.csv"))?;
+        }
+    } else {
+        // Keep the last good frames; the history up to the failure is valid.
+        history.write_csv(&out.join("history.csv"))?;
+    }
+    let m = &sim.model;
+    let summary = Summary {
+        scene: scene.clone(),
+        mesh: mesh.stats(),
+        elements: m.elements.len(),
+        nodes: m.nodes.len(),
+        interfaces: m.interfaces.len(),
+        flaw_interfaces: m.interfaces.flaw.iter().filter(|&&f| f != u32::MAX).count(),
+        params: sim.params,
+        steps: sim.step,
+        time: sim.time,
+        wall_seconds: wall,
+        element_steps_per_second: m.elements.len() as f64 * sim.step as f64 / wall.max(1e-9),
+        unbalanced_ratio: sim.unbalanced_ratio(),
+        stop,
+    };
+    write_summary(&summary, &out.join("summary.json"))?;
+    result.map(|()| (summary, sim))
+}
+
+fn write_summary(s: &Summary, path: &Path) -> Result<(), SolverError> {
+    write_atomic(path, |w| {
+        serde_json::to_writer_pretty(&mut *w, s).map_err(std::io::Error::other)?;
+        std::io::Write::write_all(w, b"\n")
+    })
+}

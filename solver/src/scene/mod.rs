@@ -1,0 +1,250 @@
+//! Scenes: what to simulate.
+//!
+//! A scene is read in two stages (after ripgrep's low/high arguments):
+//! [`raw::RawScene`] mirrors the TOML file, [`validate`] checks every value
+//! and derives the typed [`Scene`]. Every error names the file and the key
+//! and states the allowed range. Units are SI throughout (m, Pa, kg/m^3,
+//! s, N/m); stresses and normal forces are positive in tension.
+//!
+//! # Spring stiffness, exactly
+//!
+//! `interface.normal_stiffness` and `interface.shear_stiffness` are the
+//! stiffness `k` of **one end spring** (seed eq. 6): two coincident nodes
+//! separated by `d` metres pull on each other with `k * d` newtons. Each
+//! interface edge has one normal and one shear spring at each of its two
+//! ends. Given as `{ value = k }` in N/m, or as `{ times_e = beta }`, meaning
+//! `k = beta * E * t` (E Young's modulus, t thickness). With `k = beta E t`
+//! the added compliance of a family of interfaces of length L and spacing s
+//! under a traction T is a jump `T L / (2 beta E)`, a strain
+//! `T L / (2 beta E s)`; see `element` docs and the uniaxial test for the
+//! exact apparent modulus of a structured mesh, `E_app = E' / (1 + E'/(beta E))`.
+
+pub mod builtin;
+pub mod raw;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+pub use validate::validate;
+
+use crate::error::SceneError;
+
+/// Plane strain (`eps_zz = 0`) or plane stress (`sigma_zz = 0`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Plane {
+    Strain,
+    Stress,
+}
+
+/// Linear elastic isotropic material.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Material {
+    /// Young's modulus E, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson's ratio, in (-1, 0.5).
+    pub poisson_ratio: f64,
+    /// Density, kg/m^3 (before any mass scaling).
+    pub density: f64,
+    /// Out-of-plane thickness t, m.
+    pub thickness: f64,
+    pub plane: Plane,
+}
+
+impl Material {
+    /// The in-plane Lame constants `(lambda', mu)` that give
+    /// `sigma = lambda' tr(eps) I + 2 mu eps` for the in-plane components:
+    /// plane strain uses lambda; plane stress uses `2 lambda mu / (lambda + 2 mu)`.
+    pub fn plane_lame(&self) -> (f64, f64) {
+        let (e, nu) = (self.youngs_modulus, self.poisson_ratio);
+        let mu = e / (2.0 * (1.0 + nu));
+        let lambda = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+        match self.plane {
+            Plane::Strain => (lambda, mu),
+            Plane::Stress => (2.0 * lambda * mu / (lambda + 2.0 * mu), mu),
+        }
+    }
+
+    /// The uniaxial-stress modulus of the in-plane problem: E for plane
+    /// stress, E / (1 - nu^2) for plane strain.
+    pub fn plane_modulus(&self) -> f64 {
+        let (e, nu) = (self.youngs_modulus, self.poisson_ratio);
+        match self.plane {
+            Plane::Strain => e / (1.0 - nu * nu),
+            Plane::Stress => e,
+        }
+    }
+}
+
+/// Interface springs and their strengths.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Springs {
+    /// Normal stiffness of one end spring, N/m.
+    pub kn: f64,
+    /// Shear stiffness of one end spring, N/m.
+    pub ks: f64,
+    /// Tensile strength T, Pa.
+    pub tensile_strength: f64,
+    /// Cohesion C, Pa.
+    pub cohesion: f64,
+    /// Friction coefficient mu = tan(phi).
+    pub friction: f64,
+}
+
+/// A straight pre-existing flaw.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Flaw {
+    pub center: [f64; 2],
+    pub length: f64,
+    /// Radians, counter-clockwise from +x.
+    pub angle: f64,
+    /// Opening of a slot (0 for a slit), m.
+    pub width: f64,
+}
+
+impl Flaw {
+    /// The two tips.
+    pub fn tips(&self) -> [[f64; 2]; 2] {
+        let (s, c) = self.angle.sin_cos();
+        let h = 0.5 * self.length;
+        [
+            [self.center[0] - h * c, self.center[1] - h * s],
+            [self.center[0] + h * c, self.center[1] + h * s],
+        ]
+    }
+
+    /// The outline: the segment for a slit, the four corners (counter-
+    /// clockwise) of the rectangle for a slot.
+    pub fn outline(&self) -> Vec<[f64; 2]> {
+        let [a, b] = self.tips();
+        if self.width == 0.0 {
+            return vec![a, b];
+        }
+        let (s, c) = self.angle.sin_cos();
+        let (nx, ny) = (-s * 0.5 * self.width, c * 0.5 * self.width);
+        vec![
+            [a[0] - nx, a[1] - ny],
+            [b[0] - nx, b[1] - ny],
+            [b[0] + nx, b[1] + ny],
+            [a[0] + nx, a[1] + ny],
+        ]
+    }
+}
+
+/// The built-in rectangular specimen `[0, width] x [0, height]`, meshed by
+/// constrained Delaunay refinement. Its boundary edges are named
+/// `bottom`, `right`, `top`, `left`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Specimen {
+    pub width: f64,
+    pub height: f64,
+    /// Target edge length h, m: the mesher bounds triangle areas by
+    /// `sqrt(3)/4 h^2` and places boundary and flaw points about h apart.
+    pub element_size: f64,
+    /// Minimum inner angle the refinement aims for, degrees.
+    pub min_angle: f64,
+    pub flaws: Vec<Flaw>,
+}
+
+/// Where the mesh comes from.
+#[derive(Debug, Clone, serde::Serialize)]
+pub enum MeshSource {
+    Generated(Specimen),
+    Gmsh(PathBuf),
+}
+
+/// A displacement component.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Axis {
+    X,
+    Y,
+}
+
+/// What a boundary does to the nodes on its edge.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub enum BoundaryKind {
+    Fixed,
+    Roller(Axis),
+    /// Prescribed velocity components (m/s), `None` for free.
+    Velocity([Option<f64>; 2]),
+    /// Traction vector (Pa) plus a pressure along the inward normal (Pa).
+    Traction { t: [f64; 2], pressure: f64 },
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Boundary {
+    /// The named edge group of the mesh.
+    pub edge: String,
+    pub kind: BoundaryKind,
+}
+
+/// What a user-given step above the stability limit does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum UnstableDt {
+    Error,
+    Clamp,
+}
+
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct TimeControl {
+    /// The largest number of steps.
+    pub steps: u64,
+    /// A user-given step, s; `None` for the automatic one.
+    pub dt: Option<f64>,
+    pub unstable_dt: UnstableDt,
+    /// Fraction of the computed stability limit used as the step.
+    pub safety: f64,
+    /// Density multiplier for quasi-static dynamic relaxation.
+    pub density_scale: f64,
+    /// Stop when the unbalanced-force ratio falls below this.
+    pub stop_unbalanced_ratio: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct OutputControl {
+    /// Steps between ParaView frames.
+    pub every: u64,
+    /// Steps between history rows.
+    pub history_every: u64,
+    /// Whether to write ParaView files at all.
+    pub vtu: bool,
+}
+
+/// A validated scene.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Scene {
+    pub name: String,
+    pub description: String,
+    /// Where the scene came from (file path or `builtin:NAME`), for errors.
+    pub origin: String,
+    pub mesh: MeshSource,
+    pub material: Material,
+    pub springs: Springs,
+    pub boundaries: Vec<Boundary>,
+    /// Local non-viscous damping coefficient alpha (seed eq. 9).
+    pub damping: f64,
+    pub time: TimeControl,
+    pub output: OutputControl,
+}
+
+impl Scene {
+    /// Read and validate a scene file. A relative `gmsh.file` is taken
+    /// relative to the scene file's folder.
+    pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Scene::from_toml(&text, &path.display().to_string(), base)
+    }
+
+    /// Parse and validate scene text; `origin` names it in errors, `base` is
+    /// the folder relative paths start from.
+    pub fn from_toml(text: &str, origin: &str, base: &Path) -> Result<Scene, SceneError> {
+        let raw: raw::RawScene = toml::from_str(text).map_err(|e| SceneError::Parse {
+            file: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        validate(raw, origin, base)
+    }
+}

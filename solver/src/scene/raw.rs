@@ -1,0 +1,134 @@
+//! The scene file as written: a serde mirror of the TOML, with no derived
+//! values and no checks beyond types. Unknown keys are errors
+//! (`deny_unknown_fields` everywhere), so a misspelt key is never ignored.
+//! [`super::validate`] turns it into the typed [`super::Scene`].
+
+use serde::Deserialize;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScene {
+    pub name: Option<String>,
+    pub description: Option<String>,
+    pub geometry: Option<RawGeometry>,
+    pub gmsh: Option<RawGmsh>,
+    pub material: RawMaterial,
+    pub interface: RawInterface,
+    #[serde(default)]
+    pub boundary: Vec<RawBoundary>,
+    pub damping: Option<RawDamping>,
+    pub time: RawTime,
+    pub output: Option<RawOutput>,
+}
+
+/// The built-in specimen: an axis-aligned rectangle `[0, width] x [0, height]`
+/// with straight flaws inside it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGeometry {
+    pub width: f64,
+    pub height: f64,
+    pub element_size: f64,
+    pub min_angle: Option<f64>,
+    #[serde(default)]
+    pub flaw: Vec<RawFlaw>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFlaw {
+    pub center: [f64; 2],
+    pub length: f64,
+    /// Degrees, counter-clockwise from the +x axis.
+    pub angle: f64,
+    /// Opening of a slot; 0 or absent for a zero-width slit.
+    pub width: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGmsh {
+    /// Path to a gmsh MSH 4.1 file, relative to the scene file.
+    pub file: String,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMaterial {
+    pub youngs_modulus: f64,
+    pub poisson_ratio: f64,
+    pub density: f64,
+    pub thickness: Option<f64>,
+    /// `"strain"` or `"stress"`.
+    pub plane: String,
+}
+
+/// A spring stiffness: exactly one of `value` (N/m, per end spring) or
+/// `times_e` (k = times_e * E * thickness, N/m per end spring).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawStiffness {
+    pub value: Option<f64>,
+    pub times_e: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawInterface {
+    pub normal_stiffness: RawStiffness,
+    pub shear_stiffness: RawStiffness,
+    pub tensile_strength: f64,
+    pub cohesion: f64,
+    /// Friction coefficient mu = tan(phi).
+    pub friction: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum RawBoundary {
+    /// Both displacement components held at zero.
+    Fixed { edge: String },
+    /// One displacement component held at zero: `fix = "x"` or `"y"`.
+    Roller { edge: String, fix: String },
+    /// Prescribed velocity (m/s) of the given components; an absent
+    /// component is free. A loading platen.
+    Velocity {
+        edge: String,
+        vx: Option<f64>,
+        vy: Option<f64>,
+    },
+    /// A traction (Pa) on the edge: components `tx`, `ty`, and/or a
+    /// `pressure` along the inward normal (positive pushes in).
+    Traction {
+        edge: String,
+        tx: Option<f64>,
+        ty: Option<f64>,
+        pressure: Option<f64>,
+    },
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDamping {
+    pub alpha: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTime {
+    pub steps: u64,
+    pub dt: Option<f64>,
+    /// `"error"` (default) or `"clamp"`: what a `dt` above the limit does.
+    pub unstable_dt: Option<String>,
+    pub safety: Option<f64>,
+    pub density_scale: Option<f64>,
+    pub stop_unbalanced_ratio: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOutput {
+    pub every: Option<u64>,
+    pub history_every: Option<u64>,
+    pub vtu: Option<bool>,
+}

@@ -1,0 +1,272 @@
+//! Raw scene to typed scene: every range check, every derived value.
+
+use std::path::Path;
+
+use super::raw::{RawBoundary, RawScene, RawStiffness};
+use super::{
+    Axis, Boundary, BoundaryKind, Flaw, Material, MeshSource, OutputControl, Plane, Scene,
+    Specimen, Springs, TimeControl, UnstableDt,
+};
+use crate::error::SceneError;
+use crate::geometry::segment_distance;
+
+/// The most elements the built-in mesher is asked for (about 1.5 GB of
+/// state); a larger `element_size` ratio is refused before meshing.
+pub const MAX_GENERATED_ELEMENTS: f64 = 5.0e6;
+
+struct Check<'a> {
+    origin: &'a str,
+}
+
+impl Check<'_> {
+    fn err(&self, key: impl Into<String>, reason: impl Into<String>) -> SceneError {
+        SceneError::Invalid {
+            file: self.origin.to_string(),
+            key: key.into(),
+            reason: reason.into(),
+        }
+    }
+
+    fn finite(&self, key: &str, v: f64) -> Result<f64, SceneError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be a finite number, got {v}")))
+        }
+    }
+
+    fn positive(&self, key: &str, v: f64) -> Result<f64, SceneError> {
+        if self.finite(key, v)? > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be > 0, got {v}")))
+        }
+    }
+
+    fn non_negative(&self, key: &str, v: f64) -> Result<f64, SceneError> {
+        if self.finite(key, v)? >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be >= 0, got {v}")))
+        }
+    }
+
+    /// `lo < v < hi` (open) or `lo < v <= hi` (half-open).
+    fn within(&self, key: &str, v: f64, lo: f64, hi: f64, hi_closed: bool) -> Result<f64, SceneError> {
+        let ok = self.finite(key, v)? > lo && (v < hi || (hi_closed && v == hi));
+        if ok {
+            Ok(v)
+        } else {
+            let close = if hi_closed { ']' } else { ')' };
+            Err(self.err(key, format!("must lie in ({lo}, {hi}{close}, got {v}")))
+        }
+    }
+}
+
+/// Validate a raw scene into a typed one. `origin` names the scene in
+/// errors; `base` is the folder a relative gmsh path starts from.
+pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, SceneError> {
+    let c = Check { origin };
+
+    let mesh = match (&raw.geometry, &raw.gmsh) {
+        (Some(_), Some(_)) => {
+            return Err(c.err("geometry / gmsh", "give either [geometry] or [gmsh], not both"));
+        }
+        (None, None) => {
+            return Err(c.err(
+                "geometry / gmsh",
+                "missing: give a [geometry] section (built-in rectangle) or a [gmsh] section (mesh file)",
+            ));
+        }
+        (Some(g), None) => {
+            let width = c.positive("geometry.width", g.width)?;
+            let height = c.positive("geometry.height", g.height)?;
+            let h = c.positive("geometry.element_size", g.element_size)?;
+            let estimate = width * height / (3f64.sqrt() / 4.0 * h * h);
+            if estimate > MAX_GENERATED_ELEMENTS || h > width.min(height) {
+                return Err(c.err(
+                    "geometry.element_size",
+                    format!(
+                        "must lie in [{:.3e}, {:.3e}] m for this specimen (at most {MAX_GENERATED_ELEMENTS:e} elements, at least one element across), got {h}",
+                        (width * height / (3f64.sqrt() / 4.0 * MAX_GENERATED_ELEMENTS)).sqrt(),
+                        width.min(height)
+                    ),
+                ));
+            }
+            let min_angle = c.within("geometry.min_angle", g.min_angle.unwrap_or(25.0), 0.0, 30.0, true)?;
+            let mut flaws = Vec::with_capacity(g.flaw.len());
+            for (i, f) in g.flaw.iter().enumerate() {
+                let key = |k: &str| format!("geometry.flaw[{i}].{k}");
+                let center = [c.finite(&key("center"), f.center[0])?, c.finite(&key("center"), f.center[1])?];
+                let length = c.positive(&key("length"), f.length)?;
+                let angle = c.finite(&key("angle"), f.angle)?.to_radians();
+                let fw = c.non_negative(&key("width"), f.width.unwrap_or(0.0))?;
+                if fw >= length {
+                    return Err(c.err(key("width"), format!("must be below the flaw length {length}, got {fw}")));
+                }
+                let flaw = Flaw { center, length, angle, width: fw };
+                for p in flaw.outline() {
+                    if !(p[0] > 0.0 && p[0] < width && p[1] > 0.0 && p[1] < height) {
+                        return Err(c.err(
+                            format!("geometry.flaw[{i}]"),
+                            format!(
+                                "the flaw reaches ({:.4}, {:.4}), outside the specimen (0, {width}) x (0, {height}); it must lie strictly inside",
+                                p[0], p[1]
+                            ),
+                        ));
+                    }
+                }
+                for (j, other) in flaws.iter().enumerate() {
+                    let o: &Flaw = other;
+                    let [a, b] = flaw.tips();
+                    let [p, q] = o.tips();
+                    let gap = segment_distance(a, b, p, q) - 0.5 * (flaw.width + o.width);
+                    if gap <= 0.25 * h {
+                        return Err(c.err(
+                            format!("geometry.flaw[{i}]"),
+                            format!(
+                                "crosses or touches geometry.flaw[{j}] (gap {gap:.3e} m; flaws must be at least a quarter element size, {:.3e} m, apart)",
+                                0.25 * h
+                            ),
+                        ));
+                    }
+                }
+                flaws.push(flaw);
+            }
+            MeshSource::Generated(Specimen { width, height, element_size: h, min_angle, flaws })
+        }
+        (None, Some(gm)) => {
+            if gm.file.trim().is_empty() {
+                return Err(c.err("gmsh.file", "must name a gmsh MSH 4.1 file"));
+            }
+            let p = Path::new(&gm.file);
+            MeshSource::Gmsh(if p.is_absolute() { p.to_path_buf() } else { base.join(p) })
+        }
+    };
+
+    let m = &raw.material;
+    let plane = match m.plane.as_str() {
+        "strain" => Plane::Strain,
+        "stress" => Plane::Stress,
+        other => return Err(c.err("material.plane", format!("must be \"strain\" or \"stress\", got \"{other}\""))),
+    };
+    let material = Material {
+        youngs_modulus: c.positive("material.youngs_modulus", m.youngs_modulus)?,
+        poisson_ratio: c.within("material.poisson_ratio", m.poisson_ratio, -1.0, 0.5, false)?,
+        density: c.positive("material.density", m.density)?,
+        thickness: c.positive("material.thickness", m.thickness.unwrap_or(1.0))?,
+        plane,
+    };
+
+    let stiffness = |key: &str, s: &RawStiffness| -> Result<f64, SceneError> {
+        match (s.value, s.times_e) {
+            (Some(v), None) => c.positive(&format!("{key}.value"), v),
+            (None, Some(b)) => {
+                Ok(c.positive(&format!("{key}.times_e"), b)? * material.youngs_modulus * material.thickness)
+            }
+            _ => Err(c.err(key, "give exactly one of `value` (N/m per end spring) or `times_e` (k = times_e * E * thickness)")),
+        }
+    };
+    let i = &raw.interface;
+    let springs = Springs {
+        kn: stiffness("interface.normal_stiffness", &i.normal_stiffness)?,
+        ks: stiffness("interface.shear_stiffness", &i.shear_stiffness)?,
+        tensile_strength: c.non_negative("interface.tensile_strength", i.tensile_strength)?,
+        cohesion: c.non_negative("interface.cohesion", i.cohesion)?,
+        friction: c.non_negative("interface.friction", i.friction)?,
+    };
+
+    let mut boundaries = Vec::with_capacity(raw.boundary.len());
+    for (k, b) in raw.boundary.iter().enumerate() {
+        let key = |s: &str| format!("boundary[{k}].{s}");
+        let (edge, kind) = match b {
+            RawBoundary::Fixed { edge } => (edge, BoundaryKind::Fixed),
+            RawBoundary::Roller { edge, fix } => {
+                let axis = match fix.as_str() {
+                    "x" => Axis::X,
+                    "y" => Axis::Y,
+                    other => return Err(c.err(key("fix"), format!("must be \"x\" or \"y\", got \"{other}\""))),
+                };
+                (edge, BoundaryKind::Roller(axis))
+            }
+            RawBoundary::Velocity { edge, vx, vy } => {
+                if vx.is_none() && vy.is_none() {
+                    return Err(c.err(key("vx"), "a velocity boundary needs `vx`, `vy` or both (m/s)"));
+                }
+                let f = |s: &str, v: Option<f64>| v.map(|v| c.finite(&key(s), v)).transpose();
+                (edge, BoundaryKind::Velocity([f("vx", *vx)?, f("vy", *vy)?]))
+            }
+            RawBoundary::Traction { edge, tx, ty, pressure } => {
+                if tx.is_none() && ty.is_none() && pressure.is_none() {
+                    return Err(c.err(key("tx"), "a traction boundary needs `tx`, `ty` or `pressure` (Pa)"));
+                }
+                let f = |s: &str, v: Option<f64>| c.finite(&key(s), v.unwrap_or(0.0));
+                (edge, BoundaryKind::Traction { t: [f("tx", *tx)?, f("ty", *ty)?], pressure: f("pressure", *pressure)? })
+            }
+        };
+        if let MeshSource::Generated(_) = mesh
+            && !["bottom", "right", "top", "left"].contains(&edge.as_str())
+        {
+            return Err(c.err(
+                key("edge"),
+                format!("the built-in specimen has edges \"bottom\", \"right\", \"top\", \"left\"; got \"{edge}\""),
+            ));
+        }
+        boundaries.push(Boundary { edge: edge.clone(), kind });
+    }
+
+    let damping = match &raw.damping {
+        Some(d) => d.alpha.unwrap_or(0.8),
+        None => 0.8,
+    };
+    let damping = if c.finite("damping.alpha", damping)? >= 0.0 && damping < 1.0 {
+        damping
+    } else {
+        return Err(c.err("damping.alpha", format!("must lie in [0, 1), got {damping}")));
+    };
+
+    let t = &raw.time;
+    if t.steps == 0 || t.steps > 10_000_000_000 {
+        return Err(c.err("time.steps", format!("must lie in [1, 1e10], got {}", t.steps)));
+    }
+    let unstable_dt = match t.unstable_dt.as_deref() {
+        None | Some("error") => UnstableDt::Error,
+        Some("clamp") => UnstableDt::Clamp,
+        Some(other) => return Err(c.err("time.unstable_dt", format!("must be \"error\" or \"clamp\", got \"{other}\""))),
+    };
+    let time = TimeControl {
+        steps: t.steps,
+        dt: t.dt.map(|v| c.positive("time.dt", v)).transpose()?,
+        unstable_dt,
+        safety: c.within("time.safety", t.safety.unwrap_or(0.9), 0.0, 1.0, true)?,
+        density_scale: c.positive("time.density_scale", t.density_scale.unwrap_or(1.0))?,
+        stop_unbalanced_ratio: t
+            .stop_unbalanced_ratio
+            .map(|v| c.within("time.stop_unbalanced_ratio", v, 0.0, 1.0, false))
+            .transpose()?,
+    };
+
+    let o = raw.output.as_ref();
+    let every = o.and_then(|o| o.every).unwrap_or(time.steps.div_ceil(10).max(1));
+    let history_every = o.and_then(|o| o.history_every).unwrap_or(time.steps.div_ceil(1000).max(1));
+    if every == 0 {
+        return Err(c.err("output.every", "must be >= 1 (steps between ParaView frames)"));
+    }
+    if history_every == 0 {
+        return Err(c.err("output.history_every", "must be >= 1 (steps between history rows)"));
+    }
+    let output = OutputControl { every, history_every, vtu: o.and_then(|o| o.vtu).unwrap_or(true) };
+
+    Ok(Scene {
+        name: raw.name.unwrap_or_else(|| "scene".to_string()),
+        description: raw.description.unwrap_or_default(),
+        origin: origin.to_string(),
+        mesh,
+        material,
+        springs,
+        boundaries,
+        damping,
+        time,
+        output,
+    })
+}
