@@ -1,0 +1,4 @@
+//! Elastic verification against analytic solutions (springs intact).
+
+mod patch;
+mod uniaxial;
