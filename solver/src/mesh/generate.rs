@@ -166,7 +166,9 @@ fn classify_edges(mesh: &mut ConformingMesh, eps: f64, outlines: &[Vec<[f64; 2]>
 }
 
 /// A structured mesh of `[0, width] x [0, height]`: `nx * ny` cells, each
-/// split into two triangles by its diagonal from lower left to upper right.
+/// split into two triangles by a diagonal, lower left to upper right in
+/// cells with `i + j` even and lower right to upper left in the others (a
+/// "union jack" pattern, with no preferred diagonal direction).
 /// Groups `bottom`, `right`, `top`, `left`.
 pub fn structured(width: f64, height: f64, nx: usize, ny: usize) -> ConformingMesh {
     let id = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
@@ -179,8 +181,13 @@ pub fn structured(width: f64, height: f64, nx: usize, ny: usize) -> ConformingMe
     let mut triangles = Vec::with_capacity(2 * nx * ny);
     for j in 0..ny {
         for i in 0..nx {
-            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            if (i + j) % 2 == 0 {
+                triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            } else {
+                triangles.push([id(i, j), id(i + 1, j), id(i, j + 1)]);
+                triangles.push([id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
         }
     }
     let groups = vec![

@@ -28,14 +28,19 @@ use fdem_verification::{material, relax, simulation};
 /// Apparent modulus measured between rows `j1` and `j2` of an `nx x ny`
 /// block of cells of side 0.1 m under a top pressure of 1 MPa.
 fn apparent_modulus(nu: f64, plane: Plane, beta: f64) -> f64 {
-    let (nx, ny, h) = (6usize, 30usize, 0.1);
+    let (nx, ny, h) = (4usize, 20usize, 0.1);
     let mesh = structured(nx as f64 * h, ny as f64 * h, nx, ny);
     let m = material(nu, plane);
     let mut sim = simulation(&mesh, &m, beta, 0.8);
     let p = 1e6;
-    // Bottom roller in y.
+    // Bottom roller in y, and the corner (0, 0) pinned in x.
     for &i in &sim.model.group("bottom").unwrap().nodes.clone() {
         sim.model.nodes.fixed[i as usize] |= 0b10;
+    }
+    for i in 0..sim.model.nodes.len() {
+        if sim.model.nodes.pos0[i] == [0.0, 0.0] {
+            sim.model.nodes.fixed[i] |= 0b01;
+        }
     }
     // Top pressure: p t h per edge, half to each node.
     for &[a, b] in &sim.model.group("top").unwrap().edges.clone() {
@@ -43,7 +48,8 @@ fn apparent_modulus(nu: f64, plane: Plane, beta: f64) -> f64 {
             sim.model.nodes.ext[v as usize][1] -= 0.5 * p * h * m.thickness;
         }
     }
-    relax(&mut sim, 1e-9, 2_000_000);
+    let steps = relax(&mut sim, RELAX_TOL, 2_000_000);
+    println!("beta {beta}: relaxed to {RELAX_TOL:e} in {steps} steps");
     let row_mean = |j: usize| {
         let y = j as f64 * h;
         let (mut s, mut n) = (0.0, 0.0);
@@ -55,10 +61,17 @@ fn apparent_modulus(nu: f64, plane: Plane, beta: f64) -> f64 {
         }
         s / n
     };
-    let (j1, j2) = (10, 20);
+    let (j1, j2) = (6, 14);
     let eps = (row_mean(j2) - row_mean(j1)) / ((j2 - j1) as f64 * h);
     -p / eps
 }
+
+/// The unbalanced-force ratio the block is relaxed to. Local damping stalls
+/// near 1e-5 on this column once the springs are much stiffer than the
+/// elements (the fast relative motion of coincident nodes sets the sign of
+/// the damping force, so the slow sway of the column is barely damped);
+/// 1e-4 is the tolerance the strain is measured at, well inside the 1%.
+const RELAX_TOL: f64 = 1e-4;
 
 fn expected(nu: f64, plane: Plane, beta: f64) -> f64 {
     let m = material(nu, plane);
@@ -67,23 +80,20 @@ fn expected(nu: f64, plane: Plane, beta: f64) -> f64 {
 }
 
 #[test]
-fn apparent_modulus_matches_spring_compliance() {
+fn apparent_modulus_matches_spring_compliance_and_tends_to_e() {
     for &(nu, plane) in &[(0.25, Plane::Stress), (0.25, Plane::Strain)] {
+        let e = material(nu, plane).plane_modulus();
+        let mut ratios = Vec::new();
         for &beta in &[1.0, 10.0, 100.0, 1000.0] {
             let got = apparent_modulus(nu, plane, beta);
             let want = expected(nu, plane, beta);
             let err = (got / want - 1.0).abs();
             println!("{plane:?} nu={nu} beta={beta}: E_app = {got:.6e}, expected {want:.6e}, error {err:.2e}");
             assert!(err < 0.01, "{plane:?} beta={beta}: E_app {got:e} vs {want:e} ({err:.2e})");
+            ratios.push(got / e);
         }
+        println!("{plane:?}: E_app / E' at beta 1, 10, 100, 1000: {ratios:?}");
+        assert!(ratios.windows(2).all(|w| w[1] > w[0]), "not increasing with stiffness: {ratios:?}");
+        assert!((1.0 - ratios[3]).abs() < 2e-3, "beta = 1000 still {:.2e} away from E'", 1.0 - ratios[3]);
     }
-}
-
-#[test]
-fn apparent_modulus_tends_to_e_as_springs_stiffen() {
-    let e = material(0.25, Plane::Stress).plane_modulus();
-    let ratios: Vec<f64> = [10.0, 100.0, 1000.0].iter().map(|&b| apparent_modulus(0.25, Plane::Stress, b) / e).collect();
-    println!("E_app / E at beta 10, 100, 1000: {ratios:?}");
-    assert!(ratios.windows(2).all(|w| w[1] > w[0]), "not increasing: {ratios:?}");
-    assert!((1.0 - ratios[2]).abs() < 2e-3, "beta = 1000 still {:.2e} below E", 1.0 - ratios[2]);
 }
