@@ -82,7 +82,9 @@ pub enum SolverError {
     )]
     UnstableTimeStep { dt: f64, limit: f64 },
     /// An element turned inside out.
-    #[error("element {element} inverted at step {step} (signed area ratio {ratio:e})")]
+    #[error(
+        "element {element} inverted at step {step} (current/reference area {ratio:.3e}): the run has diverged (time step above its limit) or the load is more than the mesh can follow"
+    )]
     InvertedElement { element: u32, step: u64, ratio: f64 },
     /// Output could not be written.
     #[error("cannot write {file}: {source}")]

@@ -1,1 +1,83 @@
-//! placeholder
+//! The automatic time step against the true stability limit.
+//!
+//! With damping off, a mesh set vibrating with small random velocities is
+//! run for 10,000 steps: at the computed step the total energy stays
+//! bounded. (Energy is measured with the half-step velocities, which
+//! oscillates by tens of percent for modes near the limit; bounded means
+//! no growth from the first half of the run to the second.) The true limit is found by bisection on the step (stable =
+//! energy below twice its start over 10,000 steps); it must lie above the
+//! computed step, and the ratio says how much speed the Gershgorin estimate
+//! gives away. A run at twice the true limit must be stopped by the
+//! divergence check with an error naming the step and the element.
+
+use fdem::Simulation;
+use fdem::SolverError;
+use fdem::mesh::explode::explode;
+use fdem::mesh::generate::specimen;
+use fdem::scene::{Flaw, Material, Plane, Specimen, Springs};
+
+fn setup() -> Simulation {
+    let flaw = Flaw { center: [0.05, 0.1], length: 0.03, angle: 45f64.to_radians(), width: 0.0 };
+    let mesh = specimen(&Specimen { width: 0.1, height: 0.2, element_size: 0.012, min_angle: 25.0, flaws: vec![flaw] }).unwrap();
+    let mat = Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
+    let springs = Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2 };
+    let mut sim = Simulation::from_model(explode(&mesh), &mat, &springs, 0.0, 1.0);
+    // Deterministic pseudo-random velocities of 1 mm/s.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    for v in sim.model.nodes.vel.iter_mut().flatten() {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        *v = 1e-3 * ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+    }
+    sim
+}
+
+/// Run `steps` steps at `factor` times the computed limit; the largest
+/// total energy relative to the start in the first and in the second half
+/// of the run, or the error that stopped it.
+fn run(factor: f64, steps: u64) -> Result<(f64, f64), SolverError> {
+    let mut sim = setup();
+    sim.params.dt = factor * sim.params.dt_limit;
+    let e0 = sim.energies().total();
+    let mut worst = [1.0f64; 2];
+    for k in 0..steps {
+        sim.step()?;
+        if k % 10 == 0 || k + 1 == steps {
+            let half = (2 * k / steps) as usize;
+            worst[half] = worst[half].max(sim.energies().total() / e0);
+        }
+    }
+    Ok((worst[0], worst[1]))
+}
+
+#[test]
+fn computed_step_is_stable_and_below_the_true_limit() {
+    let (first, second) = run(0.9, 10_000).expect("stable at 0.9 of the computed limit");
+    println!("largest energy / start at 0.9 x computed step: {first:.4} in steps 0-5000, {second:.4} in 5000-10000");
+    assert!(second < 1.02 * first && second < 2.0, "energy grew at the computed step: {first} then {second}");
+
+    let stable = |f: f64| matches!(run(f, 10_000), Ok((_, g)) if g < 2.0);
+    assert!(stable(1.0), "unstable at the computed limit itself");
+    let (mut lo, mut hi) = (1.0, 1.0);
+    while stable(hi) {
+        lo = hi;
+        hi *= 2.0;
+        assert!(hi < 64.0, "no instability found below 64 x the computed limit");
+    }
+    for _ in 0..8 {
+        let mid = 0.5 * (lo + hi);
+        if stable(mid) { lo = mid } else { hi = mid }
+    }
+    println!("true stability limit / computed limit = {lo:.3} .. {hi:.3}");
+    assert!(lo >= 1.0, "the true limit lies below the computed one");
+
+    match run(2.0 * hi, 10_000) {
+        Err(e @ (SolverError::Diverged { .. } | SolverError::InvertedElement { .. })) => {
+            let msg = e.to_string();
+            println!("at 2 x the true limit: {msg}");
+            assert!(msg.contains("step") && msg.contains("element"), "error does not name step and element: {msg}");
+        }
+        other => panic!("a run at twice the true limit was not stopped: {other:?}"),
+    }
+}
