@@ -20,11 +20,7 @@ pub enum SceneError {
     Parse { file: String, message: String },
     /// A value that parses but is out of its allowed range or inconsistent.
     #[error("{file}: key `{key}`: {reason}")]
-    Invalid {
-        file: String,
-        key: String,
-        reason: String,
-    },
+    Invalid { file: String, key: String, reason: String },
     /// The mesh of the scene could not be built or read.
     #[error("{file}: {source}")]
     Mesh {
@@ -46,11 +42,7 @@ pub enum MeshError {
     #[error("triangle {element} duplicates triangle {other} (same three nodes)")]
     Duplicate { element: usize, other: usize },
     #[error("triangle {element} refers to node {node}, but the mesh has {nodes} nodes")]
-    MissingNode {
-        element: usize,
-        node: usize,
-        nodes: usize,
-    },
+    MissingNode { element: usize, node: usize, nodes: usize },
     #[error("boundary `{group}`: edge {a}-{b} is not an edge of any triangle")]
     StrayBoundaryEdge { group: String, a: usize, b: usize },
     #[error("the mesh has no triangles")]
@@ -68,14 +60,7 @@ pub enum SolverError {
     #[error(
         "diverged at step {step}: {what} at node {node} of element {element} (time step {dt:e} s; the computed stable step is {dt_stable:e} s)"
     )]
-    Diverged {
-        step: u64,
-        element: u32,
-        node: u32,
-        what: String,
-        dt: f64,
-        dt_stable: f64,
-    },
+    Diverged { step: u64, element: u32, node: u32, what: String, dt: f64, dt_stable: f64 },
     /// A user-given time step above the computed stability limit.
     #[error(
         "key `time.dt`: the time step {dt:e} s is above the stability limit {limit:e} s of this mesh; use at most {limit:e} s, or leave `time.dt` out for the automatic step"

@@ -26,6 +26,9 @@
 //! [`mesh::explode`] -> [`model::Model`] -> [`pipeline::Simulation`] ->
 //! [`run`] -> [`output`].
 
+// Numerical kernels index several arrays with one loop variable.
+#![allow(clippy::needless_range_loop)]
+
 pub mod dynamics;
 pub mod element;
 pub mod error;

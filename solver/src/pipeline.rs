@@ -77,7 +77,8 @@ impl Simulation {
     /// explode, masses, reference shapes, boundary conditions, time step.
     pub fn new(scene: &Scene, mesh: &ConformingMesh) -> Result<Simulation, SceneError> {
         let model = explode(mesh);
-        let mut sim = Simulation::from_model(model, &scene.material, &scene.springs, scene.damping, scene.time.density_scale);
+        let mut sim =
+            Simulation::from_model(model, &scene.material, &scene.springs, scene.damping, scene.time.density_scale);
         let err = |key: String, reason: String| SceneError::Invalid { file: scene.origin.clone(), key, reason };
         for (k, b) in scene.boundaries.iter().enumerate() {
             let Some(gi) = sim.model.groups.iter().position(|g| g.name == b.edge) else {
@@ -119,7 +120,13 @@ impl Simulation {
                     if nodes.fixed[i] & (1 << c) != 0 && nodes.vel_bc[i][c] != v {
                         let prior = scene.boundaries[..k]
                             .iter()
-                            .position(|o| sim.model.groups.iter().find(|g| g.name == o.edge).is_some_and(|g| g.nodes.binary_search(&node).is_ok()))
+                            .position(|o| {
+                                sim.model
+                                    .groups
+                                    .iter()
+                                    .find(|g| g.name == o.edge)
+                                    .is_some_and(|g| g.nodes.binary_search(&node).is_ok())
+                            })
                             .unwrap_or(0);
                         return Err(err(
                             format!("boundary[{k}]"),
@@ -143,13 +150,13 @@ impl Simulation {
             if dt > limit {
                 match scene.time.unstable_dt {
                     UnstableDt::Error => {
-                        return Err(err(
-                            "time.dt".into(),
-                            SolverError::UnstableTimeStep { dt, limit }.to_string(),
-                        ));
+                        return Err(err("time.dt".into(), SolverError::UnstableTimeStep { dt, limit }.to_string()));
                     }
                     UnstableDt::Clamp => {
-                        eprintln!("warning: time.dt = {dt:e} s is above the stability limit {limit:e} s; using {:e} s", scene.time.safety * limit);
+                        eprintln!(
+                            "warning: time.dt = {dt:e} s is above the stability limit {limit:e} s; using {:e} s",
+                            scene.time.safety * limit
+                        );
                         sim.params.dt = scene.time.safety * limit;
                     }
                 }
@@ -169,7 +176,13 @@ impl Simulation {
     /// # Panics
     /// If an element is degenerate or clockwise: [`ConformingMesh::check`]
     /// rules that out for every mesh the crate builds or reads.
-    pub fn from_model(mut model: Model, material: &Material, springs: &Springs, alpha: f64, density_scale: f64) -> Simulation {
+    pub fn from_model(
+        mut model: Model,
+        material: &Material,
+        springs: &Springs,
+        alpha: f64,
+        density_scale: f64,
+    ) -> Simulation {
         let t = material.thickness;
         let rho = material.density * density_scale;
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -230,7 +243,7 @@ impl Simulation {
             }
             el.stress[e] = o.stress;
             el.strain[e] = o.strain;
-            if inverted.is_none() && !(o.jacobian > 0.0) {
+            if inverted.is_none() && (o.jacobian.is_nan() || o.jacobian <= 0.0) {
                 inverted = Some((e as u32, o.jacobian));
             }
         }

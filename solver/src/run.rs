@@ -112,20 +112,20 @@ pub fn run(
             break;
         }
         let s = sim.step;
-        if s % o.history_every == 0 {
+        if s.is_multiple_of(o.history_every) {
             history.record(&sim);
         }
         if let Some(tol) = scene.time.stop_unbalanced_ratio
-            && s % CHECK_EVERY == 0
+            && s.is_multiple_of(CHECK_EVERY)
             && sim.unbalanced_ratio() < tol
         {
             stop = Stop::Converged;
             break;
         }
-        if s % o.every == 0 {
+        if s.is_multiple_of(o.every) {
             frame(&sim, &mut frames, &history)?;
         }
-        if s % progress_every == 0 {
+        if s.is_multiple_of(progress_every) {
             progress(s, steps);
         }
     }

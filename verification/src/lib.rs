@@ -47,9 +47,13 @@ pub fn relax(sim: &mut Simulation, tol: f64, max_steps: u64) -> u64 {
     loop {
         sim.step().expect("stable relaxation");
         let taken = sim.step - start;
-        if taken % 50 == 0 && sim.unbalanced_ratio() < tol {
+        if taken.is_multiple_of(50) && sim.unbalanced_ratio() < tol {
             return taken;
         }
-        assert!(taken < max_steps, "no convergence to {tol:e} in {max_steps} steps (ratio {:e})", sim.unbalanced_ratio());
+        assert!(
+            taken < max_steps,
+            "no convergence to {tol:e} in {max_steps} steps (ratio {:e})",
+            sim.unbalanced_ratio()
+        );
     }
 }

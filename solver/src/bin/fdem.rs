@@ -50,14 +50,14 @@ fn main() -> Result<()> {
     match cli.command {
         Command::Scenes => {
             for (name, text) in builtin::SCENES {
-                let desc = Scene::from_toml(text, name, std::path::Path::new("."))
-                    .map(|s| s.description)
-                    .unwrap_or_default();
+                let desc =
+                    Scene::from_toml(text, name, std::path::Path::new(".")).map(|s| s.description).unwrap_or_default();
                 println!("builtin:{name:<14} {desc}");
             }
         }
         Command::Show { name } => {
-            let text = builtin::text(&name).with_context(|| format!("no embedded scene `{name}` (see `fdem scenes`)"))?;
+            let text =
+                builtin::text(&name).with_context(|| format!("no embedded scene `{name}` (see `fdem scenes`)"))?;
             print!("{text}");
         }
         Command::Run { scene, out, steps, check } => {
@@ -93,7 +93,8 @@ fn main() -> Result<()> {
             let opts = RunOptions { out: out.clone(), steps };
             let result = run(&scene, &mesh, sim, &opts, &mut |s, _| bar.set_position(s));
             bar.finish_and_clear();
-            let (summary, _) = result.with_context(|| format!("run stopped; what was written so far is in {}", out.display()))?;
+            let (summary, _) =
+                result.with_context(|| format!("run stopped; what was written so far is in {}", out.display()))?;
             let why = match &summary.stop {
                 Stop::Steps => "all steps taken".to_string(),
                 Stop::Converged => format!("converged (unbalanced-force ratio {:.2e})", summary.unbalanced_ratio),

@@ -48,7 +48,7 @@ pub fn integrate(nodes: &mut Nodes, dt: f64, alpha: f64, max_travel: f64) -> Int
         kinetic += m * (v[0] * v[0] + v[1] * v[1]);
         let (ux, uy) = (p[0] - nodes.pos0[i][0], p[1] - nodes.pos0[i][1]);
         let d2 = ux * ux + uy * uy;
-        if diverged.is_none() && !(d2 <= max2) {
+        if diverged.is_none() && (d2.is_nan() || d2 > max2) {
             diverged = Some(i as u32);
         }
     }

@@ -32,7 +32,7 @@
 /// clockwise). Returns `None` for a degenerate or clockwise triangle.
 pub fn reference(x: [[f64; 2]; 3]) -> Option<([[f64; 2]; 3], f64)> {
     let two_a = (x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) - (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]);
-    if !(two_a > 0.0) {
+    if two_a.is_nan() || two_a <= 0.0 {
         return None;
     }
     let mut g = [[0.0; 2]; 3];

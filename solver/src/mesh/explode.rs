@@ -73,7 +73,8 @@ pub fn explode(mesh: &ConformingMesh) -> Model {
         .groups
         .iter()
         .map(|g| {
-            let mut nodes: Vec<u32> = g.edges.iter().flatten().flat_map(|&v| copies[v as usize].iter().copied()).collect();
+            let mut nodes: Vec<u32> =
+                g.edges.iter().flatten().flat_map(|&v| copies[v as usize].iter().copied()).collect();
             nodes.sort_unstable();
             nodes.dedup();
             let edges = g

@@ -25,7 +25,10 @@ use crate::scene::Specimen;
 pub fn specimen(s: &Specimen) -> Result<ConformingMesh, MeshError> {
     let (w, ht, h) = (s.width, s.height, s.element_size);
     let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
-    let add_chain = |cdt: &mut ConstrainedDelaunayTriangulation<Point2<f64>>, pts: &[[f64; 2]], closed: bool| -> Result<(), MeshError> {
+    let add_chain = |cdt: &mut ConstrainedDelaunayTriangulation<Point2<f64>>,
+                     pts: &[[f64; 2]],
+                     closed: bool|
+     -> Result<(), MeshError> {
         let n = pts.len();
         let segs = if closed { n } else { n - 1 };
         let mut prev = None;
@@ -47,7 +50,9 @@ pub fn specimen(s: &Specimen) -> Result<ConformingMesh, MeshError> {
                 prev = Some(v);
             }
         }
-        let last = if closed { first } else {
+        let last = if closed {
+            first
+        } else {
             let b = pts[n - 1];
             Some(cdt.insert(Point2::new(b[0], b[1])).map_err(|e| MeshError::Generate(format!("{e:?}")))?)
         };
@@ -146,7 +151,9 @@ fn classify_edges(mesh: &mut ConformingMesh, eps: f64, outlines: &[Vec<[f64; 2]>
                     Some((_, h)) if (pa[1] - h).abs() < eps && (pb[1] - h).abs() < eps => Some("top".to_string()),
                     Some(_) if pa[0].abs() < eps && pb[0].abs() < eps => Some("left".to_string()),
                     _ => (0..outlines.len())
-                        .find(|&i| outlines[i].len() > 2 && on_outline(pa, &outlines[i]) && on_outline(pb, &outlines[i]))
+                        .find(|&i| {
+                            outlines[i].len() > 2 && on_outline(pa, &outlines[i]) && on_outline(pb, &outlines[i])
+                        })
                         .map(|i| format!("flaw{i}")),
                 };
                 if let Some(name) = name

@@ -138,7 +138,14 @@ impl ConformingMesh {
             }
             area += self.area(e);
         }
-        MeshStats { nodes: self.points.len(), triangles: self.triangles.len(), min_angle_deg: min_angle, min_edge, max_edge, area }
+        MeshStats {
+            nodes: self.points.len(),
+            triangles: self.triangles.len(),
+            min_angle_deg: min_angle,
+            min_edge,
+            max_edge,
+            area,
+        }
     }
 }
 

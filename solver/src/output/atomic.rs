@@ -7,7 +7,10 @@ use std::path::Path;
 use crate::error::SolverError;
 
 /// Write a file atomically through `fill`, which gets a buffered writer.
-pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>) -> Result<(), SolverError> {
+pub fn write_atomic(
+    path: &Path,
+    fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<(), SolverError> {
     let err = |source| SolverError::Output { file: path.to_path_buf(), source };
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");

@@ -18,7 +18,12 @@ use super::atomic::write_atomic;
 use crate::error::SolverError;
 use crate::pipeline::Simulation;
 
-fn data_array<W: Write, T: std::fmt::LowerExp>(w: &mut W, name: &str, ncomp: usize, values: impl Iterator<Item = T>) -> std::io::Result<()> {
+fn data_array<W: Write, T: std::fmt::LowerExp>(
+    w: &mut W,
+    name: &str,
+    ncomp: usize,
+    values: impl Iterator<Item = T>,
+) -> std::io::Result<()> {
     writeln!(w, r#"        <DataArray type="Float64" Name="{name}" NumberOfComponents="{ncomp}" format="ascii">"#)?;
     let mut k = 0;
     for v in values {
@@ -46,7 +51,10 @@ pub fn write_elements(sim: &Simulation, path: &Path) -> Result<(), SolverError> 
     let (np, ne) = (m.nodes.len(), m.elements.len());
     write_atomic(path, |w| {
         writeln!(w, r#"<?xml version="1.0"?>"#)?;
-        writeln!(w, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#)?;
+        writeln!(
+            w,
+            r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#
+        )?;
         writeln!(w, "  <UnstructuredGrid>")?;
         writeln!(w, r#"    <Piece NumberOfPoints="{np}" NumberOfCells="{ne}">"#)?;
         writeln!(w, "      <Points>")?;
@@ -58,10 +66,15 @@ pub fn write_elements(sim: &Simulation, path: &Path) -> Result<(), SolverError> 
         int_array(w, "types", "UInt8", (0..ne).map(|_| 5))?;
         writeln!(w, "      </Cells>")?;
         writeln!(w, r#"      <PointData Vectors="displacement">"#)?;
-        data_array(w, "displacement", 3, (0..np).flat_map(|i| {
-            let d = m.nodes.displacement(i);
-            [d[0], d[1], 0.0]
-        }))?;
+        data_array(
+            w,
+            "displacement",
+            3,
+            (0..np).flat_map(|i| {
+                let d = m.nodes.displacement(i);
+                [d[0], d[1], 0.0]
+            }),
+        )?;
         data_array(w, "velocity", 3, m.nodes.vel.iter().flat_map(|v| [v[0], v[1], 0.0]))?;
         writeln!(w, "      </PointData>")?;
         writeln!(w, "      <CellData>")?;
@@ -85,16 +98,24 @@ pub fn write_interfaces(sim: &Simulation, path: &Path) -> Result<(), SolverError
     };
     write_atomic(path, |w| {
         writeln!(w, r#"<?xml version="1.0"?>"#)?;
-        writeln!(w, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#)?;
+        writeln!(
+            w,
+            r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#
+        )?;
         writeln!(w, "  <UnstructuredGrid>")?;
         writeln!(w, r#"    <Piece NumberOfPoints="{}" NumberOfCells="{ni}">"#, 2 * ni)?;
         writeln!(w, "      <Points>")?;
-        data_array(w, "Points", 3, (0..ni).flat_map(|i| {
-            let [a0, a1] = ifs.a[i];
-            let [b0, b1] = ifs.b[i];
-            let (p, q) = (mid(a0, b0), mid(a1, b1));
-            [p[0], p[1], p[2], q[0], q[1], q[2]]
-        }))?;
+        data_array(
+            w,
+            "Points",
+            3,
+            (0..ni).flat_map(|i| {
+                let [a0, a1] = ifs.a[i];
+                let [b0, b1] = ifs.b[i];
+                let (p, q) = (mid(a0, b0), mid(a1, b1));
+                [p[0], p[1], p[2], q[0], q[1], q[2]]
+            }),
+        )?;
         writeln!(w, "      </Points>")?;
         writeln!(w, "      <Cells>")?;
         int_array(w, "connectivity", "Int64", 0..2 * ni as i64)?;

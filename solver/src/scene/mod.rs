@@ -106,10 +106,7 @@ impl Flaw {
     pub fn tips(&self) -> [[f64; 2]; 2] {
         let (s, c) = self.angle.sin_cos();
         let h = 0.5 * self.length;
-        [
-            [self.center[0] - h * c, self.center[1] - h * s],
-            [self.center[0] + h * c, self.center[1] + h * s],
-        ]
+        [[self.center[0] - h * c, self.center[1] - h * s], [self.center[0] + h * c, self.center[1] + h * s]]
     }
 
     /// The outline: the segment for a slit, the four corners (counter-
@@ -121,12 +118,7 @@ impl Flaw {
         }
         let (s, c) = self.angle.sin_cos();
         let (nx, ny) = (-s * 0.5 * self.width, c * 0.5 * self.width);
-        vec![
-            [a[0] - nx, a[1] - ny],
-            [b[0] - nx, b[1] - ny],
-            [b[0] + nx, b[1] + ny],
-            [a[0] + nx, a[1] + ny],
-        ]
+        vec![[a[0] - nx, a[1] - ny], [b[0] - nx, b[1] - ny], [b[0] + nx, b[1] + ny], [a[0] + nx, a[1] + ny]]
     }
 }
 
@@ -167,7 +159,10 @@ pub enum BoundaryKind {
     /// Prescribed velocity components (m/s), `None` for free.
     Velocity([Option<f64>; 2]),
     /// Traction vector (Pa) plus a pressure along the inward normal (Pa).
-    Traction { t: [f64; 2], pressure: f64 },
+    Traction {
+        t: [f64; 2],
+        pressure: f64,
+    },
 }
 
 #[derive(Debug, Clone, serde::Serialize)]
@@ -230,10 +225,8 @@ impl Scene {
     /// Read and validate a scene file. A relative `gmsh.file` is taken
     /// relative to the scene file's folder.
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| SceneError::Io { file: path.to_path_buf(), source })?;
         let base = path.parent().unwrap_or(Path::new("."));
         Scene::from_toml(&text, &path.display().to_string(), base)
     }

@@ -92,19 +92,10 @@ pub enum RawBoundary {
     Roller { edge: String, fix: String },
     /// Prescribed velocity (m/s) of the given components; an absent
     /// component is free. A loading platen.
-    Velocity {
-        edge: String,
-        vx: Option<f64>,
-        vy: Option<f64>,
-    },
+    Velocity { edge: String, vx: Option<f64>, vy: Option<f64> },
     /// A traction (Pa) on the edge: components `tx`, `ty`, and/or a
     /// `pressure` along the inward normal (positive pushes in).
-    Traction {
-        edge: String,
-        tx: Option<f64>,
-        ty: Option<f64>,
-        pressure: Option<f64>,
-    },
+    Traction { edge: String, tx: Option<f64>, ty: Option<f64>, pressure: Option<f64> },
 }
 
 #[derive(Debug, Clone, Deserialize)]

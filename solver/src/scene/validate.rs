@@ -4,8 +4,8 @@ use std::path::Path;
 
 use super::raw::{RawBoundary, RawScene, RawStiffness};
 use super::{
-    Axis, Boundary, BoundaryKind, Flaw, Material, MeshSource, OutputControl, Plane, Scene,
-    Specimen, Springs, TimeControl, UnstableDt,
+    Axis, Boundary, BoundaryKind, Flaw, Material, MeshSource, OutputControl, Plane, Scene, Specimen, Springs,
+    TimeControl, UnstableDt,
 };
 use crate::error::SceneError;
 use crate::geometry::segment_distance;
@@ -20,35 +20,19 @@ struct Check<'a> {
 
 impl Check<'_> {
     fn err(&self, key: impl Into<String>, reason: impl Into<String>) -> SceneError {
-        SceneError::Invalid {
-            file: self.origin.to_string(),
-            key: key.into(),
-            reason: reason.into(),
-        }
+        SceneError::Invalid { file: self.origin.to_string(), key: key.into(), reason: reason.into() }
     }
 
     fn finite(&self, key: &str, v: f64) -> Result<f64, SceneError> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.err(key, format!("must be a finite number, got {v}")))
-        }
+        if v.is_finite() { Ok(v) } else { Err(self.err(key, format!("must be a finite number, got {v}"))) }
     }
 
     fn positive(&self, key: &str, v: f64) -> Result<f64, SceneError> {
-        if self.finite(key, v)? > 0.0 {
-            Ok(v)
-        } else {
-            Err(self.err(key, format!("must be > 0, got {v}")))
-        }
+        if self.finite(key, v)? > 0.0 { Ok(v) } else { Err(self.err(key, format!("must be > 0, got {v}"))) }
     }
 
     fn non_negative(&self, key: &str, v: f64) -> Result<f64, SceneError> {
-        if self.finite(key, v)? >= 0.0 {
-            Ok(v)
-        } else {
-            Err(self.err(key, format!("must be >= 0, got {v}")))
-        }
+        if self.finite(key, v)? >= 0.0 { Ok(v) } else { Err(self.err(key, format!("must be >= 0, got {v}"))) }
     }
 
     /// `lo < v < hi` (open) or `lo < v <= hi` (half-open).
@@ -164,7 +148,10 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
             (None, Some(b)) => {
                 Ok(c.positive(&format!("{key}.times_e"), b)? * material.youngs_modulus * material.thickness)
             }
-            _ => Err(c.err(key, "give exactly one of `value` (N/m per end spring) or `times_e` (k = times_e * E * thickness)")),
+            _ => Err(c.err(
+                key,
+                "give exactly one of `value` (N/m per end spring) or `times_e` (k = times_e * E * thickness)",
+            )),
         }
     };
     let i = &raw.interface;
@@ -201,7 +188,10 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
                     return Err(c.err(key("tx"), "a traction boundary needs `tx`, `ty` or `pressure` (Pa)"));
                 }
                 let f = |s: &str, v: Option<f64>| c.finite(&key(s), v.unwrap_or(0.0));
-                (edge, BoundaryKind::Traction { t: [f("tx", *tx)?, f("ty", *ty)?], pressure: f("pressure", *pressure)? })
+                (
+                    edge,
+                    BoundaryKind::Traction { t: [f("tx", *tx)?, f("ty", *ty)?], pressure: f("pressure", *pressure)? },
+                )
             }
         };
         if let MeshSource::Generated(_) = mesh
@@ -232,7 +222,9 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
     let unstable_dt = match t.unstable_dt.as_deref() {
         None | Some("error") => UnstableDt::Error,
         Some("clamp") => UnstableDt::Clamp,
-        Some(other) => return Err(c.err("time.unstable_dt", format!("must be \"error\" or \"clamp\", got \"{other}\""))),
+        Some(other) => {
+            return Err(c.err("time.unstable_dt", format!("must be \"error\" or \"clamp\", got \"{other}\"")));
+        }
     };
     let time = TimeControl {
         steps: t.steps,

@@ -29,7 +29,8 @@ fn default_scene_writes_paraview_history_and_summary() {
     let header = history.lines().next().unwrap();
     assert!(header.starts_with("step,time,kinetic_energy,unbalanced_ratio,bottom_ux"), "{header}");
     assert_eq!(history.lines().count(), 1 + 21, "rows at steps 0, 10, ..., 200");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["steps"], 200);
     assert_eq!(summary["stop"], "Steps");
     std::fs::remove_dir_all(&out).unwrap();

@@ -10,8 +10,10 @@ use fdem::scene::{Flaw, Material, Plane, Specimen, Springs};
 #[test]
 fn rigid_motion_gives_no_force() {
     let flaw = Flaw { center: [0.05, 0.1], length: 0.03, angle: 45f64.to_radians(), width: 0.0 };
-    let mesh = specimen(&Specimen { width: 0.1, height: 0.2, element_size: 0.01, min_angle: 25.0, flaws: vec![flaw] }).unwrap();
-    let mat = Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
+    let mesh = specimen(&Specimen { width: 0.1, height: 0.2, element_size: 0.01, min_angle: 25.0, flaws: vec![flaw] })
+        .unwrap();
+    let mat =
+        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
     let springs = Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2 };
     // Force scale: a strain of 1 on one element edge, E t h.
     let scale = mat.youngs_modulus * mat.thickness * 0.01;
@@ -24,7 +26,14 @@ fn rigid_motion_gives_no_force() {
         }
         sim.step().unwrap();
         let fmax = sim.model.nodes.force.iter().flatten().fold(0.0f64, |m, f| m.max(f.abs()));
-        let imax = sim.model.interfaces.normal.iter().chain(&sim.model.interfaces.shear).flatten().fold(0.0f64, |m, f| m.max(f.abs()));
+        let imax = sim
+            .model
+            .interfaces
+            .normal
+            .iter()
+            .chain(&sim.model.interfaces.shear)
+            .flatten()
+            .fold(0.0f64, |m, f| m.max(f.abs()));
         let smax = sim.model.elements.stress.iter().flatten().fold(0.0f64, |m, f| m.max(f.abs()));
         println!("rotation {deg} deg: max node force {fmax:.2e} N, interface force {imax:.2e} N, stress {smax:.2e} Pa");
         // Round-off only: positions of order 1 m carry errors of 1e-16 m.

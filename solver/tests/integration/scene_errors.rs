@@ -1,1 +1,499 @@
-//! placeholder
+//! Bad scene files: every kind of mistake gives an `Err` (never a panic)
+//! whose message names the file, the key and the reason.
+//!
+//! Each test starts from [`BASE`], a small valid scene modelled on the
+//! embedded `single-flaw.toml` (coarser, `element_size = 0.01`, so meshing
+//! takes milliseconds), changes one thing, and checks the exact
+//! [`SceneError`] variant and the fragments of its message. Mistakes that
+//! only show on the mesh (conflicting velocities at a corner, an unstable
+//! `time.dt`, a missing or unknown gmsh file or edge group) go through
+//! [`fdem::run::build`]; the rest through [`Scene::from_toml`] alone.
+//! [`base_scene_validates_and_builds`] makes sure the base is valid, so the
+//! other tests fail for the reason they name.
+
+use std::path::{Path, PathBuf};
+
+use fdem::error::{MeshError, SceneError};
+use fdem::run::build;
+use fdem::scene::MeshSource;
+use fdem::{Scene, Simulation};
+
+/// The name given to every scene text, which every error must repeat.
+const ORIGIN: &str = "bad.toml";
+
+/// A small valid scene: `single-flaw.toml` with `element_size = 0.01`
+/// (about 700 triangles) and 100 steps.
+const BASE: &str = r#"name = "base"
+description = "single-flaw, coarse"
+
+[geometry]
+width = 0.1
+height = 0.2
+element_size = 0.01
+min_angle = 25.0
+
+[[geometry.flaw]]
+center = [0.05, 0.1]
+length = 0.03
+angle = 45.0
+
+[material]
+youngs_modulus = 20e9
+poisson_ratio = 0.25
+density = 2700.0
+thickness = 0.1
+plane = "strain"
+
+[interface]
+normal_stiffness = { value = 100e9 }
+shear_stiffness = { value = 100e9 }
+tensile_strength = 20e3
+cohesion = 100e3
+friction = 0.2
+
+[[boundary]]
+edge = "bottom"
+kind = "roller"
+fix = "y"
+
+[[boundary]]
+edge = "top"
+kind = "velocity"
+vy = -1e-5
+
+[damping]
+alpha = 0.8
+
+[time]
+steps = 100
+safety = 0.9
+density_scale = 1e6
+"#;
+
+/// The `[geometry]` section of [`BASE`] with its flaw, to swap for `[gmsh]`.
+const GEOMETRY: &str = r#"[geometry]
+width = 0.1
+height = 0.2
+element_size = 0.01
+min_angle = 25.0
+
+[[geometry.flaw]]
+center = [0.05, 0.1]
+length = 0.03
+angle = 45.0
+"#;
+
+/// The unit square in gmsh MSH 4.1: two counter-clockwise triangles,
+/// physical curves `bottom`, `right`, `top`, `left` and the surface `rock`.
+const SQUARE_MSH: &str = "$MeshFormat
+4.1 0 8
+$EndMeshFormat
+$PhysicalNames
+5
+1 1 \"bottom\"
+1 2 \"right\"
+1 3 \"top\"
+1 4 \"left\"
+2 5 \"rock\"
+$EndPhysicalNames
+$Entities
+4 4 1 0
+1 0 0 0 0
+2 1 0 0 0
+3 1 1 0 0
+4 0 1 0 0
+1 0 0 0 1 0 0 1 1 2 1 -2
+2 1 0 0 1 1 0 1 2 2 2 -3
+3 0 1 0 1 1 0 1 3 2 3 -4
+4 0 0 0 0 1 0 1 4 2 4 -1
+1 0 0 0 1 1 0 1 5 4 1 2 3 4
+$EndEntities
+$Nodes
+1 4 1 4
+2 1 0 4
+1
+2
+3
+4
+0 0 0
+1 0 0
+1 1 0
+0 1 0
+$EndNodes
+$Elements
+5 6 1 6
+1 1 1 1
+1 1 2
+1 2 1 1
+2 2 3
+1 3 1 1
+3 3 4
+1 4 1 1
+4 4 1
+2 1 2 2
+5 1 2 3
+6 1 3 4
+$EndElements
+";
+
+/// Parse and validate scene text, relative paths from the current folder.
+fn load(text: &str) -> Result<Scene, SceneError> {
+    Scene::from_toml(text, ORIGIN, Path::new("."))
+}
+
+/// [`BASE`] with the one occurrence of `from` replaced by `to`.
+fn edited(from: &str, to: &str) -> String {
+    assert_eq!(BASE.matches(from).count(), 1, "`{from}` must occur exactly once in BASE");
+    BASE.replacen(from, to, 1)
+}
+
+/// The 1-based number of the first line of `text` that contains `needle`.
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap_or_else(|| panic!("`{needle}` not in the scene text")) + 1
+}
+
+/// The stability limit of the base scene's mesh, s.
+fn base_limit() -> f64 {
+    let scene = load(BASE).expect("the base scene is valid");
+    let (_, sim) = build(&scene).unwrap_or_else(|e| panic!("the base scene builds: {e}"));
+    sim.params.dt_limit
+}
+
+/// Validate and build; the error of whichever stage fails.
+fn load_and_build(text: &str) -> Result<Simulation, SceneError> {
+    let scene = load(text)?;
+    build(&scene).map(|(_, sim)| sim)
+}
+
+/// Expect a TOML parser error naming `ORIGIN`, the line `line` and every
+/// fragment; returns the message.
+fn assert_parse(result: Result<Scene, SceneError>, line: usize, fragments: &[&str]) -> String {
+    let err = match result {
+        Err(e) => e,
+        Ok(s) => panic!("expected a parse error, the scene validated: {s:?}"),
+    };
+    let shown = err.to_string();
+    match &err {
+        SceneError::Parse { file, message } => {
+            assert_eq!(file, ORIGIN, "{shown}");
+            assert!(message.contains(&format!("line {line},")), "no `line {line}` in: {shown}");
+            for f in fragments {
+                assert!(message.contains(f), "no `{f}` in: {shown}");
+            }
+        }
+        other => panic!("expected SceneError::Parse, got {other:?}"),
+    }
+    assert!(shown.starts_with(&format!("{ORIGIN}: TOML parse error at line {line},")), "{shown}");
+    shown
+}
+
+/// Expect a range or consistency error for `key` whose reason holds every
+/// fragment; returns the message.
+fn assert_invalid<T: std::fmt::Debug>(result: Result<T, SceneError>, key: &str, fragments: &[&str]) -> String {
+    let err = match result {
+        Err(e) => e,
+        Ok(v) => panic!("expected an error for `{key}`, got Ok: {v:?}"),
+    };
+    let shown = err.to_string();
+    match &err {
+        SceneError::Invalid { file, key: k, reason } => {
+            assert_eq!(file, ORIGIN, "{shown}");
+            assert_eq!(k, key, "{shown}");
+            for f in fragments {
+                assert!(reason.contains(f), "no `{f}` in: {shown}");
+            }
+        }
+        other => panic!("expected SceneError::Invalid for `{key}`, got {other:?}"),
+    }
+    assert!(shown.starts_with(&format!("{ORIGIN}: key `{key}`: ")), "{shown}");
+    shown
+}
+
+/// Write [`SQUARE_MSH`] into a fresh folder of the test target's scratch
+/// space and return the folder.
+fn square_mesh_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scene_errors").join(name);
+    std::fs::create_dir_all(&dir).expect("create the scratch folder");
+    std::fs::write(dir.join("square.msh"), SQUARE_MSH).expect("write the mesh file");
+    dir
+}
+
+#[test]
+fn base_scene_validates_and_builds() {
+    let scene = load(BASE).unwrap_or_else(|e| panic!("the base scene must validate: {e}"));
+    assert_eq!(scene.origin, ORIGIN);
+    match &scene.mesh {
+        MeshSource::Generated(s) => {
+            assert_eq!((s.width, s.height, s.element_size), (0.1, 0.2, 0.01));
+            assert_eq!(s.flaws.len(), 1);
+        }
+        other => panic!("expected the built-in specimen, got {other:?}"),
+    }
+    assert_eq!(scene.boundaries.len(), 2);
+    assert_eq!(scene.time.dt, None);
+
+    let (mesh, sim) = build(&scene).unwrap_or_else(|e| panic!("the base scene must build: {e}"));
+    assert!(!mesh.triangles.is_empty());
+    assert!(mesh.triangles.len() < 5_000, "element_size 0.01 should give a small mesh");
+    let names: Vec<&str> = mesh.groups.iter().map(|g| g.name.as_str()).collect();
+    for edge in ["bottom", "right", "top", "left"] {
+        assert!(names.contains(&edge), "no edge group `{edge}` in {names:?}");
+    }
+    assert!(sim.params.dt_limit.is_finite() && sim.params.dt_limit > 0.0);
+    assert_eq!(sim.params.dt, 0.9 * sim.params.dt_limit);
+}
+
+#[test]
+fn toml_syntax_error_names_the_line() {
+    let text = edited("density = 2700.0", "density 2700.0");
+    let line = line_of(&text, "density 2700.0");
+    assert_parse(load(&text), line, &["density 2700.0", "expected `=`"]);
+}
+
+#[test]
+fn misspelt_key_is_an_unknown_field() {
+    let text = edited("youngs_modulus = 20e9", "youngs_modulos = 20e9");
+    let line = line_of(&text, "youngs_modulos");
+    assert_parse(load(&text), line, &["unknown field `youngs_modulos`", "expected one of `youngs_modulus`"]);
+}
+
+#[test]
+fn missing_density_is_a_missing_field() {
+    let text = edited("density = 2700.0\n", "");
+    // The parser points at the table that lacks the key.
+    let line = line_of(&text, "[material]");
+    assert_parse(load(&text), line, &["[material]", "missing field `density`"]);
+}
+
+#[test]
+fn string_for_a_number_is_a_wrong_type() {
+    let text = edited("width = 0.1", "width = \"wide\"");
+    let line = line_of(&text, "width = \"wide\"");
+    assert_parse(load(&text), line, &["width = \"wide\"", "invalid type: string \"wide\", expected f64"]);
+}
+
+#[test]
+fn zero_youngs_modulus() {
+    let text = edited("youngs_modulus = 20e9", "youngs_modulus = 0.0");
+    assert_invalid(load(&text), "material.youngs_modulus", &["must be > 0, got 0"]);
+}
+
+#[test]
+fn negative_youngs_modulus() {
+    let text = edited("youngs_modulus = 20e9", "youngs_modulus = -20e9");
+    assert_invalid(load(&text), "material.youngs_modulus", &["must be > 0, got -20000000000"]);
+}
+
+#[test]
+fn infinite_youngs_modulus() {
+    let text = edited("youngs_modulus = 20e9", "youngs_modulus = inf");
+    assert_invalid(load(&text), "material.youngs_modulus", &["must be a finite number, got inf"]);
+}
+
+#[test]
+fn poisson_ratio_of_one_half() {
+    let text = edited("poisson_ratio = 0.25", "poisson_ratio = 0.5");
+    assert_invalid(load(&text), "material.poisson_ratio", &["must lie in (-1, 0.5)", "got 0.5"]);
+}
+
+#[test]
+fn poisson_ratio_below_minus_one() {
+    let text = edited("poisson_ratio = 0.25", "poisson_ratio = -1.2");
+    assert_invalid(load(&text), "material.poisson_ratio", &["must lie in (-1, 0.5)", "got -1.2"]);
+}
+
+#[test]
+fn unknown_plane() {
+    let text = edited("plane = \"strain\"", "plane = \"3d\"");
+    assert_invalid(load(&text), "material.plane", &["must be \"strain\" or \"stress\"", "got \"3d\""]);
+}
+
+#[test]
+fn flaw_reaching_outside_the_specimen() {
+    // A 3 cm flaw at 45 degrees centred 1 cm from the right edge: its upper
+    // tip is at (0.1006, 0.1106).
+    let text = edited("center = [0.05, 0.1]", "center = [0.09, 0.1]");
+    assert_invalid(
+        load(&text),
+        "geometry.flaw[0]",
+        &["reaches (0.1006, 0.1106)", "outside the specimen (0, 0.1) x (0, 0.2)", "strictly inside"],
+    );
+}
+
+#[test]
+fn two_flaws_crossing() {
+    let second = "[[geometry.flaw]]\ncenter = [0.05, 0.1]\nlength = 0.03\nangle = -45.0\n\n[material]";
+    let text = edited("[material]", second);
+    assert_invalid(
+        load(&text),
+        "geometry.flaw[1]",
+        &["crosses or touches geometry.flaw[0]", "quarter element size, 2.500e-3 m"],
+    );
+}
+
+#[test]
+fn element_size_too_small() {
+    let text = edited("element_size = 0.01", "element_size = 1e-5");
+    assert_invalid(
+        load(&text),
+        "geometry.element_size",
+        &["must lie in [9.611e-5, 1.000e-1] m", "at most 5e6 elements", "got 0.00001"],
+    );
+}
+
+#[test]
+fn both_geometry_and_gmsh() {
+    let text = format!("{BASE}\n[gmsh]\nfile = \"specimen.msh\"\n");
+    assert_invalid(load(&text), "geometry / gmsh", &["give either [geometry] or [gmsh], not both"]);
+}
+
+#[test]
+fn neither_geometry_nor_gmsh() {
+    let text = edited(GEOMETRY, "");
+    assert_invalid(load(&text), "geometry / gmsh", &["missing", "[geometry] section", "[gmsh] section"]);
+}
+
+#[test]
+fn unknown_boundary_kind() {
+    let text = edited("kind = \"roller\"", "kind = \"fixd\"");
+    let line = line_of(&text, "kind = \"fixd\"");
+    assert_parse(
+        load(&text),
+        line,
+        &["unknown variant `fixd`", "expected one of `fixed`, `roller`, `velocity`, `traction`"],
+    );
+}
+
+#[test]
+fn unknown_roller_axis() {
+    let text = edited("fix = \"y\"", "fix = \"z\"");
+    assert_invalid(load(&text), "boundary[0].fix", &["must be \"x\" or \"y\"", "got \"z\""]);
+}
+
+#[test]
+fn boundary_edge_not_on_the_builtin_specimen() {
+    let text = edited("edge = \"top\"", "edge = \"side\"");
+    assert_invalid(
+        load(&text),
+        "boundary[1].edge",
+        &["edges \"bottom\", \"right\", \"top\", \"left\"", "got \"side\""],
+    );
+}
+
+#[test]
+fn velocity_boundary_without_components() {
+    let text = edited("vy = -1e-5\n", "");
+    assert_invalid(load(&text), "boundary[1].vx", &["a velocity boundary needs `vx`, `vy` or both"]);
+}
+
+#[test]
+fn stiffness_with_both_value_and_times_e() {
+    let text = edited("normal_stiffness = { value = 100e9 }", "normal_stiffness = { value = 100e9, times_e = 50.0 }");
+    assert_invalid(load(&text), "interface.normal_stiffness", &["give exactly one of `value`", "or `times_e`"]);
+}
+
+#[test]
+fn damping_alpha_above_one() {
+    let text = edited("alpha = 0.8", "alpha = 1.5");
+    assert_invalid(load(&text), "damping.alpha", &["must lie in [0, 1), got 1.5"]);
+}
+
+#[test]
+fn zero_time_steps() {
+    let text = edited("steps = 100", "steps = 0");
+    assert_invalid(load(&text), "time.steps", &["must lie in [1, 1e10], got 0"]);
+}
+
+#[test]
+fn unknown_unstable_dt_policy() {
+    let text = edited("steps = 100", "steps = 100\nunstable_dt = \"ignore\"");
+    assert_invalid(load(&text), "time.unstable_dt", &["must be \"error\" or \"clamp\"", "got \"ignore\""]);
+}
+
+#[test]
+fn zero_output_interval() {
+    let text = format!("{BASE}\n[output]\nevery = 0\n");
+    assert_invalid(load(&text), "output.every", &["must be >= 1"]);
+}
+
+#[test]
+fn conflicting_velocities_where_two_edges_meet() {
+    let right = "[[boundary]]\nedge = \"right\"\nkind = \"velocity\"\nvy = 1e-5\n\n[damping]";
+    let text = edited("[damping]", right);
+    let scene = load(&text).unwrap_or_else(|e| panic!("the conflict shows only on the mesh: {e}"));
+    let shown = assert_invalid(
+        build(&scene).map(|(_, sim)| sim),
+        "boundary[2]",
+        &["prescribes the y velocity 0.00001 m/s", "the two edges meet there"],
+    );
+    // The right edge meets the bottom roller (vy = 0) at (0.1, 0) and the
+    // top platen (vy = -1e-5) at (0.1, 0.2): whichever corner comes first,
+    // the message names that boundary, its velocity and the corner.
+    let bottom = "boundary[0] already holds at 0 m/s (at (0.1000, 0.0000))";
+    let top = "boundary[1] already holds at -0.00001 m/s (at (0.1000, 0.2000))";
+    assert!(shown.contains(bottom) || shown.contains(top), "{shown}");
+}
+
+#[test]
+fn dt_above_the_stability_limit() {
+    let limit = base_limit();
+    let text = edited("steps = 100", "steps = 100\ndt = 1.0");
+    let scene = load(&text).unwrap_or_else(|e| panic!("the step is checked only on the mesh: {e}"));
+    assert_eq!(scene.time.dt, Some(1.0));
+    let stated = format!("above the stability limit {limit:e} s");
+    let advice = format!("use at most {limit:e} s");
+    assert_invalid(build(&scene).map(|(_, sim)| sim), "time.dt", &["1e0 s", &stated, &advice]);
+
+    // A step below the limit is taken as given.
+    let half = 0.5 * limit;
+    let text = edited("steps = 100", &format!("steps = 100\ndt = {half:e}"));
+    let sim = load_and_build(&text).unwrap_or_else(|e| panic!("dt = {half:e} is stable: {e}"));
+    assert_eq!(sim.params.dt, half);
+}
+
+#[test]
+fn dt_above_the_stability_limit_clamped() {
+    let text = edited("steps = 100", "steps = 100\ndt = 1.0\nunstable_dt = \"clamp\"");
+    let sim = load_and_build(&text).unwrap_or_else(|e| panic!("`clamp` must accept the scene: {e}"));
+    let p = sim.params;
+    assert!(p.dt > 0.0 && p.dt <= p.dt_limit, "dt {:e} s, limit {:e} s", p.dt, p.dt_limit);
+    assert_eq!(p.dt_limit, base_limit());
+}
+
+#[test]
+fn gmsh_file_missing() {
+    let text = edited(GEOMETRY, "[gmsh]\nfile = \"no-such-mesh.msh\"\n");
+    let scene = load(&text).unwrap_or_else(|e| panic!("the file is read only when meshing: {e}"));
+    let err = match build(&scene) {
+        Err(e) => e,
+        Ok(_) => panic!("a missing mesh file must be an error"),
+    };
+    let shown = err.to_string();
+    match &err {
+        SceneError::Mesh { file, source: MeshError::Read { file: mesh_file, .. } } => {
+            assert_eq!(file, ORIGIN);
+            assert_eq!(mesh_file, &Path::new(".").join("no-such-mesh.msh"));
+        }
+        other => panic!("expected SceneError::Mesh with a read error, got {other:?}"),
+    }
+    assert!(shown.starts_with(&format!("{ORIGIN}: cannot read mesh file ")), "{shown}");
+    assert!(shown.contains("no-such-mesh.msh"), "{shown}");
+}
+
+#[test]
+fn gmsh_boundary_edge_not_in_the_mesh() {
+    let dir = square_mesh_dir("unknown-edge");
+    let gmsh = edited(GEOMETRY, "[gmsh]\nfile = \"square.msh\"\n");
+    // The same scene with the mesh's own group names builds.
+    let scene = Scene::from_toml(&gmsh, ORIGIN, &dir).unwrap_or_else(|e| panic!("gmsh base validates: {e}"));
+    build(&scene).unwrap_or_else(|e| panic!("gmsh base builds: {e}"));
+
+    let text = gmsh.replacen("edge = \"top\"", "edge = \"side\"", 1);
+    // Only the mesh knows its edge groups: validation passes, building fails.
+    let scene = Scene::from_toml(&text, ORIGIN, &dir).unwrap_or_else(|e| panic!("{e}"));
+    assert_invalid(
+        build(&scene).map(|(_, sim)| sim),
+        "boundary[1].edge",
+        &["the mesh has no edge group \"side\"", "[\"bottom\", \"right\", \"top\", \"left\"]"],
+    );
+}

@@ -21,7 +21,8 @@ use fdem_verification::{material, prescribe, relax, simulation};
 /// Largest deviation of any element stress component from `D sym(A)`,
 /// relative to the largest exact component.
 fn patch_spread(beta: f64) -> (f64, usize) {
-    let mesh = specimen(&Specimen { width: 1.0, height: 0.8, element_size: 0.15, min_angle: 25.0, flaws: vec![] }).unwrap();
+    let mesh =
+        specimen(&Specimen { width: 1.0, height: 0.8, element_size: 0.15, min_angle: 25.0, flaws: vec![] }).unwrap();
     let m = material(0.3, Plane::Stress);
     let mut sim = simulation(&mesh, &m, beta, 0.8);
     let a = [[1.0e-4, 0.4e-4], [-0.2e-4, -0.5e-4]];
