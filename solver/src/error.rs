@@ -63,7 +63,7 @@ pub enum SolverError {
     Diverged { step: u64, element: u32, node: u32, what: String, dt: f64, dt_stable: f64 },
     /// A user-given time step above the computed stability limit.
     #[error(
-        "key `time.dt`: the time step {dt:e} s is above the stability limit {limit:e} s of this mesh; use at most {limit:e} s, or leave `time.dt` out for the automatic step"
+        "the time step {dt:.4e} s is above the stability limit {limit:.4e} s of this mesh; use at most {limit:.4e} s, leave `time.dt` out for the automatic step, or set `time.unstable_dt = \"clamp\"`"
     )]
     UnstableTimeStep { dt: f64, limit: f64 },
     /// An element turned inside out.

@@ -80,6 +80,8 @@ impl Simulation {
         let mut sim =
             Simulation::from_model(model, &scene.material, &scene.springs, scene.damping, scene.time.density_scale);
         let err = |key: String, reason: String| SceneError::Invalid { file: scene.origin.clone(), key, reason };
+        // Which boundary set each constrained component, for conflict messages.
+        let mut owner = vec![[usize::MAX; 2]; sim.model.nodes.len()];
         for (k, b) in scene.boundaries.iter().enumerate() {
             let Some(gi) = sim.model.groups.iter().position(|g| g.name == b.edge) else {
                 let names: Vec<&str> = sim.model.groups.iter().map(|g| g.name.as_str()).collect();
@@ -118,16 +120,7 @@ impl Simulation {
                 for (c, val) in comps.iter().enumerate() {
                     let Some(v) = *val else { continue };
                     if nodes.fixed[i] & (1 << c) != 0 && nodes.vel_bc[i][c] != v {
-                        let prior = scene.boundaries[..k]
-                            .iter()
-                            .position(|o| {
-                                sim.model
-                                    .groups
-                                    .iter()
-                                    .find(|g| g.name == o.edge)
-                                    .is_some_and(|g| g.nodes.binary_search(&node).is_ok())
-                            })
-                            .unwrap_or(0);
+                        let prior = owner[i][c];
                         return Err(err(
                             format!("boundary[{k}]"),
                             format!(
@@ -141,6 +134,7 @@ impl Simulation {
                     }
                     nodes.fixed[i] |= 1 << c;
                     nodes.vel_bc[i][c] = v;
+                    owner[i][c] = k;
                 }
             }
         }

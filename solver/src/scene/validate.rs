@@ -14,6 +14,11 @@ use crate::geometry::segment_distance;
 /// state); a larger `element_size` ratio is refused before meshing.
 pub const MAX_GENERATED_ELEMENTS: f64 = 5.0e6;
 
+/// A number as a person reads it: plain in [1e-3, 1e6), else exponential.
+fn num(v: f64) -> String {
+    if v == 0.0 || (v.abs() >= 1e-3 && v.abs() < 1e6) { format!("{v}") } else { format!("{v:e}") }
+}
+
 struct Check<'a> {
     origin: &'a str,
 }
@@ -24,15 +29,15 @@ impl Check<'_> {
     }
 
     fn finite(&self, key: &str, v: f64) -> Result<f64, SceneError> {
-        if v.is_finite() { Ok(v) } else { Err(self.err(key, format!("must be a finite number, got {v}"))) }
+        if v.is_finite() { Ok(v) } else { Err(self.err(key, format!("must be a finite number, got {}", num(v)))) }
     }
 
     fn positive(&self, key: &str, v: f64) -> Result<f64, SceneError> {
-        if self.finite(key, v)? > 0.0 { Ok(v) } else { Err(self.err(key, format!("must be > 0, got {v}"))) }
+        if self.finite(key, v)? > 0.0 { Ok(v) } else { Err(self.err(key, format!("must be > 0, got {}", num(v)))) }
     }
 
     fn non_negative(&self, key: &str, v: f64) -> Result<f64, SceneError> {
-        if self.finite(key, v)? >= 0.0 { Ok(v) } else { Err(self.err(key, format!("must be >= 0, got {v}"))) }
+        if self.finite(key, v)? >= 0.0 { Ok(v) } else { Err(self.err(key, format!("must be >= 0, got {}", num(v)))) }
     }
 
     /// `lo < v < hi` (open) or `lo < v <= hi` (half-open).
@@ -42,7 +47,7 @@ impl Check<'_> {
             Ok(v)
         } else {
             let close = if hi_closed { ']' } else { ')' };
-            Err(self.err(key, format!("must lie in ({lo}, {hi}{close}, got {v}")))
+            Err(self.err(key, format!("must lie in ({lo}, {hi}{close}, got {}", num(v))))
         }
     }
 }
@@ -83,19 +88,44 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
                 let key = |k: &str| format!("geometry.flaw[{i}].{k}");
                 let center = [c.finite(&key("center"), f.center[0])?, c.finite(&key("center"), f.center[1])?];
                 let length = c.positive(&key("length"), f.length)?;
+                if length < h {
+                    return Err(c.err(
+                        key("length"),
+                        format!(
+                            "must be at least the element size {} m (a flaw needs one element edge), got {}",
+                            num(h),
+                            num(length)
+                        ),
+                    ));
+                }
                 let angle = c.finite(&key("angle"), f.angle)?.to_radians();
                 let fw = c.non_negative(&key("width"), f.width.unwrap_or(0.0))?;
                 if fw >= length {
-                    return Err(c.err(key("width"), format!("must be below the flaw length {length}, got {fw}")));
+                    return Err(
+                        c.err(key("width"), format!("must be below the flaw length {}, got {}", num(length), num(fw)))
+                    );
+                }
+                if fw > 0.0 && fw < 0.1 * h {
+                    return Err(c.err(
+                        key("width"),
+                        format!(
+                            "a slot must be at least a tenth of the element size ({} m) wide, or 0 for a slit; got {}",
+                            num(0.1 * h),
+                            num(fw)
+                        ),
+                    ));
                 }
                 let flaw = Flaw { center, length, angle, width: fw };
                 for p in flaw.outline() {
-                    if !(p[0] > 0.0 && p[0] < width && p[1] > 0.0 && p[1] < height) {
+                    let margin = 0.25 * h;
+                    if !(p[0] > margin && p[0] < width - margin && p[1] > margin && p[1] < height - margin) {
                         return Err(c.err(
                             format!("geometry.flaw[{i}]"),
                             format!(
-                                "the flaw reaches ({:.4}, {:.4}), outside the specimen (0, {width}) x (0, {height}); it must lie strictly inside",
-                                p[0], p[1]
+                                "the flaw reaches ({:.4}, {:.4}), outside the specimen (0, {width}) x (0, {height}) or within a quarter element size ({} m) of its edge",
+                                p[0],
+                                p[1],
+                                num(margin)
                             ),
                         ));
                     }

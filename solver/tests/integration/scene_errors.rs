@@ -281,7 +281,7 @@ fn zero_youngs_modulus() {
 #[test]
 fn negative_youngs_modulus() {
     let text = edited("youngs_modulus = 20e9", "youngs_modulus = -20e9");
-    assert_invalid(load(&text), "material.youngs_modulus", &["must be > 0, got -20000000000"]);
+    assert_invalid(load(&text), "material.youngs_modulus", &["must be > 0, got -2e10"]);
 }
 
 #[test]
@@ -316,7 +316,11 @@ fn flaw_reaching_outside_the_specimen() {
     assert_invalid(
         load(&text),
         "geometry.flaw[0]",
-        &["reaches (0.1006, 0.1106)", "outside the specimen (0, 0.1) x (0, 0.2)", "strictly inside"],
+        &[
+            "reaches (0.1006, 0.1106)",
+            "outside the specimen (0, 0.1) x (0, 0.2)",
+            "within a quarter element size (0.0025 m) of its edge",
+        ],
     );
 }
 
@@ -440,9 +444,9 @@ fn dt_above_the_stability_limit() {
     let text = edited("steps = 100", "steps = 100\ndt = 1.0");
     let scene = load(&text).unwrap_or_else(|e| panic!("the step is checked only on the mesh: {e}"));
     assert_eq!(scene.time.dt, Some(1.0));
-    let stated = format!("above the stability limit {limit:e} s");
-    let advice = format!("use at most {limit:e} s");
-    assert_invalid(build(&scene).map(|(_, sim)| sim), "time.dt", &["1e0 s", &stated, &advice]);
+    let stated = format!("above the stability limit {limit:.4e} s");
+    let advice = format!("use at most {limit:.4e} s");
+    assert_invalid(build(&scene).map(|(_, sim)| sim), "time.dt", &["time step 1.0000e0 s", &stated, &advice]);
 
     // A step below the limit is taken as given.
     let half = 0.5 * limit;
@@ -496,4 +500,23 @@ fn gmsh_boundary_edge_not_in_the_mesh() {
         "boundary[1].edge",
         &["the mesh has no edge group \"side\"", "[\"bottom\", \"right\", \"top\", \"left\"]"],
     );
+}
+
+#[test]
+fn flaw_shorter_than_an_element() {
+    let text = edited("length = 0.03", "length = 1e-9");
+    assert_invalid(load(&text), "geometry.flaw[0].length", &["at least the element size 0.01 m", "got 1e-9"]);
+}
+
+#[test]
+fn slot_thinner_than_a_tenth_of_an_element() {
+    let text = edited("angle = 45.0", "angle = 45.0\nwidth = 1e-9");
+    assert_invalid(load(&text), "geometry.flaw[0].width", &["at least a tenth of the element size", "got 1e-9"]);
+}
+
+#[test]
+fn dt_error_names_its_key_once() {
+    let text = edited("steps = 100", "steps = 100\ndt = 1.0");
+    let msg = build(&load(&text).unwrap()).map(|_| ()).unwrap_err().to_string();
+    assert_eq!(msg.matches("key `time.dt`").count(), 1, "{msg}");
 }
