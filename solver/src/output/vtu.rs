@@ -45,18 +45,20 @@ fn int_array<W: Write>(w: &mut W, name: &str, ty: &str, values: impl Iterator<It
     writeln!(w, "\n        </DataArray>")
 }
 
+/// The XML prologue of an unstructured grid with one piece.
+fn begin_piece<W: Write>(w: &mut W, points: usize, cells: usize) -> std::io::Result<()> {
+    writeln!(w, r#"<?xml version="1.0"?>"#)?;
+    writeln!(w, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#)?;
+    writeln!(w, "  <UnstructuredGrid>")?;
+    writeln!(w, r#"    <Piece NumberOfPoints="{points}" NumberOfCells="{cells}">"#)
+}
+
 /// Write the element frame of the current state.
 pub fn write_elements(sim: &Simulation, path: &Path) -> Result<(), SolverError> {
     let m = &sim.model;
     let (np, ne) = (m.nodes.len(), m.elements.len());
     write_atomic(path, |w| {
-        writeln!(w, r#"<?xml version="1.0"?>"#)?;
-        writeln!(
-            w,
-            r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#
-        )?;
-        writeln!(w, "  <UnstructuredGrid>")?;
-        writeln!(w, r#"    <Piece NumberOfPoints="{np}" NumberOfCells="{ne}">"#)?;
+        begin_piece(w, np, ne)?;
         writeln!(w, "      <Points>")?;
         data_array(w, "Points", 3, m.nodes.pos.iter().flat_map(|p| [p[0], p[1], 0.0]))?;
         writeln!(w, "      </Points>")?;
@@ -97,13 +99,7 @@ pub fn write_interfaces(sim: &Simulation, path: &Path) -> Result<(), SolverError
         [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.0]
     };
     write_atomic(path, |w| {
-        writeln!(w, r#"<?xml version="1.0"?>"#)?;
-        writeln!(
-            w,
-            r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#
-        )?;
-        writeln!(w, "  <UnstructuredGrid>")?;
-        writeln!(w, r#"    <Piece NumberOfPoints="{}" NumberOfCells="{ni}">"#, 2 * ni)?;
+        begin_piece(w, 2 * ni, ni)?;
         writeln!(w, "      <Points>")?;
         data_array(
             w,

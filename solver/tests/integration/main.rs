@@ -5,3 +5,24 @@ mod cli;
 mod rigid_motion;
 mod scene_errors;
 mod timestep;
+
+/// The seed paper's rock specimen, shared by the tests: a 10 cm x 20 cm
+/// block with a 3 cm flaw at 45 degrees, E = 20 GPa, springs 100 GN/m.
+mod paper {
+    use fdem::mesh::ConformingMesh;
+    use fdem::mesh::generate::specimen;
+    use fdem::scene::{Flaw, Material, Plane, Specimen, Springs};
+
+    pub fn mesh(element_size: f64) -> ConformingMesh {
+        let flaw = Flaw { center: [0.05, 0.1], length: 0.03, angle: 45f64.to_radians(), width: 0.0 };
+        specimen(&Specimen { width: 0.1, height: 0.2, element_size, min_angle: 25.0, flaws: vec![flaw] }).unwrap()
+    }
+
+    pub fn material() -> Material {
+        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain }
+    }
+
+    pub fn springs() -> Springs {
+        Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2 }
+    }
+}

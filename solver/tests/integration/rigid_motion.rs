@@ -2,19 +2,15 @@
 //! must carry no element and no interface force: the corotational element
 //! and the current-configuration spring frame are objective.
 
+use crate::paper;
 use fdem::Simulation;
 use fdem::mesh::explode::explode;
-use fdem::mesh::generate::specimen;
-use fdem::scene::{Flaw, Material, Plane, Specimen, Springs};
 
 #[test]
 fn rigid_motion_gives_no_force() {
-    let flaw = Flaw { center: [0.05, 0.1], length: 0.03, angle: 45f64.to_radians(), width: 0.0 };
-    let mesh = specimen(&Specimen { width: 0.1, height: 0.2, element_size: 0.01, min_angle: 25.0, flaws: vec![flaw] })
-        .unwrap();
-    let mat =
-        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
-    let springs = Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2 };
+    let mesh = paper::mesh(0.01);
+    let mat = paper::material();
+    let springs = paper::springs();
     // Force scale: a strain of 1 on one element edge, E t h.
     let scale = mat.youngs_modulus * mat.thickness * 0.01;
     for &deg in &[0.0, 1e-3, 17.0, 45.0, 90.0] {

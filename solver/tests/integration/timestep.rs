@@ -10,19 +10,15 @@
 //! gives away. A run at twice the true limit must be stopped by the
 //! divergence check with an error naming the step and the element.
 
+use crate::paper;
 use fdem::Simulation;
 use fdem::SolverError;
 use fdem::mesh::explode::explode;
-use fdem::mesh::generate::specimen;
-use fdem::scene::{Flaw, Material, Plane, Specimen, Springs};
 
 fn setup() -> Simulation {
-    let flaw = Flaw { center: [0.05, 0.1], length: 0.03, angle: 45f64.to_radians(), width: 0.0 };
-    let mesh = specimen(&Specimen { width: 0.1, height: 0.2, element_size: 0.012, min_angle: 25.0, flaws: vec![flaw] })
-        .unwrap();
-    let mat =
-        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
-    let springs = Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2 };
+    let mesh = paper::mesh(0.012);
+    let mat = paper::material();
+    let springs = paper::springs();
     let mut sim = Simulation::from_model(explode(&mesh), &mat, &springs, 0.0, 1.0);
     // Deterministic pseudo-random velocities of 1 mm/s.
     let mut state = 0x2545_f491_4f6c_dd1du64;
