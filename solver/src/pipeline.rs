@@ -6,19 +6,24 @@
 //!
 //! 1. external forces (tractions) start the unbalanced force;
 //! 2. element forces, corotational CST ([`crate::element::cst`]);
-//! 3. interface forces of the bonded springs ([`crate::interface::spring`]);
-//! 4. contact forces of broken interfaces (the fracture issue; a scene with
-//!    no broken interface costs nothing here);
+//! 3. interface forces of the bonded springs, and their breaking by
+//!    Mohr-Coulomb with a tension cut-off ([`crate::interface::spring`]);
+//!    a break activates both faces of its interface for contact;
+//! 4. contact forces of the active faces, semi-spring model
+//!    ([`crate::contact`]; a scene with no active face costs nothing here);
 //! 5. local damping and central-difference integration with the boundary
 //!    conditions ([`crate::dynamics`]), which also checks for divergence.
 //!
 //! No step allocates: every array is sized when the simulation is built.
 
+use crate::contact::semi_spring::{self, ContactParams};
+use crate::contact::{Contacts, broad_phase, edge_of};
 use crate::dynamics::integrate::integrate;
-use crate::dynamics::timestep::stable_step;
+use crate::dynamics::timestep::{nodal_limits, stable_step};
 use crate::element::cst;
 use crate::error::{SceneError, SolverError};
-use crate::interface::spring::{add_spring_forces, spring_energy};
+use crate::interface::Break;
+use crate::interface::spring::{Fracture, add_spring_forces, spring_energy};
 use crate::mesh::ConformingMesh;
 use crate::mesh::explode::explode;
 use crate::model::Model;
@@ -43,6 +48,15 @@ pub struct Params {
     pub dt_node: u32,
     /// A node that moves further than this (m) marks a diverged run.
     pub max_travel: f64,
+    /// Whether springs break (off for purely elastic problems).
+    pub fracture: bool,
+    /// Tensile strength and cohesion (Pa), friction coefficient.
+    pub tensile_strength: f64,
+    pub cohesion: f64,
+    pub friction: f64,
+    /// Margin by which the broad phase grows edge boxes, m (half the longest
+    /// reference edge).
+    pub contact_margin: f64,
 }
 
 /// Energies of the current state, J.
@@ -51,11 +65,13 @@ pub struct Energies {
     pub kinetic: f64,
     pub strain: f64,
     pub spring: f64,
+    /// Elastic energy in the contact penalty springs.
+    pub contact: f64,
 }
 
 impl Energies {
     pub fn total(&self) -> f64 {
-        self.kinetic + self.strain + self.spring
+        self.kinetic + self.strain + self.spring + self.contact
     }
 }
 
@@ -70,6 +86,15 @@ pub struct Simulation {
     pub time: f64,
     /// Kinetic energy at the last half step, J.
     pub kinetic: f64,
+    /// Contact state and buffers.
+    pub contacts: Contacts,
+    /// Every spring break so far, in order.
+    pub breaks: Vec<Break>,
+    /// The group whose load is recorded with each break (the first
+    /// velocity boundary), if any.
+    pub platen: Option<usize>,
+    /// Energy dissipated by friction so far, J.
+    pub friction_work: f64,
 }
 
 impl Simulation {
@@ -90,6 +115,9 @@ impl Simulation {
                     format!("the mesh has no edge group \"{}\"; it has {:?}", b.edge, names),
                 ));
             };
+            if matches!(b.kind, BoundaryKind::Velocity(_)) && sim.platen.is_none() {
+                sim.platen = Some(gi);
+            }
             let comps: [Option<f64>; 2] = match b.kind {
                 BoundaryKind::Fixed => [Some(0.0), Some(0.0)],
                 BoundaryKind::Roller(Axis::X) => [Some(0.0), None],
@@ -199,6 +227,15 @@ impl Simulation {
         // which acts as a stiffness up to (1 + alpha) times the elastic one.
         let dt_limit = dt_free / (1.0 + alpha).sqrt();
         let diameter = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
+        let mut contacts = Contacts::new(model.elements.len());
+        let ifs = &model.interfaces;
+        for i in 0..ifs.len() {
+            if ifs.flaw[i] != u32::MAX {
+                contacts.activate(edge_of(ifs.a[i][0], ifs.a[i][1]));
+                contacts.activate(edge_of(ifs.b[i][0], ifs.b[i][1]));
+            }
+        }
+        let longest = ifs.length.iter().fold(0.0f64, |m, &l| m.max(l));
         Simulation {
             model,
             params: Params {
@@ -211,11 +248,55 @@ impl Simulation {
                 dt_limit,
                 dt_node,
                 max_travel: 10.0 * diameter,
+                fracture: true,
+                tensile_strength: springs.tensile_strength,
+                cohesion: springs.cohesion,
+                friction: springs.friction,
+                contact_margin: 0.5 * longest.max(diameter * 1e-3),
             },
             step: 0,
             time: 0.0,
             kinetic: 0.0,
+            contacts,
+            breaks: Vec::new(),
+            platen: None,
+            friction_work: 0.0,
         }
+    }
+
+    /// Let every free face (an element edge on no interface: the outer
+    /// boundary of each body) take part in contact, for scenes of several
+    /// bodies that meet. The stable step is lowered to cover the contact
+    /// stiffness those faces may add (two semi-springs of `kn`, `ks` per
+    /// face at each of its nodes) and the step in use is kept at the same
+    /// fraction of the limit.
+    pub fn enable_boundary_contact(&mut self) {
+        let m = &self.model;
+        let mut side = vec![false; 3 * m.elements.len()];
+        for i in 0..m.interfaces.len() {
+            side[edge_of(m.interfaces.a[i][0], m.interfaces.a[i][1]) as usize] = true;
+            side[edge_of(m.interfaces.b[i][0], m.interfaces.b[i][1]) as usize] = true;
+        }
+        let p = self.params;
+        let spring = 2.0 * (p.kn.max(p.ks) + 0.5 * (p.kn - p.ks).abs());
+        let mut extra = vec![0.0; m.nodes.len()];
+        for (edge, &is_side) in side.iter().enumerate() {
+            if !is_side {
+                self.contacts.activate(edge as u32);
+                let (a, b) = semi_spring::edge_nodes(edge as u32);
+                extra[a as usize] += spring;
+                extra[b as usize] += spring;
+            }
+        }
+        let lim = nodal_limits(&self.model, p.lame, p.thickness, p.kn, p.ks);
+        let mut best = f64::INFINITY;
+        for (i, &d) in lim.iter().enumerate() {
+            let k = 4.0 * self.model.nodes.mass[i] / (d * d) + extra[i];
+            best = best.min(2.0 * (self.model.nodes.mass[i] / k).sqrt());
+        }
+        let limit = best / (1.0 + p.alpha).sqrt();
+        self.params.dt *= limit / p.dt_limit;
+        self.params.dt_limit = limit;
     }
 
     /// One time step; the stage order is the module's list.
@@ -247,9 +328,51 @@ impl Simulation {
             }
             return Err(SolverError::InvertedElement { element, step: self.step, ratio });
         }
-        // 3. Bonded interface springs.
-        add_spring_forces(&mut m.interfaces, &m.nodes.pos, p.kn, p.ks, &mut m.nodes.force);
-        // 4. Contact: no broken interface carries contact yet.
+        // 3. Bonded interface springs, and their breaking.
+        let fracture = Fracture {
+            tensile_strength: p.tensile_strength,
+            cohesion: p.cohesion,
+            friction: p.friction,
+            thickness: p.thickness,
+        };
+        let first_new = self.breaks.len();
+        add_spring_forces(
+            &mut m.interfaces,
+            &m.nodes.pos,
+            p.kn,
+            p.ks,
+            p.fracture.then_some(&fracture),
+            &mut m.nodes.force,
+            &mut self.breaks,
+        );
+        for b in &mut self.breaks[first_new..] {
+            let i = b.interface as usize;
+            let ifs = &m.interfaces;
+            b.step = self.step + 1;
+            b.time = self.time + p.dt;
+            b.pos = m.nodes.pos0[ifs.a[i][b.end as usize] as usize];
+            self.contacts.activate(edge_of(ifs.a[i][0], ifs.a[i][1]));
+            self.contacts.activate(edge_of(ifs.b[i][0], ifs.b[i][1]));
+        }
+        // 4. Contact of the active faces.
+        let c = &mut self.contacts;
+        if !c.active.is_empty() {
+            std::mem::swap(&mut c.list, &mut c.prev);
+            broad_phase::candidates(c.broad, &m.nodes.pos, &c.active, p.contact_margin, &mut c.scratch, &mut c.pairs);
+            semi_spring::detect(&m.nodes.pos, &c.active, &c.pairs, &mut c.list);
+            let cp = ContactParams { kn: p.kn, ks: p.ks, friction: p.friction, dt: p.dt };
+            self.friction_work +=
+                semi_spring::apply(&m.nodes.pos, &m.nodes.vel, &mut c.list, &c.prev, &cp, &mut m.nodes.force);
+        }
+        if first_new < self.breaks.len()
+            && let Some(g) = self.platen
+        {
+            let load = self.group_load(g).0[1];
+            for b in &mut self.breaks[first_new..] {
+                b.platen_load = load;
+            }
+        }
+        let m = &mut self.model;
         // 5. Damping and integration.
         let out = integrate(&mut m.nodes, p.dt, p.alpha, p.max_travel);
         self.step += 1;
@@ -289,7 +412,13 @@ impl Simulation {
         let kinetic = (0..m.nodes.len())
             .map(|i| 0.5 * m.nodes.mass[i] * (m.nodes.vel[i][0].powi(2) + m.nodes.vel[i][1].powi(2)))
             .sum();
-        Energies { kinetic, strain, spring: spring_energy(&m.interfaces, p.kn, p.ks) }
+        let contact = self
+            .contacts
+            .list
+            .iter()
+            .map(|c| 0.5 * c.weight * (c.normal * c.normal / p.kn + c.shear * c.shear / p.ks))
+            .sum();
+        Energies { kinetic, strain, spring: spring_energy(&m.interfaces, p.kn, p.ks), contact }
     }
 
     /// The ratio of the largest unbalanced force on a free component to the

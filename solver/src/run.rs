@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use crate::error::{SceneError, SolverError};
 use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
+use crate::model::SpringState;
 use crate::output::history::History;
 use crate::output::{atomic::write_atomic, vtu};
 use crate::pipeline::{Params, Simulation};
@@ -55,6 +56,11 @@ pub struct Summary {
     pub wall_seconds: f64,
     pub element_steps_per_second: f64,
     pub unbalanced_ratio: f64,
+    /// Springs broken in tension and in shear.
+    pub breaks_tension: usize,
+    pub breaks_shear: usize,
+    /// Energy dissipated by contact friction, J.
+    pub friction_work: f64,
     pub stop: Stop,
 }
 
@@ -157,10 +163,31 @@ pub fn run(
         wall_seconds: wall,
         element_steps_per_second: m.elements.len() as f64 * sim.step as f64 / wall.max(1e-9),
         unbalanced_ratio: sim.unbalanced_ratio(),
+        breaks_tension: sim.breaks.iter().filter(|b| b.mode == SpringState::Tension).count(),
+        breaks_shear: sim.breaks.iter().filter(|b| b.mode == SpringState::Shear).count(),
+        friction_work: sim.friction_work,
         stop,
     };
+    write_breaks(&sim.breaks, &out.join("breaks.csv"))?;
     write_summary(&summary, &out.join("summary.json"))?;
     result.map(|()| (summary, sim))
+}
+
+/// Every break: step, time, interface, end, mode, position, forces, load.
+fn write_breaks(breaks: &[crate::interface::Break], path: &Path) -> Result<(), SolverError> {
+    use std::io::Write;
+    write_atomic(path, |w| {
+        writeln!(w, "step,time,interface,end,mode,x,y,normal_force,shear_force,platen_load")?;
+        for b in breaks {
+            let mode = if b.mode == SpringState::Tension { "tension" } else { "shear" };
+            writeln!(
+                w,
+                "{},{:e},{},{},{mode},{:e},{:e},{:e},{:e},{:e}",
+                b.step, b.time, b.interface, b.end, b.pos[0], b.pos[1], b.normal, b.shear, b.platen_load
+            )?;
+        }
+        Ok(())
+    })
 }
 
 fn write_summary(s: &Summary, path: &Path) -> Result<(), SolverError> {

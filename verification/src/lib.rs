@@ -13,16 +13,19 @@ pub fn material(nu: f64, plane: Plane) -> Material {
     Material { youngs_modulus: 1e9, poisson_ratio: nu, density: 1000.0, thickness: 1.0, plane }
 }
 
-/// Springs `kn = ks = beta E t` with the paper's strengths (which the
-/// elastic problems never reach: nothing breaks in them).
+/// Springs `kn = ks = beta E t` with the paper's strengths (breaking is
+/// switched off in [`simulation`]).
 pub fn springs(m: &Material, beta: f64) -> Springs {
     let k = beta * m.youngs_modulus * m.thickness;
     Springs { kn: k, ks: k, tensile_strength: 20e3, cohesion: 100e3, friction: 0.2 }
 }
 
-/// A simulation of `mesh` with no boundary conditions yet.
+/// A simulation of `mesh` with no boundary conditions yet, and no
+/// breaking: the elastic problems check the bonded field.
 pub fn simulation(mesh: &ConformingMesh, m: &Material, beta: f64, alpha: f64) -> Simulation {
-    Simulation::from_model(explode(mesh), m, &springs(m, beta), alpha, 1.0)
+    let mut sim = Simulation::from_model(explode(mesh), m, &springs(m, beta), alpha, 1.0);
+    sim.params.fracture = false;
+    sim
 }
 
 /// Hold both components of every node of the named groups at the

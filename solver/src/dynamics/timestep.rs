@@ -12,7 +12,8 @@
 //! with `k_i` the largest absolute row sum of its two dofs) and
 //! `dt = safety * min_i dt_i` is stable for the linear system whatever the
 //! mesh. `k_i` sums the linear CST stiffness `A t B^T D B` of the node's
-//! element and, for every intact end spring at the node, the bound
+//! element and, for every end spring at the node, intact or broken (a
+//! broken one is a contact of the same stiffness), the bound
 //! `2 (max(kn, ks) + |kn - ks| / 2)` of its row sum over all orientations.
 //! The block criterion of eq. 13 (`2 f sqrt(M_min/K_max)`, f about 0.1) is
 //! meant for rigid blocks; for deformable elements this nodal bound is the
@@ -38,11 +39,9 @@ pub fn nodal_limits(model: &Model, lame: (f64, f64), t: f64, kn: f64, ks: f64) -
     let ifs = &model.interfaces;
     for i in 0..ifs.len() {
         for k in 0..2 {
-            if ifs.state[i][k].is_intact() {
-                for node in [ifs.a[i][k], ifs.b[i][k]] {
-                    row[node as usize][0] += spring;
-                    row[node as usize][1] += spring;
-                }
+            for node in [ifs.a[i][k], ifs.b[i][k]] {
+                row[node as usize][0] += spring;
+                row[node as usize][1] += spring;
             }
         }
     }

@@ -19,18 +19,45 @@
 //! ```
 //!
 //! and pulls the nodes together: `+(Fn n + Fs tau)` on `a_k`, the opposite
-//! on `b_k` (the seed's `F = -K dd` as the restoring force on `b_k`). Both
-//! forces act along the line of the two coincident nodes' offset only to
-//! first order, but they are equal and opposite, so momentum is conserved.
-//! A rigid motion keeps the node pairs coincident and gives no force. Springs
-//! that are not intact carry no spring force.
+//! on `b_k` (the seed's `F = -K dd` as the restoring force on `b_k`): equal
+//! and opposite, so momentum is conserved. A rigid motion keeps the node
+//! pairs coincident and gives no force. Springs that are not intact carry
+//! no spring force.
+//!
+//! With `fracture` given, each intact end spring is then checked against
+//! its Mohr-Coulomb envelope ([`super::mohr_coulomb`], area `t L / 2`); one
+//! that breaks carries only what the criterion leaves it this step, turns
+//! into [`SpringState::Tension`] or [`SpringState::Shear`] for good, and is
+//! reported in `breaks`.
 
+use super::Break;
+use super::mohr_coulomb::{Envelope, Outcome, check};
 use crate::model::{Interfaces, SpringState};
 
+/// Strengths for breaking: tensile strength and cohesion in Pa, friction
+/// coefficient, thickness in m.
+#[derive(Debug, Clone, Copy)]
+pub struct Fracture {
+    pub tensile_strength: f64,
+    pub cohesion: f64,
+    pub friction: f64,
+    pub thickness: f64,
+}
+
 /// Add the forces of all intact springs to `force`, and store each end
-/// spring's normal and shear force in `ifs.normal`, `ifs.shear`.
+/// spring's normal and shear force in `ifs.normal`, `ifs.shear`. With
+/// `fracture`, break the springs outside their envelope and append a
+/// [`Break`] for each (step, time and platen load left for the caller).
 /// Interfaces are visited in order, so the sum is deterministic.
-pub fn add_spring_forces(ifs: &mut Interfaces, pos: &[[f64; 2]], kn: f64, ks: f64, force: &mut [[f64; 2]]) {
+pub fn add_spring_forces(
+    ifs: &mut Interfaces,
+    pos: &[[f64; 2]],
+    kn: f64,
+    ks: f64,
+    fracture: Option<&Fracture>,
+    force: &mut [[f64; 2]],
+    breaks: &mut Vec<Break>,
+) {
     let n = ifs.len();
     for i in 0..n {
         let st = ifs.state[i];
@@ -54,8 +81,28 @@ pub fn add_spring_forces(ifs: &mut Interfaces, pos: &[[f64; 2]], kn: f64, ks: f6
                 continue;
             }
             let (dx, dy) = (xb[0] - xa[0], xb[1] - xa[1]);
-            let fnor = kn * (dx * nx + dy * ny);
-            let fsh = ks * (dx * tx + dy * ty);
+            let mut fnor = kn * (dx * nx + dy * ny);
+            let mut fsh = ks * (dx * tx + dy * ty);
+            if let Some(fr) = fracture {
+                let env =
+                    Envelope::new(fr.tensile_strength, fr.cohesion, fr.friction, 0.5 * fr.thickness * ifs.length[i]);
+                if let Outcome::Breaks { mode, normal, shear } = check(&env, fnor, fsh) {
+                    ifs.state[i][k] = mode;
+                    breaks.push(Break {
+                        step: 0,
+                        time: 0.0,
+                        interface: i as u32,
+                        end: k as u8,
+                        mode,
+                        pos: [0.0; 2],
+                        normal: fnor,
+                        shear: fsh,
+                        platen_load: f64::NAN,
+                    });
+                    fnor = normal;
+                    fsh = shear;
+                }
+            }
             let (fx, fy) = (fnor * nx + fsh * tx, fnor * ny + fsh * ty);
             force[na as usize][0] += fx;
             force[na as usize][1] += fy;

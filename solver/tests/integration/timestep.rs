@@ -20,6 +20,8 @@ fn setup() -> Simulation {
     let mat = paper::material();
     let springs = paper::springs();
     let mut sim = Simulation::from_model(explode(&mesh), &mat, &springs, 0.0, 1.0);
+    // The linear stability of the bonded mesh: nothing breaks.
+    sim.params.fracture = false;
     // Deterministic pseudo-random velocities of 1 mm/s.
     let mut state = 0x2545_f491_4f6c_dd1du64;
     for v in sim.model.nodes.vel.iter_mut().flatten() {

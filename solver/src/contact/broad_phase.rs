@@ -1,0 +1,104 @@
+//! Broad phase: which active edges may touch.
+//!
+//! [`Method::Grid`] is a uniform cell grid in the spirit of Munjiza's NBS
+//! search: each edge's box, grown by a margin, is entered into the cells it
+//! overlaps (cell size: the longest active edge plus twice the margin, so a
+//! box spans at most 2 x 2 cells); two edges are candidates when they share
+//! a cell and their boxes overlap. Sorting the (cell, edge) entries instead
+//! of hashing keeps it deterministic and allocation-free once the buffers
+//! have grown; its cost is `O(n log n)` in the number of active edges.
+//! [`Method::AllPairs`] tests every pair, `O(n^2)`: the oracle the grid is
+//! tested against. Both return the same sorted, de-duplicated pairs.
+
+/// Broad-phase method.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Method {
+    #[default]
+    Grid,
+    AllPairs,
+}
+
+/// Reused buffers of the grid.
+#[derive(Debug, Clone, Default)]
+pub struct Scratch {
+    boxes: Vec<[f64; 4]>,
+    entries: Vec<(u64, u32)>,
+}
+
+/// The box of edge `e` (nodes `3e/3*3 + k`, `+ (k+1)%3`) grown by `margin`.
+#[inline]
+fn edge_box(pos: &[[f64; 2]], edge: u32, margin: f64) -> [f64; 4] {
+    let (a, b) = crate::contact::semi_spring::edge_nodes(edge);
+    let (p, q) = (pos[a as usize], pos[b as usize]);
+    [p[0].min(q[0]) - margin, p[1].min(q[1]) - margin, p[0].max(q[0]) + margin, p[1].max(q[1]) + margin]
+}
+
+#[inline]
+fn overlap(a: &[f64; 4], b: &[f64; 4]) -> bool {
+    a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
+}
+
+/// Candidate pairs `[i, j]` (indices into `active`, `i < j`) of active
+/// edges whose grown boxes overlap, sorted.
+pub fn candidates(
+    method: Method,
+    pos: &[[f64; 2]],
+    active: &[u32],
+    margin: f64,
+    scratch: &mut Scratch,
+    pairs: &mut Vec<[u32; 2]>,
+) {
+    pairs.clear();
+    let boxes = &mut scratch.boxes;
+    boxes.clear();
+    boxes.extend(active.iter().map(|&e| edge_box(pos, e, margin)));
+    match method {
+        Method::AllPairs => {
+            for i in 0..boxes.len() {
+                for j in i + 1..boxes.len() {
+                    if overlap(&boxes[i], &boxes[j]) {
+                        pairs.push([i as u32, j as u32]);
+                    }
+                }
+            }
+        }
+        Method::Grid => {
+            let size = boxes.iter().map(|b| (b[2] - b[0]).max(b[3] - b[1])).fold(0.0f64, f64::max);
+            if size <= 0.0 || !size.is_finite() {
+                return;
+            }
+            let inv = 1.0 / size;
+            let entries = &mut scratch.entries;
+            entries.clear();
+            for (i, b) in boxes.iter().enumerate() {
+                let (x0, y0) = ((b[0] * inv).floor() as i64, (b[1] * inv).floor() as i64);
+                let (x1, y1) = ((b[2] * inv).floor() as i64, (b[3] * inv).floor() as i64);
+                for x in x0..=x1 {
+                    for y in y0..=y1 {
+                        let key = ((x as u64) << 32) ^ (y as u32 as u64);
+                        entries.push((key, i as u32));
+                    }
+                }
+            }
+            entries.sort_unstable();
+            let mut start = 0;
+            while start < entries.len() {
+                let mut end = start + 1;
+                while end < entries.len() && entries[end].0 == entries[start].0 {
+                    end += 1;
+                }
+                for a in start..end {
+                    for b in a + 1..end {
+                        let (i, j) = (entries[a].1, entries[b].1);
+                        if overlap(&boxes[i as usize], &boxes[j as usize]) {
+                            pairs.push([i.min(j), i.max(j)]);
+                        }
+                    }
+                }
+                start = end;
+            }
+            pairs.sort_unstable();
+            pairs.dedup();
+        }
+    }
+}

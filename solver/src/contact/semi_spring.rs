@@ -1,0 +1,220 @@
+//! Semi-spring contact, reduced to 2D (Feng, Li and Liu 2011; Feng, Li,
+//! Liu and Zhang 2014; seed section 2.2, fig. 3; METHOD.md section 3).
+//!
+//! Every active edge `i -> j` carries two semi-springs, at the points
+//!
+//! ```text
+//! p = x_i + xi (x_j - x_i),   xi in {0.05, 0.95}
+//! ```
+//!
+//! indented 5% from each end, each standing for half the edge: its normal
+//! and shear stiffness are those of an end spring, `kn`, `ks` (N/m). Against
+//! a target edge `a -> b` of another element, with unit tangent `t` and
+//! outward normal `n` (outward from the target's element), the semi-spring
+//! is in contact when it has entered the target's element through that
+//! edge:
+//!
+//! ```text
+//! p inside the target triangle (a, b, c)
+//! g = (p - x_a) . n < 0,  and -g no larger than p's distance to the
+//!                         target's other two edges (it came in through ab)
+//! s = (p - x_a) . t / L in [0, 1]
+//! n_source . n < 0        (the two faces face each other)
+//! ```
+//!
+//! Requiring `p` to be inside the target element, not merely behind the
+//! target edge's line, keeps a semi-spring near a mesh vertex from
+//! "contacting" the edges of the other elements round that vertex, which
+//! it never entered (a false contact there starts with a penetration of
+//! several per cent of an edge and injects energy).
+//!
+//! and then carries (seed eq. 8, the sign convention of the crate: the
+//! normal force is reported tension positive, so never above zero)
+//!
+//! ```text
+//! Fn = kn (-g) >= 0                                   (push p out along n)
+//! Fs <- Fs_prev - ks ((v_p - v_q) . t) dt,  |Fs| <= mu Fn   (Coulomb)
+//! ```
+//!
+//! where `q = x_a + s (x_b - x_a)` is the point of the target under `p`.
+//! Friction is incremental: the elastic shear of a contact carries over
+//! from step to step while the contact persists, and is capped at
+//! `mu Fn`, where sliding dissipates. The force `w (Fn n + Fs t)` acts on
+//! `p` (shared by `i`, `j` with weights `1 - xi`, `xi`) and its opposite on
+//! `q` (`a`, `b` with `1 - s`, `s`): equal and opposite, so momentum is
+//! conserved. Where the two edges see each other (a semi-spring of each in
+//! contact with the other, as on a closed crack), each carries half:
+//! `w = 1/2`; otherwise `w = 1`.
+
+/// The indentation of a semi-spring from its edge's end, as a fraction of
+/// the edge length.
+pub const INDENT: f64 = 0.05;
+
+/// One semi-spring in contact with a target edge.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// `2 * edge + end`: end 0 at `xi = INDENT`, end 1 at `1 - INDENT`.
+    pub spring: u32,
+    /// The target element edge.
+    pub target: u32,
+    /// Gap, m (negative: penetration).
+    pub gap: f64,
+    /// Position of the foot point along the target edge, in [0, 1].
+    pub s: f64,
+    /// 1, or 1/2 where the two edges see each other.
+    pub weight: f64,
+    /// Normal force, N, tension positive (so `<= 0`), before the weight.
+    pub normal: f64,
+    /// Shear force along the target edge, N, before the weight.
+    pub shear: f64,
+}
+
+impl Contact {
+    #[inline]
+    fn key(&self) -> (u32, u32) {
+        (self.spring, self.target)
+    }
+}
+
+/// The two nodes of element edge `edge`.
+#[inline]
+pub fn edge_nodes(edge: u32) -> (u32, u32) {
+    let (e, k) = (edge / 3, edge % 3);
+    (3 * e + k, 3 * e + (k + 1) % 3)
+}
+
+/// Contact constants.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactParams {
+    pub kn: f64,
+    pub ks: f64,
+    pub friction: f64,
+    pub dt: f64,
+}
+
+#[inline]
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+#[inline]
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+/// Semi-springs of `src` penetrating `tgt`, appended to `out`.
+#[inline]
+fn test_pair(pos: &[[f64; 2]], src: u32, tgt: u32, out: &mut Vec<Contact>) {
+    let (a, b) = edge_nodes(tgt);
+    let (xa, xb) = (pos[a as usize], pos[b as usize]);
+    let d = sub(xb, xa);
+    let l = dot(d, d).sqrt();
+    let (i, j) = edge_nodes(src);
+    let (xi, xj) = (pos[i as usize], pos[j as usize]);
+    let ds = sub(xj, xi);
+    let ls = dot(ds, ds).sqrt();
+    if !(l > 0.0 && ls > 0.0) {
+        return;
+    }
+    let t = [d[0] / l, d[1] / l];
+    let n = [t[1], -t[0]];
+    let ns = [ds[1] / ls, -ds[0] / ls];
+    if dot(ns, n) >= 0.0 {
+        return;
+    }
+    // The target's third node and its other two edges' outward normals.
+    let c = 3 * (tgt / 3) + (tgt % 3 + 2) % 3;
+    let xc = pos[c as usize];
+    let out_normal = |p0: [f64; 2], p1: [f64; 2]| {
+        let e = sub(p1, p0);
+        let le = dot(e, e).sqrt();
+        [e[1] / le, -e[0] / le]
+    };
+    let (n_bc, n_ca) = (out_normal(xb, xc), out_normal(xc, xa));
+    for end in 0..2u32 {
+        let x = if end == 0 { INDENT } else { 1.0 - INDENT };
+        let p = [xi[0] + x * ds[0], xi[1] + x * ds[1]];
+        let r = sub(p, xa);
+        let g = dot(r, n);
+        let s = dot(r, t) / l;
+        // Signed distances to the other edges (negative inside).
+        let g_bc = dot(sub(p, xb), n_bc);
+        let g_ca = dot(sub(p, xc), n_ca);
+        if g < 0.0 && g_bc < 0.0 && g_ca < 0.0 && -g <= -g_bc && -g <= -g_ca && (0.0..=1.0).contains(&s) {
+            out.push(Contact { spring: 2 * src + end, target: tgt, gap: g, s, weight: 1.0, normal: 0.0, shear: 0.0 });
+        }
+    }
+}
+
+/// Narrow phase: every semi-spring of the candidate edge pairs that is in
+/// contact, sorted by (semi-spring, target), with the mutual weights set.
+pub fn detect(pos: &[[f64; 2]], active: &[u32], pairs: &[[u32; 2]], out: &mut Vec<Contact>) {
+    out.clear();
+    for &[i, j] in pairs {
+        let (e1, e2) = (active[i as usize], active[j as usize]);
+        if e1 / 3 == e2 / 3 {
+            continue;
+        }
+        test_pair(pos, e1, e2, out);
+        test_pair(pos, e2, e1, out);
+    }
+    out.sort_unstable_by_key(|c| c.key());
+    for k in 0..out.len() {
+        let (src, tgt) = (out[k].spring / 2, out[k].target);
+        let seen = |end: u32| out.binary_search_by_key(&(2 * tgt + end, src), |c| c.key()).is_ok();
+        if seen(0) || seen(1) {
+            out[k].weight = 0.5;
+        }
+    }
+}
+
+/// Contact forces of `list` (from [`detect`]), added to `force`; the
+/// elastic shear carries over from `prev` (the last step's sorted list).
+/// Returns the energy dissipated by sliding this step, J.
+pub fn apply(
+    pos: &[[f64; 2]],
+    vel: &[[f64; 2]],
+    list: &mut [Contact],
+    prev: &[Contact],
+    p: &ContactParams,
+    force: &mut [[f64; 2]],
+) -> f64 {
+    let mut dissipated = 0.0;
+    for c in list.iter_mut() {
+        let (a, b) = edge_nodes(c.target);
+        let (i, j) = edge_nodes(c.spring / 2);
+        let x = if c.spring % 2 == 0 { INDENT } else { 1.0 - INDENT };
+        let (xa, xb) = (pos[a as usize], pos[b as usize]);
+        let d = sub(xb, xa);
+        let l = dot(d, d).sqrt();
+        let t = [d[0] / l, d[1] / l];
+        let n = [t[1], -t[0]];
+        let fnor = p.kn * (-c.gap);
+        let (vi, vj, va, vb) = (vel[i as usize], vel[j as usize], vel[a as usize], vel[b as usize]);
+        let vp = [(1.0 - x) * vi[0] + x * vj[0], (1.0 - x) * vi[1] + x * vj[1]];
+        let vq = [(1.0 - c.s) * va[0] + c.s * vb[0], (1.0 - c.s) * va[1] + c.s * vb[1]];
+        let slip = dot(sub(vp, vq), t) * p.dt;
+        let before = match prev.binary_search_by_key(&c.key(), |q| q.key()) {
+            Ok(k) => prev[k].shear,
+            Err(_) => 0.0,
+        };
+        let trial = before - p.ks * slip;
+        let cap = p.friction * fnor;
+        let fs = if trial.abs() > cap {
+            // Sliding: the work of friction on the slip this step.
+            dissipated += c.weight * cap * slip.abs();
+            cap.copysign(trial)
+        } else {
+            trial
+        };
+        c.normal = -fnor;
+        c.shear = fs;
+        let w = c.weight;
+        let f = [w * (fnor * n[0] + fs * t[0]), w * (fnor * n[1] + fs * t[1])];
+        for (node, share) in [(i, 1.0 - x), (j, x), (a, -(1.0 - c.s)), (b, -c.s)] {
+            force[node as usize][0] += share * f[0];
+            force[node as usize][1] += share * f[1];
+        }
+    }
+    dissipated
+}
