@@ -17,7 +17,7 @@
 //! No step allocates: every array is sized when the simulation is built.
 
 use crate::contact::semi_spring::{self, ContactParams};
-use crate::contact::{Contacts, broad_phase, edge_of};
+use crate::contact::{Contacts, edge_of};
 use crate::dynamics::integrate::integrate;
 use crate::dynamics::timestep::{nodal_limits, stable_step};
 use crate::element::cst;
@@ -54,8 +54,8 @@ pub struct Params {
     pub tensile_strength: f64,
     pub cohesion: f64,
     pub friction: f64,
-    /// Margin by which the broad phase grows edge boxes, m (half the longest
-    /// reference edge).
+    /// Margin by which the broad phase grows edge boxes, m (a tenth of the
+    /// longest reference edge).
     pub contact_margin: f64,
 }
 
@@ -231,8 +231,7 @@ impl Simulation {
         let ifs = &model.interfaces;
         for i in 0..ifs.len() {
             if ifs.flaw[i] != u32::MAX {
-                contacts.activate(edge_of(ifs.a[i][0], ifs.a[i][1]));
-                contacts.activate(edge_of(ifs.b[i][0], ifs.b[i][1]));
+                contacts.activate_interface(edge_of(ifs.a[i][0], ifs.a[i][1]), edge_of(ifs.b[i][0], ifs.b[i][1]));
             }
         }
         let longest = ifs.length.iter().fold(0.0f64, |m, &l| m.max(l));
@@ -252,7 +251,7 @@ impl Simulation {
                 tensile_strength: springs.tensile_strength,
                 cohesion: springs.cohesion,
                 friction: springs.friction,
-                contact_margin: 0.5 * longest.max(diameter * 1e-3),
+                contact_margin: 0.1 * longest.max(diameter * 1e-3),
             },
             step: 0,
             time: 0.0,
@@ -351,14 +350,13 @@ impl Simulation {
             b.step = self.step + 1;
             b.time = self.time + p.dt;
             b.pos = m.nodes.pos0[ifs.a[i][b.end as usize] as usize];
-            self.contacts.activate(edge_of(ifs.a[i][0], ifs.a[i][1]));
-            self.contacts.activate(edge_of(ifs.b[i][0], ifs.b[i][1]));
+            self.contacts.activate_interface(edge_of(ifs.a[i][0], ifs.a[i][1]), edge_of(ifs.b[i][0], ifs.b[i][1]));
         }
         // 4. Contact of the active faces.
         let c = &mut self.contacts;
         if !c.active.is_empty() {
             std::mem::swap(&mut c.list, &mut c.prev);
-            broad_phase::candidates(c.broad, &m.nodes.pos, &c.active, p.contact_margin, &mut c.scratch, &mut c.pairs);
+            c.update_candidates(&m.nodes.pos, p.contact_margin);
             semi_spring::detect(&m.nodes.pos, &c.active, &c.pairs, &mut c.list);
             let cp = ContactParams { kn: p.kn, ks: p.ks, friction: p.friction, dt: p.dt };
             self.friction_work +=

@@ -38,8 +38,28 @@ fn overlap(a: &[f64; 4], b: &[f64; 4]) -> bool {
     a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
 }
 
+/// Whether two edges can be in contact at all: of different elements, and
+/// facing each other (outward normals more than 60 degrees from parallel,
+/// generous, since the list outlives the step that made it).
+#[inline]
+fn facing(pos: &[[f64; 2]], e1: u32, e2: u32) -> bool {
+    if e1 / 3 == e2 / 3 {
+        return false;
+    }
+    let dir = |e: u32| {
+        let (a, b) = crate::contact::semi_spring::edge_nodes(e);
+        let (p, q) = (pos[a as usize], pos[b as usize]);
+        [q[0] - p[0], q[1] - p[1]]
+    };
+    let (d1, d2) = (dir(e1), dir(e2));
+    let dot = d1[0] * d2[0] + d1[1] * d2[1];
+    let len = ((d1[0] * d1[0] + d1[1] * d1[1]) * (d2[0] * d2[0] + d2[1] * d2[1])).sqrt();
+    dot < 0.5 * len
+}
+
 /// Candidate pairs `[i, j]` (indices into `active`, `i < j`) of active
-/// edges whose grown boxes overlap, sorted.
+/// edges of different elements, facing each other, whose grown boxes
+/// overlap; sorted.
 pub fn candidates(
     method: Method,
     pos: &[[f64; 2]],
@@ -56,7 +76,7 @@ pub fn candidates(
         Method::AllPairs => {
             for i in 0..boxes.len() {
                 for j in i + 1..boxes.len() {
-                    if overlap(&boxes[i], &boxes[j]) {
+                    if overlap(&boxes[i], &boxes[j]) && facing(pos, active[i], active[j]) {
                         pairs.push([i as u32, j as u32]);
                     }
                 }
@@ -90,7 +110,9 @@ pub fn candidates(
                 for a in start..end {
                     for b in a + 1..end {
                         let (i, j) = (entries[a].1, entries[b].1);
-                        if overlap(&boxes[i as usize], &boxes[j as usize]) {
+                        if overlap(&boxes[i as usize], &boxes[j as usize])
+                            && facing(pos, active[i as usize], active[j as usize])
+                        {
                             pairs.push([i.min(j), i.max(j)]);
                         }
                     }

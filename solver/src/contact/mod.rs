@@ -8,10 +8,16 @@
 //! where a scene asks for it, the free boundary. A scene with no active
 //! edge pays nothing for contact.
 //!
-//! Each step: [`broad_phase`] lists the pairs of active edges whose boxes
-//! overlap (a uniform cell grid, or the all-pairs scan it is tested
-//! against), then [`semi_spring`] finds the semi-springs that have
-//! penetrated a target edge and applies their normal and friction forces.
+//! [`broad_phase`] lists the pairs of active edges whose boxes, grown by a
+//! margin, overlap and whose faces face each other (a uniform cell grid, or
+//! the all-pairs scan it is tested against). The list is kept while no node
+//! of an active edge has moved more than a quarter of the margin since it
+//! was made (a Verlet list), and remade then, or within
+//! [`REBUILD_AFTER_BREAKS`] steps of new edges becoming active; the two
+//! faces of a newly broken interface are paired at once. Each step
+//! [`semi_spring`] then finds the semi-springs of the listed pairs that
+//! have entered a target element and applies their normal and friction
+//! forces.
 
 pub mod broad_phase;
 pub mod semi_spring;
@@ -34,9 +40,21 @@ pub struct Contacts {
     pub prev: Vec<Contact>,
     /// Broad-phase scratch.
     pub scratch: broad_phase::Scratch,
-    /// Candidate edge pairs of the last broad phase.
+    /// Candidate edge pairs (indices into `active`) of the last broad
+    /// phase, plus the faces of interfaces broken since.
     pub pairs: Vec<[u32; 2]>,
+    /// Positions of the active edges' nodes when `pairs` was made.
+    pub built_at: Vec<[[f64; 2]; 2]>,
+    /// Steps since `pairs` was made, and whether edges became active since.
+    pub since_build: u64,
+    pub stale: bool,
+    /// How many times the candidate list was made.
+    pub builds: u64,
 }
+
+/// Steps after which edges that became active are entered into a fresh
+/// candidate list (their own interface partner is paired at once).
+pub const REBUILD_AFTER_BREAKS: u64 = 50;
 
 impl Contacts {
     /// No edge active, for a mesh of `elements` triangles.
@@ -44,14 +62,56 @@ impl Contacts {
         Contacts { edge_active: vec![false; 3 * elements], ..Default::default() }
     }
 
-    /// Make an element edge take part in contact (idempotent).
+    /// Make an element edge take part in contact (idempotent); its index
+    /// in `active`.
     #[inline]
-    pub fn activate(&mut self, edge: u32) {
+    pub fn activate(&mut self, edge: u32) -> Option<u32> {
         let a = &mut self.edge_active[edge as usize];
         if !*a {
             *a = true;
             self.active.push(edge);
+            self.stale = true;
+            return Some(self.active.len() as u32 - 1);
         }
+        None
+    }
+
+    /// Activate both faces of a broken interface and pair them at once.
+    pub fn activate_interface(&mut self, face_a: u32, face_b: u32) {
+        let (ia, ib) = (self.activate(face_a), self.activate(face_b));
+        if let (Some(i), Some(j)) = (ia, ib) {
+            self.pairs.push([i, j]);
+        }
+    }
+
+    /// Bring the candidate pairs up to date for the positions `pos`.
+    pub fn update_candidates(&mut self, pos: &[[f64; 2]], margin: f64) {
+        self.since_build += 1;
+        let moved_far = || {
+            let lim2 = (0.25 * margin).powi(2);
+            self.active.iter().zip(&self.built_at).any(|(&e, old)| {
+                let (a, b) = semi_spring::edge_nodes(e);
+                [a, b].iter().zip(old).any(|(&n, o)| {
+                    let p = pos[n as usize];
+                    (p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) > lim2
+                })
+            })
+        };
+        let rebuild = self.built_at.len() < self.active.len() && self.built_at.is_empty()
+            || (self.stale && self.since_build >= REBUILD_AFTER_BREAKS)
+            || moved_far();
+        if !rebuild {
+            return;
+        }
+        broad_phase::candidates(self.broad, pos, &self.active, margin, &mut self.scratch, &mut self.pairs);
+        self.built_at.clear();
+        self.built_at.extend(self.active.iter().map(|&e| {
+            let (a, b) = semi_spring::edge_nodes(e);
+            [pos[a as usize], pos[b as usize]]
+        }));
+        self.since_build = 0;
+        self.stale = false;
+        self.builds += 1;
     }
 }
 

@@ -13,15 +13,12 @@
 //! not change it.
 
 /// The damping force for unbalanced force `f` and half-step velocity `v`.
+/// Branch-free: near equilibrium the sign of `v` is noise, and a branch
+/// on it would be mispredicted half the time.
 #[inline(always)]
 pub fn local_damping(f: f64, v: f64, alpha: f64) -> f64 {
-    if v > 0.0 {
-        -alpha * f.abs()
-    } else if v < 0.0 {
-        alpha * f.abs()
-    } else {
-        0.0
-    }
+    let sign = (v > 0.0) as u8 as f64 - (v < 0.0) as u8 as f64;
+    -alpha * f.abs() * sign
 }
 
 #[cfg(test)]

@@ -12,9 +12,10 @@
 //! with `k_i` the largest absolute row sum of its two dofs) and
 //! `dt = safety * min_i dt_i` is stable for the linear system whatever the
 //! mesh. `k_i` sums the linear CST stiffness `A t B^T D B` of the node's
-//! element and, for every end spring at the node, intact or broken (a
-//! broken one is a contact of the same stiffness), the bound
-//! `2 (max(kn, ks) + |kn - ks| / 2)` of its row sum over all orientations.
+//! element and, for every end spring at the node, the bound
+//! `2 (max(kn, ks) + |kn - ks| / 2)` of its row sum over all orientations
+//! (twice that for a spring that is already broken: it acts through
+//! semi-springs that interpolate between the nodes of both faces).
 //! The block criterion of eq. 13 (`2 f sqrt(M_min/K_max)`, f about 0.1) is
 //! meant for rigid blocks; for deformable elements this nodal bound is the
 //! sharper one and is what is used. The bound is an upper bound on the
@@ -39,9 +40,13 @@ pub fn nodal_limits(model: &Model, lame: (f64, f64), t: f64, kn: f64, ks: f64) -
     let ifs = &model.interfaces;
     for i in 0..ifs.len() {
         for k in 0..2 {
+            // A broken spring is a contact whose semi-springs interpolate
+            // between two nodes on each side: its row sums reach up to twice
+            // the bonded spring's.
+            let bound = if ifs.state[i][k].is_intact() { spring } else { 2.0 * spring };
             for node in [ifs.a[i][k], ifs.b[i][k]] {
-                row[node as usize][0] += spring;
-                row[node as usize][1] += spring;
+                row[node as usize][0] += bound;
+                row[node as usize][1] += bound;
             }
         }
     }

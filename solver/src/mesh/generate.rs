@@ -82,9 +82,10 @@ pub fn specimen(s: &Specimen) -> Result<ConformingMesh, MeshError> {
         )));
     }
 
-    let mut index = vec![u32::MAX; cdt.num_vertices()];
-    let mut points = Vec::with_capacity(cdt.num_vertices());
-    let mut triangles = Vec::with_capacity(cdt.num_inner_faces());
+    // Triangles in Morton (Z-curve) order of their centroids, nodes in
+    // order of first use: neighbours in space are neighbours in memory,
+    // which keeps the interface and contact loops cache-friendly.
+    let mut faces: Vec<(u64, [usize; 3], [[f64; 2]; 3])> = Vec::with_capacity(cdt.num_inner_faces());
     for face in cdt.inner_faces() {
         let vs = face.vertices();
         let p = vs.map(|v| {
@@ -95,9 +96,18 @@ pub fn specimen(s: &Specimen) -> Result<ConformingMesh, MeshError> {
         if outlines.iter().any(|o| o.len() > 2 && point_in_polygon(centroid, o)) {
             continue;
         }
+        let scale = 65535.0 / w.max(ht);
+        let code = morton((centroid[0] * scale) as u32, (centroid[1] * scale) as u32);
+        faces.push((code, vs.map(|v| v.fix().index()), p));
+    }
+    faces.sort_by_key(|f| (f.0, f.1));
+    let mut index = vec![u32::MAX; cdt.num_vertices()];
+    let mut points = Vec::with_capacity(cdt.num_vertices());
+    let mut triangles = Vec::with_capacity(faces.len());
+    for (_, vs, p) in faces {
         let mut t = [0u32; 3];
         for k in 0..3 {
-            let vi = vs[k].fix().index();
+            let vi = vs[k];
             if index[vi] == u32::MAX {
                 index[vi] = points.len() as u32;
                 points.push(p[k]);
@@ -114,6 +124,18 @@ pub fn specimen(s: &Specimen) -> Result<ConformingMesh, MeshError> {
     classify_edges(&mut mesh, eps, &outlines, Some((w, ht)));
     mesh.check()?;
     Ok(mesh)
+}
+
+/// Interleave the bits of two 16-bit coordinates.
+fn morton(x: u32, y: u32) -> u64 {
+    let spread = |v: u32| {
+        let mut v = (v & 0xffff) as u64;
+        v = (v | (v << 8)) & 0x00ff_00ff;
+        v = (v | (v << 4)) & 0x0f0f_0f0f;
+        v = (v | (v << 2)) & 0x3333_3333;
+        (v | (v << 1)) & 0x5555_5555
+    };
+    spread(x) | (spread(y) << 1)
 }
 
 /// Sort every edge into the boundary groups and the slit flaw edges, in

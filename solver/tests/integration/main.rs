@@ -18,6 +18,11 @@ mod paper {
         specimen(&Specimen { width: 0.1, height: 0.2, element_size, min_angle: 25.0, flaws: vec![flaw] }).unwrap()
     }
 
+    /// The same specimen without its flaw: all interfaces bonded.
+    pub fn intact_mesh(element_size: f64) -> ConformingMesh {
+        specimen(&Specimen { width: 0.1, height: 0.2, element_size, min_angle: 25.0, flaws: vec![] }).unwrap()
+    }
+
     pub fn material() -> Material {
         Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain }
     }

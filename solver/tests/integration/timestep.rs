@@ -16,11 +16,12 @@ use fdem::SolverError;
 use fdem::mesh::explode::explode;
 
 fn setup() -> Simulation {
-    let mesh = paper::mesh(0.012);
+    // The bonded mesh's linear stability: no flaw, so no contact, and no
+    // breaking.
+    let mesh = paper::intact_mesh(0.012);
     let mat = paper::material();
     let springs = paper::springs();
     let mut sim = Simulation::from_model(explode(&mesh), &mat, &springs, 0.0, 1.0);
-    // The linear stability of the bonded mesh: nothing breaks.
     sim.params.fracture = false;
     // Deterministic pseudo-random velocities of 1 mm/s.
     let mut state = 0x2545_f491_4f6c_dd1du64;
