@@ -84,7 +84,7 @@ pub struct Simulation {
     pub step: u64,
     /// Simulated time, s.
     pub time: f64,
-    /// Kinetic energy at the last half step, J.
+    /// Kinetic energy at the start of the last step (central velocity), J.
     pub kinetic: f64,
     /// Contact state and buffers.
     pub contacts: Contacts,
@@ -398,18 +398,26 @@ impl Simulation {
         }
     }
 
-    /// Energies of the current state (positions at t, velocities at the
-    /// last half step).
+    /// Energies of the state at the start of the last step, time
+    /// `time - dt`: strain, spring and contact energy of the positions the
+    /// forces were computed from, kinetic energy of the central velocity
+    /// there. Their sum is what central differences conserve (up to
+    /// `O(dt^2)`) with damping off. Before the first step all are zero but
+    /// the kinetic energy of the initial velocities.
     pub fn energies(&self) -> Energies {
         let (m, p) = (&self.model, &self.params);
         let mut strain = 0.0;
         for e in 0..m.elements.len() {
-            let x = [m.nodes.pos[3 * e], m.nodes.pos[3 * e + 1], m.nodes.pos[3 * e + 2]];
-            strain += cst::energy(x, &m.elements.grad[e], m.elements.area[e], p.lame, p.thickness);
+            let ([sxx, syy, sxy], [exx, eyy, exy]) = (m.elements.stress[e], m.elements.strain[e]);
+            strain += 0.5 * m.elements.area[e] * p.thickness * (sxx * exx + syy * eyy + 2.0 * sxy * exy);
         }
-        let kinetic = (0..m.nodes.len())
-            .map(|i| 0.5 * m.nodes.mass[i] * (m.nodes.vel[i][0].powi(2) + m.nodes.vel[i][1].powi(2)))
-            .sum();
+        let kinetic = if self.step == 0 {
+            (0..m.nodes.len())
+                .map(|i| 0.5 * m.nodes.mass[i] * (m.nodes.vel[i][0].powi(2) + m.nodes.vel[i][1].powi(2)))
+                .sum()
+        } else {
+            self.kinetic
+        };
         let contact = self
             .contacts
             .list

@@ -42,9 +42,17 @@
 //! `mu Fn`, where sliding dissipates. The force `w (Fn n + Fs t)` acts on
 //! `p` (shared by `i`, `j` with weights `1 - xi`, `xi`) and its opposite on
 //! `q` (`a`, `b` with `1 - s`, `s`): equal and opposite, so momentum is
-//! conserved. Where the two edges see each other (a semi-spring of each in
-//! contact with the other, as on a closed crack), each carries half:
-//! `w = 1/2`; otherwise `w = 1`.
+//! conserved.
+//!
+//! Both faces of a contact carry semi-springs, and where they see each
+//! other (a closed crack, two flat faces) each semi-spring carries half the
+//! force. Here every semi-spring carries half, `w = 1/2`, always: weighing
+//! a semi-spring 1 until its partner's semi-springs engage and 1/2 after
+//! makes the force jump in mid-contact, which is not conservative (two
+//! elastic blocks bouncing ten times gained 4.8% of their energy that way,
+//! against 0.17% with the constant weight at the same step). A corner
+//! pressing on a face is then half as stiff as the face pressing back;
+//! both are penalties, and the constant weight keeps them continuous.
 
 /// The indentation of a semi-spring from its edge's end, as a fraction of
 /// the edge length.
@@ -61,7 +69,7 @@ pub struct Contact {
     pub gap: f64,
     /// Position of the foot point along the target edge, in [0, 1].
     pub s: f64,
-    /// 1, or 1/2 where the two edges see each other.
+    /// The share of the force this semi-spring carries (1/2).
     pub weight: f64,
     /// Normal force, N, tension positive (so `<= 0`), before the weight.
     pub normal: f64,
@@ -141,13 +149,13 @@ fn test_pair(pos: &[[f64; 2]], src: u32, tgt: u32, out: &mut Vec<Contact>) {
         let g_bc = dot(sub(p, xb), n_bc);
         let g_ca = dot(sub(p, xc), n_ca);
         if g < 0.0 && g_bc < 0.0 && g_ca < 0.0 && -g <= -g_bc && -g <= -g_ca && (0.0..=1.0).contains(&s) {
-            out.push(Contact { spring: 2 * src + end, target: tgt, gap: g, s, weight: 1.0, normal: 0.0, shear: 0.0 });
+            out.push(Contact { spring: 2 * src + end, target: tgt, gap: g, s, weight: 0.5, normal: 0.0, shear: 0.0 });
         }
     }
 }
 
 /// Narrow phase: every semi-spring of the candidate edge pairs that is in
-/// contact, sorted by (semi-spring, target), with the mutual weights set.
+/// contact, sorted by (semi-spring, target).
 pub fn detect(pos: &[[f64; 2]], active: &[u32], pairs: &[[u32; 2]], out: &mut Vec<Contact>) {
     out.clear();
     for &[i, j] in pairs {
@@ -159,13 +167,6 @@ pub fn detect(pos: &[[f64; 2]], active: &[u32], pairs: &[[u32; 2]], out: &mut Ve
         test_pair(pos, e2, e1, out);
     }
     out.sort_unstable_by_key(|c| c.key());
-    for k in 0..out.len() {
-        let (src, tgt) = (out[k].spring / 2, out[k].target);
-        let seen = |end: u32| out.binary_search_by_key(&(2 * tgt + end, src), |c| c.key()).is_ok();
-        if seen(0) || seen(1) {
-            out[k].weight = 0.5;
-        }
-    }
 }
 
 /// Contact forces of `list` (from [`detect`]), added to `force`; the

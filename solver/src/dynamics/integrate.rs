@@ -8,7 +8,9 @@
 //! A constrained component takes its prescribed velocity instead (zero for
 //! fixed and roller conditions, the platen speed for a velocity boundary);
 //! the force it would have felt is the boundary's reaction. The loop also
-//! returns the kinetic energy `sum m v^2 / 2` at the new half step and the
+//! returns the kinetic energy at time t, `sum m |v(t)|^2 / 2` with the
+//! central `v(t) = (v(t - dt/2) + v(t + dt/2)) / 2` (so that it sums with
+//! the potential energy of x(t) to a conserved total), and the
 //! first node whose state is not finite or has moved more than
 //! `max_travel` metres, which marks a diverged run.
 
@@ -18,7 +20,7 @@ use crate::model::Nodes;
 /// What one integration pass saw.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct IntegrateOut {
-    /// Kinetic energy at `t + dt/2`, J.
+    /// Kinetic energy at `t`, from the central velocity, J.
     pub kinetic: f64,
     /// The first node found non-finite or beyond `max_travel`.
     pub diverged: Option<u32>,
@@ -44,8 +46,10 @@ pub fn integrate(nodes: &mut Nodes, dt: f64, alpha: f64, max_travel: f64) -> Int
         let p = &mut nodes.pos[i];
         p[0] += v[0] * dt;
         p[1] += v[1] * dt;
+        let old = nodes.vel[i];
+        let (cx, cy) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
         nodes.vel[i] = v;
-        kinetic += m * (v[0] * v[0] + v[1] * v[1]);
+        kinetic += m * (cx * cx + cy * cy);
         let (ux, uy) = (p[0] - nodes.pos0[i][0], p[1] - nodes.pos0[i][1]);
         let d2 = ux * ux + uy * uy;
         if diverged.is_none() && (d2.is_nan() || d2 > max2) {

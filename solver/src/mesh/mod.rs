@@ -119,6 +119,23 @@ impl ConformingMesh {
         map
     }
 
+    /// Add another mesh (a separate body) shifted by `offset`, its groups
+    /// renamed `PREFIX/NAME`. The bodies share no node: they meet, if at
+    /// all, only through contact.
+    pub fn append(&mut self, other: &ConformingMesh, offset: [f64; 2], prefix: &str) {
+        let base = self.points.len() as u32;
+        self.points.extend(other.points.iter().map(|p| [p[0] + offset[0], p[1] + offset[1]]));
+        self.triangles.extend(other.triangles.iter().map(|t| t.map(|v| v + base)));
+        for g in &other.groups {
+            self.groups.push(EdgeGroup {
+                name: format!("{prefix}/{}", g.name),
+                edges: g.edges.iter().map(|e| e.map(|v| v + base)).collect(),
+            });
+        }
+        let flaws = self.flaw_edges.iter().map(|f| f.1 + 1).max().unwrap_or(0);
+        self.flaw_edges.extend(other.flaw_edges.iter().map(|&(e, f)| (e.map(|v| v + base), f + flaws)));
+    }
+
     /// The group with this name.
     pub fn group(&self, name: &str) -> Option<&EdgeGroup> {
         self.groups.iter().find(|g| g.name == name)

@@ -2,6 +2,7 @@
 //! concern.
 
 mod cli;
+mod contact;
 mod rigid_motion;
 mod scene_errors;
 mod timestep;

@@ -1,0 +1,156 @@
+//! Contact between separate bodies: a block on a frictional incline, and
+//! two blocks bouncing head-on between two walls.
+//!
+//! Both use free-face contact ([`Simulation::enable_boundary_contact`]) on
+//! structured meshes of separate bodies, damping off, nothing breaking.
+
+use fdem::Simulation;
+use fdem::mesh::ConformingMesh;
+use fdem::mesh::explode::explode;
+use fdem::mesh::generate::structured;
+use fdem::scene::{Material, Plane, Springs};
+
+const G: f64 = 9.81;
+
+fn material() -> Material {
+    Material { youngs_modulus: 1e8, poisson_ratio: 0.25, density: 2000.0, thickness: 1.0, plane: Plane::Strain }
+}
+
+fn springs(friction: f64) -> Springs {
+    Springs { kn: 2e9, ks: 2e9, tensile_strength: 1e12, cohesion: 1e12, friction }
+}
+
+fn simulation(mesh: &ConformingMesh, friction: f64) -> Simulation {
+    let mut sim = Simulation::from_model(explode(mesh), &material(), &springs(friction), 0.0, 1.0);
+    sim.params.fracture = false;
+    sim.enable_boundary_contact();
+    sim
+}
+
+/// Hold every node of elements `first_tri .. first_tri + tris` (a body).
+fn fix_body(sim: &mut Simulation, first_tri: usize, tris: usize) {
+    for e in first_tri..first_tri + tris {
+        for k in 0..3 {
+            sim.model.nodes.fixed[3 * e + k] = 0b11;
+        }
+    }
+}
+
+/// Mass-weighted mean of coordinate `c` over the nodes of elements `range`.
+fn mean(sim: &Simulation, range: std::ops::Range<usize>, c: usize) -> f64 {
+    let n = &sim.model.nodes;
+    let (mut s, mut m) = (0.0, 0.0);
+    for e in range {
+        for k in 0..3 {
+            s += n.mass[3 * e + k] * n.pos[3 * e + k][c];
+            m += n.mass[3 * e + k];
+        }
+    }
+    s / m
+}
+
+/// A 0.2 m block on a fixed 1.2 m x 0.2 m base; gravity tilted by `psi`
+/// so the base is an incline. Returns the block's mean acceleration down
+/// the slope over 0.25 s, and the most tensile contact normal force seen.
+fn incline(psi_deg: f64, mu: f64) -> (f64, f64) {
+    let mut mesh = structured(1.2, 0.2, 12, 2);
+    let base_tris = mesh.triangles.len();
+    mesh.append(&structured(0.2, 0.2, 2, 2), [0.1, 0.2], "block");
+    let block = base_tris..mesh.triangles.len();
+    let mut sim = simulation(&mesh, mu);
+    fix_body(&mut sim, 0, base_tris);
+    let psi = psi_deg.to_radians();
+    let g = [G * psi.sin(), -G * psi.cos()];
+    for e in block.clone() {
+        for k in 0..3 {
+            let i = 3 * e + k;
+            let m = sim.model.nodes.mass[i];
+            sim.model.nodes.ext[i] = [m * g[0], m * g[1]];
+        }
+    }
+    let x0 = mean(&sim, block.clone(), 0);
+    let t_end = 0.25;
+    let mut worst_normal = f64::NEG_INFINITY;
+    while sim.time < t_end {
+        sim.step().unwrap();
+        for c in &sim.contacts.list {
+            worst_normal = worst_normal.max(c.normal);
+        }
+    }
+    let dx = mean(&sim, block, 0) - x0;
+    (2.0 * dx / (sim.time * sim.time), worst_normal)
+}
+
+#[test]
+fn block_slides_down_incline_at_coulomb_acceleration() {
+    let (psi, mu) = (30.0f64, 0.2);
+    let (a, worst) = incline(psi, mu);
+    let want = G * (psi.to_radians().sin() - mu * psi.to_radians().cos());
+    println!("incline {psi} deg, mu {mu}: a = {a:.4} m/s^2, expected {want:.4} ({:+.2}%)", 100.0 * (a / want - 1.0));
+    assert!((a / want - 1.0).abs() < 0.02, "a = {a}, expected {want}");
+    assert!(worst <= 0.0, "a tensile contact force {worst} N");
+}
+
+#[test]
+fn block_stays_put_when_friction_exceeds_slope() {
+    let (psi, mu) = (10.0f64, 0.3);
+    let (a, worst) = incline(psi, mu);
+    let free = G * psi.to_radians().sin();
+    println!("incline {psi} deg, mu {mu}: a = {a:.3e} m/s^2 (sliding freely would be {free:.3})");
+    assert!(a.abs() < 1e-3 * free, "the block moved: a = {a}");
+    assert!(worst <= 0.0, "a tensile contact force {worst} N");
+}
+
+/// The step, as a fraction of the stability limit, of the impact test.
+/// A penalty contact's onset falls between steps: a semi-spring first
+/// meets its target already `O(v dt)` deep, so each impact changes the
+/// energy by about `kn (v dt)^2` per semi-spring, a second-order error in
+/// the contact's `omega dt`. Near the limit (0.9) that is a few per cent
+/// per impact (7.7% after ten, measured); at 0.07 of it the ten
+/// impacts stay within 0.1%.
+const DT_FRACTION: f64 = 0.07;
+
+#[test]
+fn head_on_impacts_conserve_energy() {
+    // wall | 0.02 | A -> | 0.02 | <- B | 0.02 | wall, frictionless.
+    let wall = structured(0.1, 0.2, 1, 2);
+    let body = structured(0.2, 0.2, 4, 4);
+    let mut mesh = wall.clone();
+    let nw = mesh.triangles.len();
+    mesh.append(&body, [0.12, 0.0], "a");
+    let na = mesh.triangles.len();
+    mesh.append(&body, [0.34, 0.0], "b");
+    let nb = mesh.triangles.len();
+    mesh.append(&wall, [0.56, 0.0], "wall2");
+    let mut sim = simulation(&mesh, 0.0);
+    sim.params.dt = DT_FRACTION * sim.params.dt_limit;
+    fix_body(&mut sim, 0, nw);
+    fix_body(&mut sim, nb, mesh.triangles.len() - nb);
+    for e in nw..nb {
+        let v = if e < na { 1.0 } else { -1.0 };
+        for k in 0..3 {
+            sim.model.nodes.vel[3 * e + k] = [v, 0.0];
+        }
+    }
+    let e0 = sim.energies().total();
+    // An impact starts when contact returns after at least 2 ms apart.
+    let (mut impacts, mut last_touch, mut worst, mut tensile) = (0, -1.0, 0.0f64, f64::NEG_INFINITY);
+    while impacts < 10 {
+        sim.step().unwrap();
+        if !sim.contacts.list.is_empty() {
+            if sim.time - last_touch > 2e-3 {
+                impacts += 1;
+            }
+            last_touch = sim.time;
+        }
+        let e = sim.energies();
+        worst = worst.max((e.total() / e0 - 1.0).abs());
+        for c in &sim.contacts.list {
+            tensile = tensile.max(c.normal);
+        }
+        assert!(sim.time < 2.0, "only {impacts} impacts in 2 s");
+    }
+    println!("{impacts} impacts in {:.3} s ({} steps): largest energy error {worst:.2e}", sim.time, sim.step);
+    assert!(worst < 1e-3, "energy drifted by {worst:e}");
+    assert!(tensile <= 0.0, "a tensile contact force {tensile} N");
+}
