@@ -124,3 +124,43 @@ pub fn candidates(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::generate::structured;
+
+    /// The grid finds exactly the pairs the all-pairs scan finds, on a
+    /// jumbled exploded mesh with every edge active, for several margins.
+    #[test]
+    fn grid_matches_all_pairs() {
+        let mesh = structured(1.0, 0.6, 20, 12);
+        let mut pos = Vec::new();
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for t in &mesh.triangles {
+            // Each element shifted and turned a little, as fragments would be.
+            let (dx, dy, a) = (0.02 * rnd(), 0.02 * rnd(), 0.2 * rnd());
+            let c = t.iter().fold([0.0; 2], |s, &v| [s[0] + mesh.points[v as usize][0] / 3.0, s[1] + mesh.points[v as usize][1] / 3.0]);
+            for &v in t {
+                let p = mesh.points[v as usize];
+                let (rx, ry) = (p[0] - c[0], p[1] - c[1]);
+                pos.push([c[0] + a.cos() * rx - a.sin() * ry + dx, c[1] + a.sin() * rx + a.cos() * ry + dy]);
+            }
+        }
+        let active: Vec<u32> = (0..3 * mesh.triangles.len() as u32).collect();
+        let mut scratch = Scratch::default();
+        for margin in [0.0, 0.005, 0.02] {
+            let (mut grid, mut all) = (Vec::new(), Vec::new());
+            candidates(Method::Grid, &pos, &active, margin, &mut scratch, &mut grid);
+            candidates(Method::AllPairs, &pos, &active, margin, &mut scratch, &mut all);
+            assert!(!all.is_empty());
+            assert_eq!(grid, all, "margin {margin}: grid {} pairs, all-pairs {}", grid.len(), all.len());
+        }
+    }
+}
