@@ -29,6 +29,7 @@
 // Numerical kernels index several arrays with one loop variable.
 #![allow(clippy::needless_range_loop)]
 
+pub mod analysis;
 pub mod contact;
 pub mod dynamics;
 pub mod element;

@@ -54,6 +54,7 @@ pub struct Params {
     pub tensile_strength: f64,
     pub cohesion: f64,
     pub friction: f64,
+    pub flaw_friction: f64,
     /// Margin by which the broad phase grows edge boxes, m (a tenth of the
     /// longest reference edge).
     pub contact_margin: f64,
@@ -231,7 +232,10 @@ impl Simulation {
         let ifs = &model.interfaces;
         for i in 0..ifs.len() {
             if ifs.flaw[i] != u32::MAX {
-                contacts.activate_interface(edge_of(ifs.a[i][0], ifs.a[i][1]), edge_of(ifs.b[i][0], ifs.b[i][1]));
+                let (ea, eb) = (edge_of(ifs.a[i][0], ifs.a[i][1]), edge_of(ifs.b[i][0], ifs.b[i][1]));
+                contacts.flaw_edge[ea as usize] = true;
+                contacts.flaw_edge[eb as usize] = true;
+                contacts.activate_interface(ea, eb);
             }
         }
         let longest = ifs.length.iter().fold(0.0f64, |m, &l| m.max(l));
@@ -251,6 +255,7 @@ impl Simulation {
                 tensile_strength: springs.tensile_strength,
                 cohesion: springs.cohesion,
                 friction: springs.friction,
+                flaw_friction: springs.flaw_friction,
                 contact_margin: 0.1 * longest.max(diameter * 1e-3),
             },
             step: 0,
@@ -358,9 +363,17 @@ impl Simulation {
             std::mem::swap(&mut c.list, &mut c.prev);
             c.update_candidates(&m.nodes.pos, p.contact_margin);
             semi_spring::detect(&m.nodes.pos, &c.active, &c.pairs, &mut c.list);
-            let cp = ContactParams { kn: p.kn, ks: p.ks, friction: p.friction, dt: p.dt };
-            self.friction_work +=
-                semi_spring::apply(&m.nodes.pos, &m.nodes.vel, &mut c.list, &c.prev, &cp, &mut m.nodes.force);
+            let cp =
+                ContactParams { kn: p.kn, ks: p.ks, friction: p.friction, flaw_friction: p.flaw_friction, dt: p.dt };
+            self.friction_work += semi_spring::apply(
+                &m.nodes.pos,
+                &m.nodes.vel,
+                &mut c.list,
+                &c.prev,
+                &cp,
+                &c.flaw_edge,
+                &mut m.nodes.force,
+            );
         }
         if first_new < self.breaks.len()
             && let Some(g) = self.platen

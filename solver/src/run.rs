@@ -11,6 +11,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::analysis::cracks::{Coalescence, Onset, Wing, analyse};
 use crate::error::{SceneError, SolverError};
 use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
 use crate::model::SpringState;
@@ -61,6 +62,11 @@ pub struct Summary {
     pub breaks_shear: usize,
     /// Energy dissipated by contact friction, J.
     pub friction_work: f64,
+    /// Wing onset, wing angles, coalescence (the crack paths themselves are
+    /// in `cracks.json`).
+    pub onset: Option<Onset>,
+    pub wings: Vec<Wing>,
+    pub coalescence: Option<Coalescence>,
     pub stop: Stop,
 }
 
@@ -150,6 +156,11 @@ pub fn run(
         history.write_csv(&out.join("history.csv"))?;
     }
     let m = &sim.model;
+    let report = analyse(m, &sim.breaks);
+    write_atomic(&out.join("cracks.json"), |w| {
+        serde_json::to_writer_pretty(&mut *w, &report).map_err(std::io::Error::other)?;
+        std::io::Write::write_all(w, b"\n")
+    })?;
     let summary = Summary {
         scene: scene.clone(),
         mesh: mesh.stats(),
@@ -166,6 +177,9 @@ pub fn run(
         breaks_tension: sim.breaks.iter().filter(|b| b.mode == SpringState::Tension).count(),
         breaks_shear: sim.breaks.iter().filter(|b| b.mode == SpringState::Shear).count(),
         friction_work: sim.friction_work,
+        onset: report.onset,
+        wings: report.wings.clone(),
+        coalescence: report.coalescence.clone(),
         stop,
     };
     write_breaks(&sim.breaks, &out.join("breaks.csv"))?;

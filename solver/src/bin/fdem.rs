@@ -110,7 +110,29 @@ fn main() -> Result<()> {
                 summary.element_steps_per_second,
                 why
             );
-            println!("output: {} (elements.pvd, interfaces.pvd, history.csv, summary.json)", out.display());
+            println!(
+                "breaks: {} tensile, {} shear; friction dissipated {:.3e} J",
+                summary.breaks_tension, summary.breaks_shear, summary.friction_work
+            );
+            if let Some(o) = summary.onset {
+                println!(
+                    "wing onset: step {} (platen load {:.4e} N) at ({:.4}, {:.4}) m",
+                    o.step, o.platen_load, o.pos[0], o.pos[1]
+                );
+            }
+            for w in &summary.wings {
+                println!("wing at tip {}: {:.1} deg from the flaw plane ({} breaks)", w.tip, w.angle, w.breaks);
+            }
+            if let Some(c) = &summary.coalescence {
+                println!(
+                    "coalescence of flaws {} and {}: step {}, {} ({} tensile, {} shear breaks on the link)",
+                    c.flaws[0], c.flaws[1], c.step, c.mode, c.tension, c.shear
+                );
+            }
+            println!(
+                "output: {} (elements.pvd, interfaces.pvd, history.csv, breaks.csv, cracks.json, summary.json)",
+                out.display()
+            );
         }
     }
     Ok(())

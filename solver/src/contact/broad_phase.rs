@@ -146,7 +146,9 @@ mod tests {
         for t in &mesh.triangles {
             // Each element shifted and turned a little, as fragments would be.
             let (dx, dy, a) = (0.02 * rnd(), 0.02 * rnd(), 0.2 * rnd());
-            let c = t.iter().fold([0.0; 2], |s, &v| [s[0] + mesh.points[v as usize][0] / 3.0, s[1] + mesh.points[v as usize][1] / 3.0]);
+            let c = t.iter().fold([0.0; 2], |s, &v| {
+                [s[0] + mesh.points[v as usize][0] / 3.0, s[1] + mesh.points[v as usize][1] / 3.0]
+            });
             for &v in t {
                 let p = mesh.points[v as usize];
                 let (rx, ry) = (p[0] - c[0], p[1] - c[1]);

@@ -32,6 +32,8 @@ pub struct Contacts {
     pub edge_active: Vec<bool>,
     /// The active edges, in the order they became active.
     pub active: Vec<u32>,
+    /// Per element edge: whether it is a face of a pre-existing flaw.
+    pub flaw_edge: Vec<bool>,
     /// Which broad phase to use.
     pub broad: broad_phase::Method,
     /// Contacts of the current step, sorted by (semi-spring, target edge).
@@ -59,7 +61,7 @@ pub const REBUILD_AFTER_BREAKS: u64 = 50;
 impl Contacts {
     /// No edge active, for a mesh of `elements` triangles.
     pub fn new(elements: usize) -> Contacts {
-        Contacts { edge_active: vec![false; 3 * elements], ..Default::default() }
+        Contacts { edge_active: vec![false; 3 * elements], flaw_edge: vec![false; 3 * elements], ..Default::default() }
     }
 
     /// Make an element edge take part in contact (idempotent); its index

@@ -97,6 +97,8 @@ pub struct ContactParams {
     pub kn: f64,
     pub ks: f64,
     pub friction: f64,
+    /// Friction where either face belongs to a pre-existing flaw.
+    pub flaw_friction: f64,
     pub dt: f64,
 }
 
@@ -178,6 +180,7 @@ pub fn apply(
     list: &mut [Contact],
     prev: &[Contact],
     p: &ContactParams,
+    flaw_edge: &[bool],
     force: &mut [[f64; 2]],
 ) -> f64 {
     let mut dissipated = 0.0;
@@ -200,7 +203,12 @@ pub fn apply(
             Err(_) => 0.0,
         };
         let trial = before - p.ks * slip;
-        let cap = p.friction * fnor;
+        let mu = if flaw_edge[(c.spring / 2) as usize] || flaw_edge[c.target as usize] {
+            p.flaw_friction
+        } else {
+            p.friction
+        };
+        let cap = mu * fnor;
         let fs = if trial.abs() > cap {
             // Sliding: the work of friction on the slip this step.
             dissipated += c.weight * cap * slip.abs();

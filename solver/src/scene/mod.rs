@@ -88,6 +88,9 @@ pub struct Springs {
     pub cohesion: f64,
     /// Friction coefficient mu = tan(phi).
     pub friction: f64,
+    /// Friction coefficient of the faces of pre-existing flaws (which have
+    /// no cohesion).
+    pub flaw_friction: f64,
 }
 
 /// A straight pre-existing flaw.

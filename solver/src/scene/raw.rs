@@ -81,6 +81,8 @@ pub struct RawInterface {
     pub cohesion: f64,
     /// Friction coefficient mu = tan(phi).
     pub friction: f64,
+    /// Friction coefficient of the flaw faces (default: `friction`).
+    pub flaw_friction: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -191,6 +191,7 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
         tensile_strength: c.non_negative("interface.tensile_strength", i.tensile_strength)?,
         cohesion: c.non_negative("interface.cohesion", i.cohesion)?,
         friction: c.non_negative("interface.friction", i.friction)?,
+        flaw_friction: c.non_negative("interface.flaw_friction", i.flaw_friction.unwrap_or(i.friction))?,
     };
 
     let mut boundaries = Vec::with_capacity(raw.boundary.len());
