@@ -574,56 +574,7 @@ mod tests {
     /// Unit square, nodes 1 (0,0), 2 (1,0), 3 (1,1), 4 (0,1), split along
     /// 1-3 into two counter-clockwise triangles; physical curves bottom (1),
     /// right (2), top (3), left (4) and physical surface rock (5).
-    const SQUARE: &str = "$MeshFormat
-4.1 0 8
-$EndMeshFormat
-$PhysicalNames
-5
-1 1 \"bottom\"
-1 2 \"right\"
-1 3 \"top\"
-1 4 \"left\"
-2 5 \"rock\"
-$EndPhysicalNames
-$Entities
-4 4 1 0
-1 0 0 0 0
-2 1 0 0 0
-3 1 1 0 0
-4 0 1 0 0
-1 0 0 0 1 0 0 1 1 2 1 -2
-2 1 0 0 1 1 0 1 2 2 2 -3
-3 0 1 0 1 1 0 1 3 2 3 -4
-4 0 0 0 0 1 0 1 4 2 4 -1
-1 0 0 0 1 1 0 1 5 4 1 2 3 4
-$EndEntities
-$Nodes
-1 4 1 4
-2 1 0 4
-1
-2
-3
-4
-0 0 0
-1 0 0
-1 1 0
-0 1 0
-$EndNodes
-$Elements
-5 6 1 6
-1 1 1 1
-1 1 2
-1 2 1 1
-2 2 3
-1 3 1 1
-3 3 4
-1 4 1 1
-4 4 1
-2 1 2 2
-5 1 2 3
-6 1 3 4
-$EndElements
-";
+    const SQUARE: &str = include_str!("../../tests/data/square.msh");
 
     fn parse_str(s: &str) -> Result<ConformingMesh, MeshError> {
         parse(s.as_bytes(), Path::new(FILE))

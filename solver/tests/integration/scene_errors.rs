@@ -85,56 +85,7 @@ angle = 45.0
 
 /// The unit square in gmsh MSH 4.1: two counter-clockwise triangles,
 /// physical curves `bottom`, `right`, `top`, `left` and the surface `rock`.
-const SQUARE_MSH: &str = "$MeshFormat
-4.1 0 8
-$EndMeshFormat
-$PhysicalNames
-5
-1 1 \"bottom\"
-1 2 \"right\"
-1 3 \"top\"
-1 4 \"left\"
-2 5 \"rock\"
-$EndPhysicalNames
-$Entities
-4 4 1 0
-1 0 0 0 0
-2 1 0 0 0
-3 1 1 0 0
-4 0 1 0 0
-1 0 0 0 1 0 0 1 1 2 1 -2
-2 1 0 0 1 1 0 1 2 2 2 -3
-3 0 1 0 1 1 0 1 3 2 3 -4
-4 0 0 0 0 1 0 1 4 2 4 -1
-1 0 0 0 1 1 0 1 5 4 1 2 3 4
-$EndEntities
-$Nodes
-1 4 1 4
-2 1 0 4
-1
-2
-3
-4
-0 0 0
-1 0 0
-1 1 0
-0 1 0
-$EndNodes
-$Elements
-5 6 1 6
-1 1 1 1
-1 1 2
-1 2 1 1
-2 2 3
-1 3 1 1
-3 3 4
-1 4 1 1
-4 4 1
-2 1 2 2
-5 1 2 3
-6 1 3 4
-$EndElements
-";
+const SQUARE_MSH: &str = include_str!("../data/square.msh");
 
 /// Parse and validate scene text, relative paths from the current folder.
 fn load(text: &str) -> Result<Scene, SceneError> {

@@ -82,3 +82,33 @@ fn frictionless_flaw_starts_its_wings_earlier() {
     assert!(b.step < a.step, "frictionless flaw: onset at step {} not before {}", b.step, a.step);
     let _ = (with, without);
 }
+
+/// The en echelon scene, coarse and slow like the single flaw: wing cracks
+/// first, then the bridge between the inner tips breaks through, mainly in
+/// tension, later.
+#[test]
+fn en_echelon_wings_then_tensile_coalescence() {
+    let text = builtin::text("en-echelon")
+        .unwrap()
+        .replace("element_size = 0.0026", "element_size = 0.004")
+        .replace("vy = 1e-5", "vy = 1e-6")
+        .replace("vy = -1e-5", "vy = -1e-6");
+    let scene = Scene::from_toml(&text, "en-echelon (coarse, slow)", Path::new(".")).unwrap();
+    let (_, mut sim) = build(&scene).unwrap();
+    let mut report = analyse(&sim.model, &sim.breaks);
+    while report.coalescence.is_none() && sim.step < 60_000 {
+        for _ in 0..2000 {
+            sim.step().unwrap();
+        }
+        report = analyse(&sim.model, &sim.breaks);
+    }
+    let onset = report.onset.expect("wing cracks");
+    let c = report.coalescence.expect("the flaws linked up within 60,000 steps");
+    println!(
+        "en echelon: wing onset at step {}, coalescence at step {} ({}: {} tensile, {} shear on the link)",
+        onset.step, c.step, c.mode, c.tension, c.shear
+    );
+    assert!(sim.breaks[0].mode == SpringState::Tension, "the first break is {:?}", sim.breaks[0].mode);
+    assert!(c.step > onset.step, "coalescence at {} before wing onset at {}", c.step, onset.step);
+    assert!(c.tension > c.shear, "the link is not mainly tensile: {} tension, {} shear", c.tension, c.shear);
+}
