@@ -28,7 +28,7 @@ fn default_scene_writes_paraview_history_and_summary() {
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let header = history.lines().next().unwrap();
     assert!(header.starts_with("step,time,kinetic_energy,unbalanced_ratio,bottom_ux"), "{header}");
-    assert_eq!(history.lines().count(), 1 + 21, "rows at steps 0, 10, ..., 200");
+    assert_eq!(history.lines().count(), 1 + 5, "rows at steps 0, 50, ..., 200");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["steps"], 200);

@@ -1,6 +1,6 @@
-//! Fracture on the paper's single-flaw specimen (the embedded scene), on a
-//! coarser mesh (4 mm, about 4,500 elements) and a ten times slower platen
-//! (1e-6 m/s with the scene's mass scaling) so that it runs in seconds.
+//! Fracture on the paper's specimens (the embedded scenes, as they are but
+//! for a coarser mesh: 4 mm, about 4,500 elements), so that they run in
+//! seconds.
 //!
 //! Checked: the first breaks are tensile and start at the flaw tips (wing
 //! cracks); the wings leave each tip at 70.5 +/- 15 degrees from the flaw
@@ -21,13 +21,18 @@ use fdem::model::SpringState;
 use fdem::run::build;
 use fdem::scene::{Scene, builtin};
 
+/// An embedded scene's text with the 4 mm mesh.
+fn coarse(name: &str) -> String {
+    let text = builtin::text(name).unwrap();
+    assert!(text.contains("element_size = 0.0026"), "{name}: mesh size key changed");
+    text.replace("element_size = 0.0026", "element_size = 0.004")
+}
+
 fn scene(flaw_friction: f64) -> Scene {
-    let text = builtin::text("single-flaw")
-        .unwrap()
-        .replace("element_size = 0.0026", "element_size = 0.004")
-        .replace("vy = -1e-5", "vy = -1e-6")
-        .replace("friction = 0.2", &format!("friction = 0.2\nflaw_friction = {flaw_friction}"));
-    Scene::from_toml(&text, "single-flaw (coarse, slow)", Path::new(".")).unwrap()
+    let text = coarse("single-flaw");
+    assert!(text.contains("\nfriction = 0.2\n"));
+    let text = text.replace("\nfriction = 0.2\n", &format!("\nfriction = 0.2\nflaw_friction = {flaw_friction}\n"));
+    Scene::from_toml(&text, "single-flaw (coarse)", Path::new(".")).unwrap()
 }
 
 /// Step until `wanted` bulk springs have broken (or 40,000 steps).
@@ -83,17 +88,13 @@ fn frictionless_flaw_starts_its_wings_earlier() {
     let _ = (with, without);
 }
 
-/// The en echelon scene, coarse and slow like the single flaw: wing cracks
+/// The en echelon scene, coarse like the single flaw: wing cracks
 /// first, then the bridge between the inner tips breaks through, mainly in
 /// tension, later.
 #[test]
 fn en_echelon_wings_then_tensile_coalescence() {
-    let text = builtin::text("en-echelon")
-        .unwrap()
-        .replace("element_size = 0.0026", "element_size = 0.004")
-        .replace("vy = 1e-5", "vy = 1e-6")
-        .replace("vy = -1e-5", "vy = -1e-6");
-    let scene = Scene::from_toml(&text, "en-echelon (coarse, slow)", Path::new(".")).unwrap();
+    let text = coarse("en-echelon");
+    let scene = Scene::from_toml(&text, "en-echelon (coarse)", Path::new(".")).unwrap();
     let (_, mut sim) = build(&scene).unwrap();
     let mut report = analyse(&sim.model, &sim.breaks);
     while report.coalescence.is_none() && sim.step < 60_000 {
