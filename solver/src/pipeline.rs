@@ -419,11 +419,9 @@ impl Simulation {
     /// the kinetic energy of the initial velocities.
     pub fn energies(&self) -> Energies {
         let (m, p) = (&self.model, &self.params);
-        let mut strain = 0.0;
-        for e in 0..m.elements.len() {
-            let ([sxx, syy, sxy], [exx, eyy, exy]) = (m.elements.stress[e], m.elements.strain[e]);
-            strain += 0.5 * m.elements.area[e] * p.thickness * (sxx * exx + syy * eyy + 2.0 * sxy * exy);
-        }
+        let el = &m.elements;
+        let strain: f64 =
+            (0..el.len()).map(|e| cst::energy_of(el.stress[e], el.strain[e], el.area[e], p.thickness)).sum();
         let kinetic = if self.step == 0 {
             (0..m.nodes.len())
                 .map(|i| 0.5 * m.nodes.mass[i] * (m.nodes.vel[i][0].powi(2) + m.nodes.vel[i][1].powi(2)))

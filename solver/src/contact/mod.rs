@@ -99,9 +99,8 @@ impl Contacts {
                 })
             })
         };
-        let rebuild = self.built_at.len() < self.active.len() && self.built_at.is_empty()
-            || (self.stale && self.since_build >= REBUILD_AFTER_BREAKS)
-            || moved_far();
+        let rebuild =
+            self.built_at.is_empty() || (self.stale && self.since_build >= REBUILD_AFTER_BREAKS) || moved_far();
         if !rebuild {
             return;
         }

@@ -102,9 +102,14 @@ pub fn element(x: [[f64; 2]; 3], g: &[[f64; 2]; 3], area: f64, lame: (f64, f64),
 /// Strain energy `A t (lambda'/2 tr(eps)^2 + mu eps:eps)` of one element, J.
 pub fn energy(x: [[f64; 2]; 3], g: &[[f64; 2]; 3], area: f64, lame: (f64, f64), t: f64) -> f64 {
     let o = element(x, g, area, lame, t);
-    // sigma:eps / 2 is frame-independent.
-    let [sxx, syy, sxy] = o.stress;
-    let [exx, eyy, exy] = o.strain;
+    energy_of(o.stress, o.strain, area, t)
+}
+
+/// Strain energy `A t sigma:eps / 2` from an element's stress and strain
+/// (`[xx, yy, xy]`, either frame: the product is frame-independent), J.
+#[inline]
+pub fn energy_of(stress: [f64; 3], strain: [f64; 3], area: f64, t: f64) -> f64 {
+    let ([sxx, syy, sxy], [exx, eyy, exy]) = (stress, strain);
     0.5 * area * t * (sxx * exx + syy * eyy + 2.0 * sxy * exy)
 }
 

@@ -43,7 +43,7 @@ pub fn explode(mesh: &ConformingMesh) -> Model {
                     let a1 = 3 * f + (kf as u32 + 1) % 3;
                     // In e the edge runs q -> p: node of e at the location of a0
                     // (vertex p of f's edge is q of e's edge) is e's vertex k+1.
-                    let (fp, _) = (mesh.triangles[f as usize][kf as usize], ());
+                    let fp = mesh.triangles[f as usize][kf as usize];
                     let (b0, b1) = if fp == q {
                         (3 * e as u32 + (k as u32 + 1) % 3, 3 * e as u32 + k as u32)
                     } else {
