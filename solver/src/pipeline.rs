@@ -23,7 +23,7 @@ use crate::contact::broad_phase::Neighbours;
 use crate::contact::semi_spring::{self, ContactParams};
 use crate::contact::{Contacts, edge_of};
 use crate::dynamics::damping::DampingFrame;
-use crate::dynamics::integrate::integrate;
+use crate::dynamics::integrate::{Partial, integrate};
 use crate::dynamics::timestep::{nodal_limits, stable_step};
 use crate::element::cst;
 use crate::error::{SceneError, SolverError};
@@ -89,7 +89,20 @@ fn separated(ifs: &crate::model::Interfaces, pos: &[[f64; 2]], limit: f64) -> bo
     })
 }
 
-/// Energies of the current state, J.
+/// Energies of the current state, and the energy that has flowed in and
+/// out since the start, J.
+///
+/// ```text
+/// work_in + initial = kinetic + strain + spring + contact
+///                     + damped + friction + broken  (+ O(dt^2) per step)
+/// ```
+///
+/// `initial` is the total of the first state (the initial velocities'
+/// kinetic energy, plus the strain of any prescribed initial
+/// displacement); `work_in` the work of the boundaries and external
+/// forces; `damped`, `friction` and `broken` what local damping, contact
+/// friction and spring breaks took out (a break releases the spring's
+/// energy above what its end still carries that step).
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
 pub struct Energies {
     pub kinetic: f64,
@@ -97,11 +110,27 @@ pub struct Energies {
     pub spring: f64,
     /// Elastic energy in the contact penalty springs.
     pub contact: f64,
+    pub work_in: f64,
+    pub initial: f64,
+    pub damped: f64,
+    pub friction: f64,
+    pub broken: f64,
 }
 
 impl Energies {
+    /// Kinetic plus potential energy of the state.
     pub fn total(&self) -> f64 {
         self.kinetic + self.strain + self.spring + self.contact
+    }
+
+    /// Energy dissipated so far: damping, friction and breaking.
+    pub fn dissipated(&self) -> f64 {
+        self.damped + self.friction + self.broken
+    }
+
+    /// `work_in + initial - (total + dissipated)`: what the balance misses, J.
+    pub fn balance_residual(&self) -> f64 {
+        self.work_in + self.initial - (self.total() + self.dissipated())
     }
 }
 
@@ -125,10 +154,18 @@ pub struct Simulation {
     pub platen: Option<usize>,
     /// Energy dissipated by friction so far, J.
     pub friction_work: f64,
+    /// Energy dissipated by local damping so far, J.
+    pub damping_work: f64,
+    /// Work done on the body by boundaries and external forces so far, J.
+    pub external_work: f64,
+    /// Spring energy released by breaks so far, J.
+    pub breaking_energy: f64,
+    /// Total energy of the first state (set by the first step), J.
+    pub initial_energy: f64,
     /// The parallel spring stage's buffers and node-to-interface rows.
-    springs: SpringStage,
+    pub(crate) springs: SpringStage,
     /// Per chunk of nodes: kinetic energy and whether a node diverged.
-    partials: Vec<(f64, bool)>,
+    pub(crate) partials: Vec<Partial>,
 }
 
 impl Simulation {
@@ -194,8 +231,12 @@ impl Simulation {
                             ),
                         ));
                     }
+                    // A constrained component moves at its prescribed
+                    // velocity from the start (the state's kinetic energy
+                    // and the boundary's work count it from step 0).
                     nodes.fixed[i] |= 1 << c;
                     nodes.vel_bc[i][c] = v;
+                    nodes.vel[i][c] = v;
                     owner[i][c] = k;
                 }
             }
@@ -309,8 +350,12 @@ impl Simulation {
             breaks: Vec::new(),
             platen: None,
             friction_work: 0.0,
+            damping_work: 0.0,
+            external_work: 0.0,
+            breaking_energy: 0.0,
+            initial_energy: 0.0,
             springs: spring_stage,
-            partials: vec![(0.0, false); nodes.div_ceil(crate::dynamics::integrate::CHUNK)],
+            partials: vec![Partial::default(); nodes.div_ceil(crate::dynamics::integrate::CHUNK)],
         }
     }
 
@@ -470,7 +515,10 @@ impl Simulation {
             let ifs = &m.interfaces;
             b.step = self.step + 1;
             b.time = self.time + p.dt;
-            b.pos = m.nodes.pos0[ifs.a[i][b.end as usize] as usize];
+            let k = b.end as usize;
+            b.pos = m.nodes.pos0[ifs.a[i][k] as usize];
+            let energy = |fnor: f64, fsh: f64| 0.5 * (fnor * fnor / p.kn + fsh * fsh / p.ks);
+            self.breaking_energy += energy(b.normal, b.shear) - energy(ifs.normal[i][k], ifs.shear[i][k]);
             self.contacts.activate_interface(edge_of(ifs.a[i][0], ifs.a[i][1]), edge_of(ifs.b[i][0], ifs.b[i][1]));
         }
         // 4. Contact of the active faces.
@@ -506,13 +554,18 @@ impl Simulation {
         self.step += 1;
         self.time += p.dt;
         self.kinetic = out.kinetic;
+        self.damping_work += out.damped;
+        self.external_work += out.work_in;
         if let Some(node) = out.diverged {
-            let what = if m.nodes.pos[node as usize].iter().all(|v| v.is_finite()) {
+            let what = if self.model.nodes.pos[node as usize].iter().all(|v| v.is_finite()) {
                 format!("a displacement beyond {:.3e} m (10 times the specimen's size)", p.max_travel)
             } else {
                 "a non-finite position".to_string()
             };
             return Err(self.diverged(node / 3, node, &what));
+        }
+        if self.step == 1 {
+            self.initial_energy = self.energies().total();
         }
         Ok(())
     }
@@ -552,7 +605,17 @@ impl Simulation {
             .iter()
             .map(|c| 0.5 * c.weight * (c.normal * c.normal / p.kn + c.shear * c.shear / p.ks))
             .sum();
-        Energies { kinetic, strain, spring: spring_energy(&m.interfaces, p.kn, p.ks), contact }
+        Energies {
+            kinetic,
+            strain,
+            spring: spring_energy(&m.interfaces, p.kn, p.ks),
+            contact,
+            work_in: self.external_work,
+            initial: if self.step == 0 { kinetic } else { self.initial_energy },
+            damped: self.damping_work,
+            friction: self.friction_work,
+            broken: self.breaking_energy,
+        }
     }
 
     /// The ratio of the largest unbalanced force on a free component to the

@@ -13,6 +13,22 @@
 //! the potential energy of x(t) to a conserved total), and the
 //! first node whose state is not finite or has moved more than
 //! `max_travel` metres, which marks a diverged run.
+//!
+//! It also returns the step's energy flows, with the central velocity
+//! `v(t)` and `dx = v(t) dt` (the trapezoidal work of a force over the
+//! step, so that the sums telescope against the potential energy):
+//!
+//! ```text
+//! damped  = - sum_free F_d . v(t) dt          (J, local damping)
+//! work_in =   sum_free F_ext . v(t) dt
+//!           - sum_constrained (F - F_ext) . v(t) dt   (J, boundaries)
+//! ```
+//!
+//! A constrained component moves at its prescribed velocity whatever
+//! acts on it: the boundary supplies the reaction `-(F - F_ext)` to the
+//! internal force there, and that reaction's work enters the body. With
+//! them the balance `work_in = d(kinetic + potential) + damped` holds
+//! step by step up to `O(dt^2)` (issue 8's energy balance).
 
 use super::damping::{DampingFrame, local_damping};
 use crate::model::Nodes;
@@ -22,8 +38,24 @@ use crate::model::Nodes;
 pub struct IntegrateOut {
     /// Kinetic energy at `t`, from the central velocity, J.
     pub kinetic: f64,
+    /// Energy dissipated by local damping in this step, J.
+    pub damped: f64,
+    /// Work done on the body by boundaries and external forces in this
+    /// step, J.
+    pub work_in: f64,
     /// The first node found non-finite or beyond `max_travel`.
     pub diverged: Option<u32>,
+}
+
+/// One chunk's share of an integration pass.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Partial {
+    /// Twice the kinetic energy, J.
+    pub kinetic: f64,
+    pub damped: f64,
+    pub work_in: f64,
+    /// A node is non-finite or too far.
+    pub bad: bool,
 }
 
 /// Nodes per parallel task. Fixed, not derived from the thread count, so
@@ -32,7 +64,7 @@ pub struct IntegrateOut {
 pub const CHUNK: usize = 2048;
 
 /// Advance every node by one step, in parallel over fixed chunks of nodes;
-/// `partials` holds one `(kinetic energy, diverged)` per chunk
+/// `partials` holds one [`Partial`] per chunk
 /// (`nodes.len().div_ceil(CHUNK)` of them).
 pub fn integrate(
     nodes: &mut Nodes,
@@ -40,33 +72,39 @@ pub fn integrate(
     alpha: f64,
     frame: &DampingFrame,
     max_travel: f64,
-    partials: &mut [(f64, bool)],
+    partials: &mut [Partial],
 ) -> IntegrateOut {
     use rayon::prelude::*;
     let max2 = max_travel * max_travel;
-    let (mass, fixed, vel_bc, force, pos0) = (&nodes.mass, &nodes.fixed, &nodes.vel_bc, &nodes.force, &nodes.pos0);
+    let (mass, fixed, vel_bc, force, ext, pos0) =
+        (&nodes.mass, &nodes.fixed, &nodes.vel_bc, &nodes.force, &nodes.ext, &nodes.pos0);
     assert_eq!(partials.len(), nodes.pos.len().div_ceil(CHUNK), "one partial per chunk of nodes");
     let kernel = |chunk: usize, pos: &mut [[f64; 2]], vel: &mut [[f64; 2]]| {
-        let mut kinetic = 0.0;
+        let (mut kinetic, mut damped, mut work_in) = (0.0, 0.0, 0.0);
         // Whether any node is non-finite or too far: a flag the loop
         // carries without a branch; the node is looked for only then.
         let mut bad = false;
         for (j, (p, vel)) in pos.iter_mut().zip(vel.iter_mut()).enumerate() {
             let i = chunk * CHUNK + j;
             let m = mass[i];
-            let mut v = *vel;
+            let old = *vel;
+            let mut v = old;
             let rel = frame.velocity(pos0[i]);
             for c in 0..2 {
+                let f = force[i][c];
                 if fixed[i] & (1 << c) != 0 {
                     v[c] = vel_bc[i][c];
+                    work_in -= (f - ext[i][c]) * (0.5 * (old[c] + v[c]));
                 } else {
-                    let f = force[i][c];
-                    v[c] += (f + local_damping(f, v[c] - rel[c], alpha)) * (dt / m);
+                    let fd = local_damping(f, v[c] - rel[c], alpha);
+                    v[c] += (f + fd) * (dt / m);
+                    let central = 0.5 * (old[c] + v[c]);
+                    damped -= fd * central;
+                    work_in += ext[i][c] * central;
                 }
             }
             p[0] += v[0] * dt;
             p[1] += v[1] * dt;
-            let old = *vel;
             let (cx, cy) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
             *vel = v;
             kinetic += m * (cx * cx + cy * cy);
@@ -74,7 +112,7 @@ pub fn integrate(
             let d2 = ux * ux + uy * uy;
             bad |= d2.is_nan() | (d2 > max2);
         }
-        (kinetic, bad)
+        Partial { kinetic, damped: damped * dt, work_in: work_in * dt, bad }
     };
     if partials.len() == 1 || rayon::current_num_threads() == 1 {
         // One chunk or one thread: no parallel work to start; the chunks
@@ -89,10 +127,12 @@ pub fn integrate(
             .enumerate()
             .for_each(|(chunk, (pos, vel, part))| *part = kernel(chunk, pos, vel));
     }
-    let kinetic: f64 = partials.iter().map(|p| p.0).sum();
+    let kinetic: f64 = partials.iter().map(|p| p.kinetic).sum();
+    let damped: f64 = partials.iter().map(|p| p.damped).sum();
+    let work_in: f64 = partials.iter().map(|p| p.work_in).sum();
     let diverged = partials
         .iter()
-        .any(|p| p.1)
+        .any(|p| p.bad)
         .then(|| {
             nodes.pos.iter().zip(&nodes.pos0).position(|(p, p0)| {
                 let d2 = (p[0] - p0[0]).powi(2) + (p[1] - p0[1]).powi(2);
@@ -101,5 +141,5 @@ pub fn integrate(
         })
         .flatten()
         .map(|i| i as u32);
-    IntegrateOut { kinetic: 0.5 * kinetic, diverged }
+    IntegrateOut { kinetic: 0.5 * kinetic, damped, work_in, diverged }
 }

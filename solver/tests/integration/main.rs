@@ -4,6 +4,7 @@
 mod cli;
 mod contact;
 mod determinism;
+mod energy;
 #[path = "../common/errors.rs"]
 mod errors;
 mod rigid_motion;
