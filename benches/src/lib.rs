@@ -1,1 +1,96 @@
-//! Criterion benchmarks of the fdem solver live in `benches/`; this library is empty.
+//! Shared set-ups of the fdem benchmarks (the benchmarks themselves are in
+//! `benches/`).
+//!
+//! Every model is the paper's rock (E = 20 GPa, nu = 0.25, plane strain,
+//! springs 100 GN/m, local damping 0.8) on a structured mesh of `n x 2n`
+//! square cells of a 0.1 m x 0.2 m specimen, two triangles per cell, so
+//! `4 n^2` elements: n = 16, 50, 158 and 500 give 1,024, 10,000, 99,856 and
+//! 1,000,000. The top edge is a platen moving down, the bottom is on
+//! rollers.
+
+use fdem::Simulation;
+use fdem::contact::edge_of;
+use fdem::mesh::explode::explode;
+use fdem::mesh::generate::structured;
+use fdem::model::SpringState;
+use fdem::scene::{Material, Plane, Springs};
+
+/// The mesh sizes of the benchmarks: (label, n) with `4 n^2` elements.
+pub const SIZES: [(&str, usize); 4] = [("1k", 16), ("10k", 50), ("100k", 158), ("1M", 500)];
+
+/// Platen speed, m/s.
+const PLATEN: f64 = -1e-5;
+
+/// The intact specimen with `4 n^2` elements, breaking off (an intact
+/// mesh stays intact).
+pub fn intact(n: usize) -> Simulation {
+    let mesh = structured(0.1, 0.2, n, 2 * n);
+    let mat =
+        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
+    let springs =
+        Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, flaw_friction: 0.2 };
+    let mut sim = Simulation::from_model(explode(&mesh), &mat, &springs, 0.8, 1e6);
+    sim.params.fracture = false;
+    let top = sim.model.group("top").unwrap().nodes.clone();
+    for i in top {
+        sim.model.nodes.fixed[i as usize] |= 0b10;
+        sim.model.nodes.vel_bc[i as usize][1] = PLATEN;
+        sim.model.nodes.vel[i as usize][1] = PLATEN;
+    }
+    let bottom = sim.model.group("bottom").unwrap().nodes.clone();
+    for i in bottom {
+        sim.model.nodes.fixed[i as usize] |= 0b10;
+    }
+    sim
+}
+
+/// A fixed pseudo-random sequence (xorshift64).
+struct Sequence(u64);
+
+impl Sequence {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+}
+
+/// The specimen with a grown crack network: one interface in `every`
+/// (chosen by a fixed pseudo-random sequence) broken in tension with both
+/// faces active for contact, and every node displaced by up to 10 nm
+/// (1/20,000 of the smallest cell) so that broken faces overlap and press
+/// on each other from the first step: contact detection and contact forces
+/// are busy everywhere, as in a crushed specimen. `every = 5` breaks about
+/// a fifth of the interfaces.
+pub fn cracked(n: usize, every: u64) -> Simulation {
+    let mut sim = intact(n);
+    let mut rnd = Sequence(0x9e37_79b9_7f4a_7c15);
+    for i in 0..sim.model.interfaces.len() {
+        if rnd.next().is_multiple_of(every) {
+            let ifs = &mut sim.model.interfaces;
+            ifs.state[i] = [SpringState::Tension; 2];
+            let (a, b) = (ifs.a[i], ifs.b[i]);
+            sim.contacts.activate_interface(edge_of(a[0], a[1]), edge_of(b[0], b[1]));
+        }
+    }
+    for p in sim.model.nodes.pos.iter_mut() {
+        for c in p.iter_mut() {
+            *c += 1e-8 * ((rnd.next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+        }
+    }
+    sim
+}
+
+/// Broken interfaces of a model.
+pub fn broken(sim: &Simulation) -> usize {
+    sim.model.interfaces.state.iter().filter(|s| !s[0].is_intact()).count()
+}
+
+/// Peak resident memory of this process so far (Linux `VmHWM`), bytes.
+pub fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}

@@ -42,6 +42,7 @@ pub mod output;
 pub mod pipeline;
 pub mod run;
 pub mod scene;
+pub mod timing;
 
 pub use error::{MeshError, SceneError, SolverError};
 pub use pipeline::Simulation;

@@ -33,6 +33,7 @@ use crate::mesh::ConformingMesh;
 use crate::mesh::explode::explode;
 use crate::model::Model;
 use crate::scene::{Axis, BoundaryKind, InitialVelocity, Material, Plane, Scene, Springs, UnstableDt};
+use crate::timing::{Lap, StageTimes};
 
 /// Elements per parallel task.
 const ELEMENT_CHUNK: usize = 256;
@@ -162,6 +163,8 @@ pub struct Simulation {
     pub breaking_energy: f64,
     /// Total energy of the first state (set by the first step), J.
     pub initial_energy: f64,
+    /// Wall time spent in each stage so far.
+    pub stage_times: StageTimes,
     /// The parallel spring stage's buffers and node-to-interface rows.
     pub(crate) springs: SpringStage,
     /// Per chunk of nodes: kinetic energy and whether a node diverged.
@@ -354,6 +357,7 @@ impl Simulation {
             external_work: 0.0,
             breaking_energy: 0.0,
             initial_energy: 0.0,
+            stage_times: StageTimes::default(),
             springs: spring_stage,
             partials: vec![Partial::default(); nodes.div_ceil(crate::dynamics::integrate::CHUNK)],
         }
@@ -448,6 +452,7 @@ impl Simulation {
     /// One time step; the stage order is the module's list.
     pub fn step(&mut self) -> Result<(), SolverError> {
         let p = self.params;
+        let mut lap = Lap::start();
         let m = &mut self.model;
         // 1-2. External plus element forces: element e owns nodes 3e..3e+2,
         // so it sets their sums outright (no separate pass over `ext`), and
@@ -493,6 +498,7 @@ impl Simulation {
             }
             return Err(SolverError::InvertedElement { element: e, step: self.step, ratio });
         }
+        self.stage_times.elements += lap.lap();
         // 3. Bonded interface springs, and their breaking.
         let fracture = Fracture {
             tensile_strength: p.tensile_strength,
@@ -521,11 +527,13 @@ impl Simulation {
             self.breaking_energy += energy(b.normal, b.shear) - energy(ifs.normal[i][k], ifs.shear[i][k]);
             self.contacts.activate_interface(edge_of(ifs.a[i][0], ifs.a[i][1]), edge_of(ifs.b[i][0], ifs.b[i][1]));
         }
+        self.stage_times.springs += lap.lap();
         // 4. Contact of the active faces.
         let c = &mut self.contacts;
         if !c.active.is_empty() {
             let (pos, ifs) = (&m.nodes.pos, &m.interfaces);
             c.update_candidates(pos, p.contact_margin, || separated(ifs, pos, p.separation_limit));
+            self.stage_times.contact_detection += lap.lap();
             let cp =
                 ContactParams { kn: p.kn, ks: p.ks, friction: p.friction, flaw_friction: p.flaw_friction, dt: p.dt };
             self.friction_work += semi_spring::detect_and_apply(
@@ -548,9 +556,11 @@ impl Simulation {
                 b.platen_load = load;
             }
         }
+        self.stage_times.contact_forces += lap.lap();
         let m = &mut self.model;
         // 5. Damping and integration.
         let out = integrate(&mut m.nodes, p.dt, p.alpha, &p.damping_frame, p.max_travel, &mut self.partials);
+        self.stage_times.integration += lap.lap();
         self.step += 1;
         self.time += p.dt;
         self.kinetic = out.kinetic;
