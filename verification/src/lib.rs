@@ -2,7 +2,9 @@
 //! verification tests (reference comparisons, analytic solutions, property
 //! and snapshot tests). SI units; tension positive.
 
+pub mod p1;
 pub mod reference;
+pub mod stability;
 
 use fdem::Simulation;
 use fdem::mesh::ConformingMesh;

@@ -82,7 +82,8 @@ fn balance_closes_through_breaking_and_sliding() {
 
 #[test]
 fn balance_closes_when_damping_takes_a_loading_wave() {
-    let (_, mut sim) = build(&scene(&[("\ninitial_velocity = \"uniaxial\"", "\ninitial_velocity = \"rest\"")])).unwrap();
+    let (_, mut sim) =
+        build(&scene(&[("\ninitial_velocity = \"uniaxial\"", "\ninitial_velocity = \"rest\"")])).unwrap();
     let (worst, without_damping) = balance(&mut sim, 8, 500);
     assert!(worst < 0.01, "the balance misses {:.3}% of the energy in", 100.0 * worst);
     assert!(without_damping > 0.1, "control: without the damping term the balance still closed ({without_damping:e})");
