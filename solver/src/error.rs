@@ -78,4 +78,34 @@ pub enum SolverError {
         #[source]
         source: std::io::Error,
     },
+    /// A run could not resume from its checkpoint.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+}
+
+/// A checkpoint that cannot be resumed from ([`crate::checkpoint`]).
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// The file could not be read.
+    #[error("{file}: cannot read the checkpoint: {source}")]
+    Io {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file does not start with the checkpoint magic.
+    #[error("{file}: not an fdem checkpoint (it does not start with the bytes \"FDEMCKPT\")")]
+    NotACheckpoint { file: PathBuf },
+    /// Written by a build with another format version.
+    #[error("{file}: checkpoint format version {found}; this fdem reads version {supported} only")]
+    Version { file: PathBuf, found: u32, supported: u32 },
+    /// Shorter than its header says.
+    #[error("{file}: truncated checkpoint: {reason}")]
+    Truncated { file: PathBuf, reason: String },
+    /// A checksum mismatch or an inconsistent field.
+    #[error("{file}: corrupt checkpoint: {reason}")]
+    Corrupt { file: PathBuf, reason: String },
+    /// Written by a run of another scene, mesh or program.
+    #[error("{file}: the checkpoint belongs to a different {what}: {reason}")]
+    Mismatch { file: PathBuf, what: String, reason: String },
 }

@@ -30,6 +30,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod checkpoint;
 pub mod contact;
 pub mod dynamics;
 pub mod element;
@@ -44,6 +45,6 @@ pub mod run;
 pub mod scene;
 pub mod timing;
 
-pub use error::{MeshError, SceneError, SolverError};
+pub use error::{CheckpointError, MeshError, SceneError, SolverError};
 pub use pipeline::Simulation;
 pub use scene::Scene;

@@ -51,6 +51,14 @@ pub struct Params {
     /// The motion local damping is measured against (at rest unless the
     /// scene starts on the uniaxial field).
     pub damping_frame: DampingFrame,
+    /// Kinetic damping, for static problems (off in scenes): each time the
+    /// kinetic energy falls from one step to the next, a peak has been
+    /// passed, and every free velocity is set to zero (Cundall's kinetic
+    /// damping of dynamic relaxation; Underwood 1983). It takes the whole
+    /// body to rest near each maximum of its kinetic energy, which removes
+    /// the slow modes that local damping leaves ringing (the bending of a
+    /// slender beam); the static solution is the same.
+    pub kinetic_damping: bool,
     /// Time step in use, s.
     pub dt: f64,
     /// Computed stability limit, s: the Gershgorin bound divided by
@@ -334,6 +342,7 @@ impl Simulation {
                 ks: springs.ks,
                 alpha,
                 damping_frame: DampingFrame::default(),
+                kinetic_damping: false,
                 dt: 0.9 * dt_limit,
                 dt_limit,
                 dt_node,
@@ -563,6 +572,19 @@ impl Simulation {
         self.stage_times.integration += lap.lap();
         self.step += 1;
         self.time += p.dt;
+        if p.kinetic_damping && out.kinetic < self.kinetic {
+            // Past a peak of the kinetic energy: stop every free component.
+            // The energy taken counts as damping.
+            let n = &mut m.nodes;
+            for i in 0..n.len() {
+                for c in 0..2 {
+                    if n.fixed[i] & (1 << c) == 0 {
+                        self.damping_work += 0.5 * n.mass[i] * n.vel[i][c] * n.vel[i][c];
+                        n.vel[i][c] = 0.0;
+                    }
+                }
+            }
+        }
         self.kinetic = out.kinetic;
         self.damping_work += out.damped;
         self.external_work += out.work_in;

@@ -6,12 +6,23 @@
 //! `summary.json` (the scene as validated, mesh figures, step counts, wall
 //! time, why the run stopped). Each is rewritten atomically at every frame,
 //! so whatever stops the run, what is on disk is complete and says how far
-//! it got.
+//! it got; a run that stops writes why as the last line of `history.csv`
+//! (`# stop: ...`) and as `stop` in `summary.json`.
+//!
+//! With `output.checkpoint_every` (or [`RunOptions::checkpoint_every`]) the
+//! run also writes `checkpoint.bin` ([`crate::checkpoint`]) every that many
+//! steps, and always when it is interrupted ([`RunOptions::interrupt`]).
+//! [`RunOptions::resume`] continues a run from its checkpoint in the same
+//! output folder: the files it ends with are those of the uninterrupted
+//! run, bit for bit, but for the wall times in `summary.json`.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use crate::analysis::cracks::{Coalescence, Onset, Wing, analyse};
+use crate::checkpoint::{self, Fingerprint, RunState};
 use crate::error::{SceneError, SolverError};
 use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
 use crate::model::SpringState;
@@ -40,6 +51,29 @@ pub enum Stop {
     Converged,
     /// The solver stopped with this error.
     Error(String),
+    /// [`RunOptions::interrupt`] was set (a signal): a checkpoint was
+    /// written at the step it stopped at.
+    Interrupted,
+}
+
+impl Stop {
+    /// The `# stop: ...` line of `history.csv` (without the `# `): the
+    /// variant's name, the step, and what it means.
+    pub fn note(&self, step: u64, ratio: f64, checkpoint: &Path) -> String {
+        let why = match self {
+            Stop::Steps => "all steps taken".to_string(),
+            Stop::Converged => format!("converged (unbalanced-force ratio {ratio:.3e})"),
+            Stop::Error(e) => e.clone(),
+            Stop::Interrupted => format!("interrupted; resume with `fdem run --resume {}`", checkpoint.display()),
+        };
+        let name = match self {
+            Stop::Steps => "Steps",
+            Stop::Converged => "Converged",
+            Stop::Error(_) => "Error",
+            Stop::Interrupted => "Interrupted",
+        };
+        format!("stop: {name} at step {step}: {why}")
+    }
 }
 
 /// What a run reports at its end, also written as `summary.json`.
@@ -71,19 +105,39 @@ pub struct Summary {
 }
 
 /// Options of a run beyond the scene.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct RunOptions {
     pub out: PathBuf,
-    /// Override `time.steps`.
+    /// Override `time.steps` (and, on resuming, the step target recorded
+    /// in the checkpoint).
     pub steps: Option<u64>,
+    /// Override `output.checkpoint_every` (and, on resuming, the interval
+    /// recorded in the checkpoint): steps between checkpoints.
+    pub checkpoint_every: Option<u64>,
+    /// Continue the run from this checkpoint (written by a run of the same
+    /// scene into `out`).
+    pub resume: Option<PathBuf>,
+    /// When this becomes true (a signal handler sets it), the run stops at
+    /// the end of the step, writes a checkpoint and its files, and reports
+    /// [`Stop::Interrupted`].
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+impl RunOptions {
+    /// Write to `out`, no other option.
+    pub fn new(out: impl Into<PathBuf>) -> RunOptions {
+        RunOptions { out: out.into(), ..Default::default() }
+    }
 }
 
 /// Steps between convergence checks of a quasi-static run.
 const CHECK_EVERY: u64 = 10;
 
-/// Run a built simulation. `progress(step, steps)` is called every few
-/// hundred steps. The returned summary is also on disk; on a solver error
-/// the files say so and the error is returned after they are written.
+/// Run a built simulation (or resume it from [`RunOptions::resume`]: then
+/// `sim` must be freshly built from `scene`). `progress(step, steps)` is
+/// called every few hundred steps. The returned summary is also on disk;
+/// on a solver error the files say so and the error is returned after they
+/// are written.
 pub fn run(
     scene: &Scene,
     mesh: &ConformingMesh,
@@ -93,16 +147,53 @@ pub fn run(
 ) -> Result<(Summary, Simulation), SolverError> {
     let out = &opts.out;
     std::fs::create_dir_all(out).map_err(|source| SolverError::Output { file: out.clone(), source })?;
-    let steps = opts.steps.unwrap_or(scene.time.steps);
     let names: Vec<&str> = scene.boundaries.iter().map(|b| b.edge.as_str()).collect();
     let mut history = History::new(&sim, &names);
     let mut frames: Vec<(f64, String)> = Vec::new();
     let o = scene.output;
+    let mut checkpoint_every = opts.checkpoint_every.or(o.checkpoint_every);
+    let checkpoint_file = out.join(checkpoint::FILE_NAME);
+    let fingerprint = Fingerprint::of(scene, &sim);
+    let mut steps = opts.steps.unwrap_or(scene.time.steps);
+    let mut wall_before = 0.0;
+    let resumed = match &opts.resume {
+        Some(path) => {
+            let state = checkpoint::read(path, scene, &mut sim)?;
+            if let Some(r) = state.history.iter().find(|r| r.len() != history.header.len()) {
+                return Err(crate::error::CheckpointError::Corrupt {
+                    file: path.clone(),
+                    reason: format!(
+                        "a history row of {} columns, this scene's history has {}",
+                        r.len(),
+                        history.header.len()
+                    ),
+                }
+                .into());
+            }
+            history.rows = state.history;
+            frames = state.frames;
+            wall_before = state.wall_seconds;
+            steps = opts.steps.unwrap_or(state.steps);
+            checkpoint_every = opts.checkpoint_every.or(state.checkpoint_every);
+            true
+        }
+        None => false,
+    };
     let start = Instant::now();
     let mut stop = Stop::Steps;
     let mut result = Ok(());
+    let save = |sim: &Simulation, history: &History, frames: &[(f64, String)]| {
+        let state = RunState {
+            steps,
+            checkpoint_every,
+            history: history.rows.clone(),
+            frames: frames.to_vec(),
+            wall_seconds: wall_before + start.elapsed().as_secs_f64(),
+        };
+        checkpoint::write(&checkpoint_file, sim, &fingerprint, &state)
+    };
+    let interrupted = || opts.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
 
-    history.record(&sim);
     let frame = |sim: &Simulation, frames: &mut Vec<(f64, String)>, history: &History| -> Result<(), SolverError> {
         if o.vtu {
             let name = format!("{:06}", sim.step);
@@ -115,12 +206,15 @@ pub fn run(
         }
         history.write_csv(&out.join("history.csv"))
     };
-    frame(&sim, &mut frames, &history)?;
+    if !resumed {
+        history.record(&sim);
+        frame(&sim, &mut frames, &history)?;
+    }
     let progress_every = (steps / 200).max(1);
     // The loop runs on a worker of the thread pool, so that the step's
     // parallel stages start from inside the pool: a job injected from
     // outside would allocate now and then (a new block of rayon's queue).
-    rayon::scope(|_| -> Result<(), SolverError> {
+    rayon::scope(|_| {
         while sim.step < steps {
             if let Err(e) = sim.step() {
                 stop = Stop::Error(e.to_string());
@@ -138,59 +232,89 @@ pub fn run(
                 stop = Stop::Converged;
                 break;
             }
-            if s.is_multiple_of(o.every) {
-                frame(&sim, &mut frames, &history)?;
+            if s.is_multiple_of(o.every)
+                && let Err(e) = frame(&sim, &mut frames, &history)
+            {
+                stop = Stop::Error(e.to_string());
+                result = Err(e);
+                break;
             }
             if s.is_multiple_of(progress_every) {
                 progress(s, steps);
             }
+            // (At the last step there is nothing left to resume.)
+            let interrupt = s < steps && interrupted();
+            if (interrupt || checkpoint_every.is_some_and(|n| s.is_multiple_of(n)))
+                && let Err(e) = save(&sim, &history, &frames)
+            {
+                stop = Stop::Error(e.to_string());
+                result = Err(e);
+                break;
+            }
+            if interrupt {
+                stop = Stop::Interrupted;
+                break;
+            }
         }
-        Ok(())
-    })?;
-    let wall = start.elapsed().as_secs_f64();
-    if result.is_ok() {
-        if history.rows.last().map(|r| r[0] as u64) != Some(sim.step) {
-            history.record(&sim);
-        }
-        if frames.last().map(|f| f.1.as_str()) != Some(format!("{:06}", sim.step).as_str()) {
-            frame(&sim, &mut frames, &history)?;
+    });
+    let wall = wall_before + start.elapsed().as_secs_f64();
+    let note = stop.note(sim.step, sim.unbalanced_ratio(), &checkpoint_file);
+    let history_csv = out.join("history.csv");
+    // The closing writes; after an error they are made as far as they can
+    // be, and the error that stopped the run is the one returned.
+    let written = (|| -> Result<Summary, SolverError> {
+        if stop == Stop::Interrupted {
+            // The state is in the checkpoint; the history shows where the run
+            // stopped. No extra frame: a resumed run would not list it.
+            if history.rows.last().map(|r| r[0] as u64) != Some(sim.step) {
+                history.record(&sim);
+            }
+            history.write_csv_noted(&history_csv, Some(&note))?;
+        } else if result.is_ok() {
+            if history.rows.last().map(|r| r[0] as u64) != Some(sim.step) {
+                history.record(&sim);
+            }
+            if o.vtu && frames.last().map(|f| f.1.as_str()) != Some(format!("{:06}", sim.step).as_str()) {
+                frame(&sim, &mut frames, &history)?;
+            }
+            history.write_csv_noted(&history_csv, Some(&note))?;
         } else {
-            history.write_csv(&out.join("history.csv"))?;
+            // Keep the last good frames; the history up to the failure is valid.
+            history.write_csv_noted(&history_csv, Some(&note))?;
         }
-    } else {
-        // Keep the last good frames; the history up to the failure is valid.
-        history.write_csv(&out.join("history.csv"))?;
-    }
-    let m = &sim.model;
-    let report = analyse(m, &sim.breaks);
-    write_atomic(&out.join("cracks.json"), |w| {
-        serde_json::to_writer_pretty(&mut *w, &report).map_err(std::io::Error::other)?;
-        std::io::Write::write_all(w, b"\n")
-    })?;
-    let summary = Summary {
-        scene: scene.clone(),
-        mesh: mesh.stats(),
-        elements: m.elements.len(),
-        nodes: m.nodes.len(),
-        interfaces: m.interfaces.len(),
-        flaw_interfaces: m.interfaces.flaw.iter().filter(|&&f| f != u32::MAX).count(),
-        params: sim.params,
-        steps: sim.step,
-        time: sim.time,
-        wall_seconds: wall,
-        element_steps_per_second: m.elements.len() as f64 * sim.step as f64 / wall.max(1e-9),
-        unbalanced_ratio: sim.unbalanced_ratio(),
-        breaks_tension: sim.breaks.iter().filter(|b| b.mode == SpringState::Tension).count(),
-        breaks_shear: sim.breaks.iter().filter(|b| b.mode == SpringState::Shear).count(),
-        friction_work: sim.friction_work,
-        onset: report.onset,
-        wings: report.wings.clone(),
-        coalescence: report.coalescence.clone(),
-        stop,
-    };
-    write_breaks(&sim.breaks, &out.join("breaks.csv"))?;
-    write_summary(&summary, &out.join("summary.json"))?;
-    result.map(|()| (summary, sim))
+        let m = &sim.model;
+        let report = analyse(m, &sim.breaks);
+        write_atomic(&out.join("cracks.json"), |w| {
+            serde_json::to_writer_pretty(&mut *w, &report).map_err(std::io::Error::other)?;
+            std::io::Write::write_all(w, b"\n")
+        })?;
+        let summary = Summary {
+            scene: scene.clone(),
+            mesh: mesh.stats(),
+            elements: m.elements.len(),
+            nodes: m.nodes.len(),
+            interfaces: m.interfaces.len(),
+            flaw_interfaces: m.interfaces.flaw.iter().filter(|&&f| f != u32::MAX).count(),
+            params: sim.params,
+            steps: sim.step,
+            time: sim.time,
+            wall_seconds: wall,
+            element_steps_per_second: m.elements.len() as f64 * sim.step as f64 / wall.max(1e-9),
+            unbalanced_ratio: sim.unbalanced_ratio(),
+            breaks_tension: sim.breaks.iter().filter(|b| b.mode == SpringState::Tension).count(),
+            breaks_shear: sim.breaks.iter().filter(|b| b.mode == SpringState::Shear).count(),
+            friction_work: sim.friction_work,
+            onset: report.onset,
+            wings: report.wings.clone(),
+            coalescence: report.coalescence.clone(),
+            stop,
+        };
+        write_breaks(&sim.breaks, &out.join("breaks.csv"))?;
+        write_summary(&summary, &out.join("summary.json"))?;
+        Ok(summary)
+    })();
+    result?;
+    written.map(|summary| (summary, sim))
 }
 
 /// Every break: step, time, interface, end, mode, position, forces, load.

@@ -2,9 +2,12 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use fdem::checkpoint;
 use fdem::run::{RunOptions, Stop, build, run};
 use fdem::scene::{Scene, builtin};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -19,15 +22,30 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene: a TOML file, or `builtin:NAME` (default: builtin:single-flaw).
+    ///
+    /// SIGINT (Ctrl-C) or SIGTERM stops the run at the end of the step with
+    /// a checkpoint and all its files written (a second signal ends it at
+    /// once); `--resume` continues it.
     Run {
-        /// Scene file or `builtin:NAME`.
+        /// Scene file or `builtin:NAME` (on `--resume`, default: the scene
+        /// recorded in the checkpoint).
         scene: Option<String>,
-        /// Output folder (default: out/<scene name>).
+        /// Output folder (default: out/<scene name>; on `--resume`, the
+        /// checkpoint's folder).
         #[arg(short, long)]
         out: Option<PathBuf>,
-        /// Number of steps, overriding the scene's `time.steps`.
+        /// Number of steps, overriding the scene's `time.steps` (on
+        /// `--resume`, the step target of the interrupted run).
         #[arg(long)]
         steps: Option<u64>,
+        /// Write `checkpoint.bin` every N steps, overriding the scene's
+        /// `output.checkpoint_every` (on `--resume`, the interrupted run's).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        checkpoint_every: Option<u64>,
+        /// Continue a run from its checkpoint: the checkpoint file, or the
+        /// output folder that holds `checkpoint.bin`.
+        #[arg(long, value_name = "PATH")]
+        resume: Option<PathBuf>,
         /// Validate and mesh only; print the figures and do not step.
         #[arg(long)]
         check: bool,
@@ -60,9 +78,19 @@ fn main() -> Result<()> {
                 builtin::text(&name).with_context(|| format!("no embedded scene `{name}` (see `fdem scenes`)"))?;
             print!("{text}");
         }
-        Command::Run { scene, out, steps, check } => {
-            let spec = scene.unwrap_or_else(|| format!("builtin:{}", builtin::DEFAULT));
-            let scene = load(&spec)?;
+        Command::Run { scene, out, steps, checkpoint_every, resume, check } => {
+            let resume = resume.map(|p| if p.is_dir() { p.join(checkpoint::FILE_NAME) } else { p });
+            let spec = match (scene, &resume) {
+                (Some(s), _) => s,
+                (None, Some(ck)) => checkpoint::origin(ck)?,
+                (None, None) => format!("builtin:{}", builtin::DEFAULT),
+            };
+            let scene = match &resume {
+                Some(ck) => load(&spec).with_context(|| {
+                    format!("cannot load the scene `{spec}` to resume {}; give it as the first argument", ck.display())
+                })?,
+                None => load(&spec)?,
+            };
             let (mesh, sim) = build(&scene)?;
             let st = mesh.stats();
             let p = sim.params;
@@ -80,7 +108,10 @@ fn main() -> Result<()> {
             if check {
                 return Ok(());
             }
-            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+            let out = out.unwrap_or_else(|| match resume.as_ref().and_then(|r| r.parent()) {
+                Some(dir) => dir.to_path_buf(),
+                None => PathBuf::from("out").join(&scene.name),
+            });
             let total = steps.unwrap_or(scene.time.steps);
             let bar = ProgressBar::new(total);
             if !std::io::stderr().is_terminal() {
@@ -90,8 +121,22 @@ fn main() -> Result<()> {
                 ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  eta {eta}")
                     .expect("valid template"),
             );
-            let opts = RunOptions { out: out.clone(), steps };
-            let result = run(&scene, &mesh, sim, &opts, &mut |s, _| bar.set_position(s));
+            // SIGINT/SIGTERM set the flag; a second one, with the flag set,
+            // ends the program at once.
+            let interrupt = Arc::new(AtomicBool::new(false));
+            for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+                signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&interrupt))
+                    .context("installing the signal handler")?;
+                signal_hook::flag::register(sig, Arc::clone(&interrupt)).context("installing the signal handler")?;
+            }
+            if let Some(r) = &resume {
+                eprintln!("resuming from {}", r.display());
+            }
+            let opts = RunOptions { out: out.clone(), steps, checkpoint_every, resume, interrupt: Some(interrupt) };
+            let result = run(&scene, &mesh, sim, &opts, &mut |s, n| {
+                bar.set_length(n);
+                bar.set_position(s);
+            });
             bar.finish_and_clear();
             let (summary, _) =
                 result.with_context(|| format!("run stopped; what was written so far is in {}", out.display()))?;
@@ -99,6 +144,10 @@ fn main() -> Result<()> {
                 Stop::Steps => "all steps taken".to_string(),
                 Stop::Converged => format!("converged (unbalanced-force ratio {:.2e})", summary.unbalanced_ratio),
                 Stop::Error(e) => e.clone(),
+                Stop::Interrupted => format!(
+                    "interrupted; checkpoint written, resume with `fdem run --resume {}`",
+                    out.join(checkpoint::FILE_NAME).display()
+                ),
             };
             println!(
                 "{}: {} elements, {} steps ({:.4e} s simulated), {:.2} s wall, {:.3e} element-steps/s; {}",
@@ -133,6 +182,9 @@ fn main() -> Result<()> {
                 "output: {} (elements.pvd, interfaces.pvd, history.csv, breaks.csv, cracks.json, summary.json)",
                 out.display()
             );
+            if summary.stop == Stop::Interrupted {
+                std::process::exit(130);
+            }
         }
     }
     Ok(())

@@ -54,7 +54,7 @@ pub struct Contacts {
     /// into the next step ([`semi_spring::detect_and_apply`]).
     pub pair_shear: Vec<[f64; 4]>,
     /// Scratch of a rebuild: the pairs that carried shear, sorted.
-    carried: Vec<([u32; 2], [f64; 4])>,
+    pub(crate) carried: Vec<([u32; 2], [f64; 4])>,
     /// Positions of the active edges' nodes when `pairs` was made.
     pub built_at: Vec<[[f64; 2]; 2]>,
     /// Steps since `pairs` was made, and whether edges became active since.

@@ -56,6 +56,26 @@ struct Ends {
     before: [[f64; 2]; 2],
 }
 
+/// The current unit normal and tangent of an interface, and the spring
+/// forces `[Fn, Fs]` its two ends would carry if intact, N.
+#[inline(always)]
+fn trial_forces(a: [u32; 2], b: [u32; 2], pos: &[[f64; 2]], kn: f64, ks: f64) -> ([f64; 2], [f64; 2], [[f64; 2]; 2]) {
+    let [a0, a1] = a;
+    let [b0, b1] = b;
+    let (xa0, xa1, xb0, xb1) = (pos[a0 as usize], pos[a1 as usize], pos[b0 as usize], pos[b1 as usize]);
+    let tx = (xa1[0] - xa0[0]) + (xb1[0] - xb0[0]);
+    let ty = (xa1[1] - xa0[1]) + (xb1[1] - xb0[1]);
+    let inv = 1.0 / (tx * tx + ty * ty).sqrt();
+    let (tx, ty) = (tx * inv, ty * inv);
+    let (nx, ny) = (ty, -tx);
+    let mut trial = [[0.0; 2]; 2];
+    for (k, (xa, xb)) in [(xa0, xb0), (xa1, xb1)].into_iter().enumerate() {
+        let (dx, dy) = (xb[0] - xa[0], xb[1] - xa[1]);
+        trial[k] = [kn * (dx * nx + dy * ny), ks * (dx * tx + dy * ty)];
+    }
+    ([nx, ny], [tx, ty], trial)
+}
+
 /// Both end springs of interface `i`: their forces, breaking, and the
 /// stored `normal`, `shear` and `state`.
 #[inline(always)]
@@ -78,23 +98,14 @@ fn interface_ends(
         *shear = [0.0; 2];
         return out;
     }
-    let [a0, a1] = a;
-    let [b0, b1] = b;
-    let (xa0, xa1, xb0, xb1) = (pos[a0 as usize], pos[a1 as usize], pos[b0 as usize], pos[b1 as usize]);
-    let tx = (xa1[0] - xa0[0]) + (xb1[0] - xb0[0]);
-    let ty = (xa1[1] - xa0[1]) + (xb1[1] - xb0[1]);
-    let inv = 1.0 / (tx * tx + ty * ty).sqrt();
-    let (tx, ty) = (tx * inv, ty * inv);
-    let (nx, ny) = (ty, -tx);
-    for (k, (xa, xb)) in [(xa0, xb0), (xa1, xb1)].into_iter().enumerate() {
+    let ([nx, ny], [tx, ty], trial) = trial_forces(a, b, pos, kn, ks);
+    for k in 0..2 {
         if state[k] != SpringState::Intact {
             normal[k] = 0.0;
             shear[k] = 0.0;
             continue;
         }
-        let (dx, dy) = (xb[0] - xa[0], xb[1] - xa[1]);
-        let mut fnor = kn * (dx * nx + dy * ny);
-        let mut fsh = ks * (dx * tx + dy * ty);
+        let [mut fnor, mut fsh] = trial[k];
         if let Some(fr) = fracture {
             let env = Envelope::new(fr.tensile_strength, fr.cohesion, fr.friction, 0.5 * fr.thickness * length);
             if let Outcome::Breaks { mode, normal, shear } = check(&env, fnor, fsh) {
@@ -185,7 +196,13 @@ const CHUNK: usize = 512;
 /// interface order.
 #[derive(Debug, Clone, Default)]
 pub struct SpringStage {
-    ends: Vec<Ends>,
+    /// Per interface, the force on the side-a node of each end, N (the
+    /// side-b node takes the opposite).
+    force: Vec<[[f64; 2]; 2]>,
+    /// Per interface, bit k set: end k broke this step. (The forces just
+    /// before a break are not stored: the rare break records recompute
+    /// them from the positions, which the stage does not change.)
+    broke: Vec<u8>,
     /// Per exploded node, the interface ends acting on it: rows
     /// `start[n]..start[n + 1]` of `entry`, each `4 i + 2 k + side` (side 1
     /// for the b node, which takes the opposite force), sorted.
@@ -217,7 +234,7 @@ impl SpringStage {
                 }
             }
         }
-        SpringStage { ends: vec![Ends::default(); ifs.len()], start: count, entry }
+        SpringStage { force: vec![[[0.0; 2]; 2]; ifs.len()], broke: vec![0; ifs.len()], start: count, entry }
     }
 
     /// [`add_spring_forces`], in parallel.
@@ -240,24 +257,30 @@ impl SpringStage {
             return;
         }
         let (a, b, length) = (&ifs.a, &ifs.b, &ifs.length);
-        let any_break =
-            (self.ends.par_iter_mut(), ifs.state.par_iter_mut(), ifs.normal.par_iter_mut(), ifs.shear.par_iter_mut())
-                .into_par_iter()
-                .enumerate()
-                .with_min_len(CHUNK)
-                .map(|(i, (e, st, nor, sh))| {
-                    *e = interface_ends(a[i], b[i], length[i], st, nor, sh, pos, kn, ks, fracture);
-                    e.broke != 0
-                })
-                .reduce(|| false, |x, y| x | y);
-        let (ends, start, entry) = (&self.ends, &self.start, &self.entry);
+        let any_break = (
+            self.force.par_iter_mut(),
+            self.broke.par_iter_mut(),
+            ifs.state.par_iter_mut(),
+            ifs.normal.par_iter_mut(),
+            ifs.shear.par_iter_mut(),
+        )
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(CHUNK)
+            .map(|(i, (g, broke, st, nor, sh))| {
+                let e = interface_ends(a[i], b[i], length[i], st, nor, sh, pos, kn, ks, fracture);
+                *g = e.force;
+                *broke = e.broke;
+                e.broke != 0
+            })
+            .reduce(|| false, |x, y| x | y);
+        let (ends, broke, start, entry) = (&self.force, &self.broke, &self.start, &self.entry);
         let state = &ifs.state;
         force.par_iter_mut().enumerate().with_min_len(4 * CHUNK).for_each(|(n, f)| {
             for &code in &entry[start[n] as usize..start[n + 1] as usize] {
                 let (i, k, side) = ((code >> 2) as usize, ((code >> 1) & 1) as usize, code & 1);
-                let e = &ends[i];
-                if state[i][k].is_intact() || e.broke & (1 << k) != 0 {
-                    let g = e.force[k];
+                if state[i][k].is_intact() || broke[i] & (1 << k) != 0 {
+                    let g = ends[i][k];
                     if side == 0 {
                         f[0] += g[0];
                         f[1] += g[1];
@@ -269,10 +292,11 @@ impl SpringStage {
             }
         });
         if any_break {
-            for (i, e) in self.ends.iter().enumerate() {
+            for (i, &bits) in self.broke.iter().enumerate() {
                 for k in 0..2 {
-                    if e.broke & (1 << k) != 0 {
-                        breaks.push(record(i, k, ifs.state[i][k], e.before[k]));
+                    if bits & (1 << k) != 0 {
+                        let before = trial_forces(a[i], b[i], pos, kn, ks).2[k];
+                        breaks.push(record(i, k, ifs.state[i][k], before));
                     }
                 }
             }

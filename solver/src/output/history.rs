@@ -6,6 +6,10 @@
 //! per constrained or loaded edge group `G`: `G_ux, G_uy` (mean displacement
 //! of its nodes, m) and `G_fx, G_fy` (force of the boundary on the body, N;
 //! compression on the top platen is negative `G_fy`).
+//!
+//! When a run stops, the file's last line says why: `# stop: ...` (see
+//! [`crate::run::Stop`]); a file without it is from a run that is still
+//! going or was killed.
 
 use std::io::Write;
 use std::path::Path;
@@ -57,6 +61,13 @@ impl History {
     }
 
     pub fn write_csv(&self, path: &Path) -> Result<(), SolverError> {
+        self.write_csv_noted(path, None)
+    }
+
+    /// [`History::write_csv`], ending with the line `# {note}` when there
+    /// is a note (a finished run's `# stop: ...`; CSV readers skip it as a
+    /// comment).
+    pub fn write_csv_noted(&self, path: &Path, note: Option<&str>) -> Result<(), SolverError> {
         write_atomic(path, |w| {
             writeln!(w, "{}", self.header.join(","))?;
             for r in &self.rows {
@@ -73,6 +84,9 @@ impl History {
                     }
                 }
                 w.write_all(b"\n")?;
+            }
+            if let Some(note) = note {
+                writeln!(w, "# {note}")?;
             }
             Ok(())
         })

@@ -230,6 +230,8 @@ pub struct OutputControl {
     pub history_every: u64,
     /// Whether to write ParaView files at all.
     pub vtu: bool,
+    /// Steps between checkpoints ([`crate::checkpoint`]), `None` for none.
+    pub checkpoint_every: Option<u64>,
 }
 
 /// A validated scene.

@@ -156,4 +156,6 @@ pub struct RawOutput {
     pub every: Option<u64>,
     pub history_every: Option<u64>,
     pub vtu: Option<bool>,
+    /// Steps between checkpoints (`checkpoint.bin`); absent for none.
+    pub checkpoint_every: Option<u64>,
 }

@@ -372,7 +372,11 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
     if history_every == 0 {
         return Err(c.err("output.history_every", "must be >= 1 (steps between history rows)"));
     }
-    let output = OutputControl { every, history_every, vtu: o.and_then(|o| o.vtu).unwrap_or(true) };
+    let checkpoint_every = o.and_then(|o| o.checkpoint_every);
+    if checkpoint_every == Some(0) {
+        return Err(c.err("output.checkpoint_every", "must be >= 1 (steps between checkpoints; leave it out for none)"));
+    }
+    let output = OutputControl { every, history_every, vtu: o.and_then(|o| o.vtu).unwrap_or(true), checkpoint_every };
 
     Ok(Scene {
         name: raw.name.unwrap_or_else(|| "scene".to_string()),

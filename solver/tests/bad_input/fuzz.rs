@@ -23,6 +23,19 @@
 //! [`CI_CASES_SCENE`] and [`CI_CASES_GMSH`], a short pass for CI); set
 //! `FDEM_FUZZ_REPORT=1` to print the counts of each outcome. Failures are
 //! kept in `fuzz.proptest-regressions` next to this file and re-run first.
+//!
+//! ## The long pass (issue 8: at least a million inputs)
+//!
+//! `FDEM_FUZZ_CASES=500000 FDEM_FUZZ_REPORT=1 cargo test -p fdem --test
+//! bad_input fuzz -- --nocapture --test-threads 1`, once, on the shared
+//! 2-core machine under load (nice 15), with the corpus as committed
+//! (including `checkpoint_every`): 1,000,006 inputs in 116 s wall, peak
+//! resident memory 32 MB, no failure.
+//!
+//! | property | inputs | time | outcomes |
+//! | --- | --- | --- | --- |
+//! | gmsh | 500,003 | 29.5 s (slowest input 136 ms) | read error 482,751; read and built 16,088; read, scene error when built 1,164 |
+//! | scene | 500,003 | 86.1 s (slowest input 282 ms) | parse error 429,955; validation error 34,326; valid, meshed and built 34,868; valid, error when meshed or built 786; valid, too large to mesh here 68 |
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

@@ -419,6 +419,12 @@ fn zero_history_interval() {
 }
 
 #[test]
+fn zero_checkpoint_interval() {
+    let text = edited(FEATURES, "checkpoint_every = 20", "checkpoint_every = 0");
+    assert_invalid(load(&text), "output.checkpoint_every", &["must be >= 1"]);
+}
+
+#[test]
 fn nan_platen_velocity() {
     let text = edited(BASE, "vy = -1e-5", "vy = nan");
     assert_invalid(load(&text), "boundary[1].vy", &["must be a finite number, got NaN"]);

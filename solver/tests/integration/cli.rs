@@ -28,7 +28,8 @@ fn default_scene_writes_paraview_history_and_summary() {
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let header = history.lines().next().unwrap();
     assert!(header.starts_with("step,time,kinetic_energy,unbalanced_ratio,bottom_ux"), "{header}");
-    assert_eq!(history.lines().count(), 1 + 5, "rows at steps 0, 50, ..., 200");
+    assert_eq!(history.lines().count(), 1 + 5 + 1, "rows at steps 0, 50, ..., 200 and the stop line");
+    assert_eq!(history.lines().last(), Some("# stop: Steps at step 200: all steps taken"));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["steps"], 200);

@@ -1,6 +1,7 @@
 //! Integration tests of the solver core: one test binary, one module per
 //! concern.
 
+mod checkpoint;
 mod cli;
 mod contact;
 mod determinism;
