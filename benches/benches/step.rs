@@ -15,8 +15,8 @@
 //! The steps run on a worker of rayon's pool, as in a run
 //! ([`fdem::run::run`]); the thread count is rayon's
 //! (`RAYON_NUM_THREADS=1` for one thread). Run with
-//! `cargo bench -p fdem-benches --bench step`; `cargo test --benches` runs
-//! each once.
+//! `cargo bench -p fdem-benches --bench step` (`FDEM_BENCH_SIZES=10k,100k`
+//! for some sizes only); `cargo test --benches` runs each once.
 
 use std::time::{Duration, Instant};
 
@@ -24,7 +24,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use fdem::Simulation;
 use fdem::contact::broad_phase::{Method, Scratch, candidates};
 use fdem::timing::StageTimes;
-use fdem_benches::{SIZES, broken, cracked, intact, peak_memory};
+use fdem_benches::{broken, cracked, intact, memory, peak_memory, sizes};
 
 /// What a benchmark times, read off the stage timers of its steps; `None`
 /// for the whole wall time.
@@ -69,14 +69,15 @@ fn configure(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallT
 }
 
 fn steps(c: &mut Criterion) {
-    for (label, n) in SIZES {
+    for (label, n) in sizes() {
         for (variant, mut sim) in [("intact", intact(n)), ("cracked", cracked(n, 5))] {
             let elements = sim.model.elements.len() as u64;
             eprintln!(
-                "{variant} {label}: {elements} elements, {} interfaces, {} broken, {} nodes; peak memory so far {:.0} MB",
+                "{variant} {label}: {elements} elements, {} interfaces, {} broken, {} nodes; memory {:.0} MB, peak so far {:.0} MB",
                 sim.model.interfaces.len(),
                 broken(&sim),
                 sim.model.nodes.len(),
+                memory().unwrap_or(0) as f64 / 1e6,
                 peak_memory().unwrap_or(0) as f64 / 1e6
             );
             let mut g = c.benchmark_group(format!("step/{variant}"));
@@ -104,7 +105,7 @@ fn steps(c: &mut Criterion) {
 }
 
 fn broad_phase(c: &mut Criterion) {
-    for (label, n) in SIZES {
+    for (label, n) in sizes() {
         let sim = cracked(n, 5);
         let (pos, active, margin) = (&sim.model.nodes.pos, &sim.contacts.active, sim.params.contact_margin);
         let mut scratch = Scratch::default();

@@ -18,6 +18,24 @@ use fdem::scene::{Material, Plane, Springs};
 /// The mesh sizes of the benchmarks: (label, n) with `4 n^2` elements.
 pub const SIZES: [(&str, usize); 4] = [("1k", 16), ("10k", 50), ("100k", 158), ("1M", 500)];
 
+/// The sizes to run: [`SIZES`], or those named in `FDEM_BENCH_SIZES`
+/// (comma-separated labels, e.g. `10k,100k`).
+pub fn sizes() -> Vec<(&'static str, usize)> {
+    match std::env::var("FDEM_BENCH_SIZES") {
+        Ok(list) => {
+            let want: Vec<&str> = list.split(',').map(str::trim).collect();
+            for w in &want {
+                assert!(
+                    SIZES.iter().any(|s| s.0 == *w),
+                    "FDEM_BENCH_SIZES: unknown size `{w}` (known: 1k, 10k, 100k, 1M)"
+                );
+            }
+            SIZES.into_iter().filter(|s| want.contains(&s.0)).collect()
+        }
+        Err(_) => SIZES.to_vec(),
+    }
+}
+
 /// Platen speed, m/s.
 const PLATEN: f64 = -1e-5;
 
@@ -87,10 +105,20 @@ pub fn broken(sim: &Simulation) -> usize {
     sim.model.interfaces.state.iter().filter(|s| !s[0].is_intact()).count()
 }
 
-/// Peak resident memory of this process so far (Linux `VmHWM`), bytes.
-pub fn peak_memory() -> Option<u64> {
+/// A line of Linux's `/proc/self/status` in bytes (`VmHWM`, `VmRSS`).
+fn status_bytes(key: &str) -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = status.lines().find(|l| l.starts_with(key))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
+}
+
+/// Peak resident memory of this process so far, bytes.
+pub fn peak_memory() -> Option<u64> {
+    status_bytes("VmHWM:")
+}
+
+/// Resident memory of this process now, bytes.
+pub fn memory() -> Option<u64> {
+    status_bytes("VmRSS:")
 }

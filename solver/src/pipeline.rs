@@ -469,12 +469,15 @@ impl Simulation {
         let el = &mut m.elements;
         let (pos, ext, force) = (&m.nodes.pos, &m.nodes.ext, &mut m.nodes.force);
         let (grad, area) = (&el.grad, &el.area);
-        let kernel = |e: usize, f: &mut [[f64; 2]], stress: &mut [f64; 3], strain: &mut [f64; 3]| {
-            let x = [pos[3 * e], pos[3 * e + 1], pos[3 * e + 2]];
-            let o = cst::element(x, &grad[e], area[e], p.lame, p.thickness);
+        // Each element's rows of every field are handed to the kernel by
+        // zipped chunks: no indexing, so no bounds checks, and the fields'
+        // addresses stay in registers.
+        type Rows<'a> = (&'a [[f64; 2]], &'a [[f64; 2]], &'a [[f64; 2]; 3], &'a f64);
+        let kernel = |(x, ext, g, &a): Rows, f: &mut [[f64; 2]], stress: &mut [f64; 3], strain: &mut [f64; 3]| {
+            let o = cst::element([x[0], x[1], x[2]], g, a, p.lame, p.thickness);
             for k in 0..3 {
-                f[k][0] = ext[3 * e + k][0] + o.force[k][0];
-                f[k][1] = ext[3 * e + k][1] + o.force[k][1];
+                f[k][0] = ext[k][0] + o.force[k][0];
+                f[k][1] = ext[k][1] + o.force[k][1];
             }
             *stress = o.stress;
             *strain = o.strain;
@@ -483,15 +486,25 @@ impl Simulation {
         // A small model, or a pool of one thread, runs on the calling
         // thread: there a parallel stage costs more to start than it saves.
         let bad = if area.len() >= 2 * ELEMENT_CHUNK && rayon::current_num_threads() > 1 {
-            (force.par_chunks_mut(3), el.stress.par_iter_mut(), el.strain.par_iter_mut())
+            (
+                pos.par_chunks_exact(3),
+                ext.par_chunks_exact(3),
+                grad.par_iter(),
+                area.par_iter(),
+                force.par_chunks_exact_mut(3),
+                el.stress.par_iter_mut(),
+                el.strain.par_iter_mut(),
+            )
                 .into_par_iter()
-                .enumerate()
                 .with_min_len(ELEMENT_CHUNK)
-                .map(|(e, (f, stress, strain))| kernel(e, f, stress, strain))
+                .map(|(x, ext, g, a, f, stress, strain)| kernel((x, ext, g, a), f, stress, strain))
                 .reduce(|| false, |x, y| x | y)
         } else {
-            let all = force.chunks_mut(3).zip(el.stress.iter_mut()).zip(el.strain.iter_mut()).enumerate();
-            all.fold(false, |bad, (e, ((f, stress), strain))| bad | kernel(e, f, stress, strain))
+            let rows = pos.chunks_exact(3).zip(ext.chunks_exact(3)).zip(grad).zip(area);
+            let out = force.chunks_exact_mut(3).zip(el.stress.iter_mut()).zip(el.strain.iter_mut());
+            rows.zip(out).fold(false, |bad, ((((x, ext), g), a), ((f, stress), strain))| {
+                bad | kernel((x, ext, g, a), f, stress, strain)
+            })
         };
         if bad {
             // The first inverted element, in element order.

@@ -84,23 +84,30 @@ pub fn integrate(
         // Whether any node is non-finite or too far: a flag the loop
         // carries without a branch; the node is looked for only then.
         let mut bad = false;
+        // The chunk's own rows of every field, all of one length: the loop
+        // then needs no bounds checks, and the fields' addresses stay in
+        // registers.
+        let rows = chunk * CHUNK..chunk * CHUNK + pos.len();
+        let (mass, fixed, vel_bc) = (&mass[rows.clone()], &fixed[rows.clone()], &vel_bc[rows.clone()]);
+        let (force, ext, pos0) = (&force[rows.clone()], &ext[rows.clone()], &pos0[rows]);
+        let frame = *frame;
         for (j, (p, vel)) in pos.iter_mut().zip(vel.iter_mut()).enumerate() {
-            let i = chunk * CHUNK + j;
-            let m = mass[i];
+            let m = mass[j];
             let old = *vel;
             let mut v = old;
-            let rel = frame.velocity(pos0[i]);
+            let x0 = pos0[j];
+            let rel = frame.velocity(x0);
             for c in 0..2 {
-                let f = force[i][c];
-                if fixed[i] & (1 << c) != 0 {
-                    v[c] = vel_bc[i][c];
-                    work_in -= (f - ext[i][c]) * (0.5 * (old[c] + v[c]));
+                let f = force[j][c];
+                if fixed[j] & (1 << c) != 0 {
+                    v[c] = vel_bc[j][c];
+                    work_in -= (f - ext[j][c]) * (0.5 * (old[c] + v[c]));
                 } else {
                     let fd = local_damping(f, v[c] - rel[c], alpha);
                     v[c] += (f + fd) * (dt / m);
                     let central = 0.5 * (old[c] + v[c]);
                     damped -= fd * central;
-                    work_in += ext[i][c] * central;
+                    work_in += ext[j][c] * central;
                 }
             }
             p[0] += v[0] * dt;
@@ -108,7 +115,7 @@ pub fn integrate(
             let (cx, cy) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
             *vel = v;
             kinetic += m * (cx * cx + cy * cy);
-            let (ux, uy) = (p[0] - pos0[i][0], p[1] - pos0[i][1]);
+            let (ux, uy) = (p[0] - x0[0], p[1] - x0[1]);
             let d2 = ux * ux + uy * uy;
             bad |= d2.is_nan() | (d2 > max2);
         }
