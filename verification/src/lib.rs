@@ -4,6 +4,7 @@
 
 pub mod p1;
 pub mod reference;
+pub mod report;
 pub mod stability;
 
 use fdem::Simulation;

@@ -31,6 +31,23 @@ pub struct FdemField {
     pub ratio: f64,
 }
 
+/// The relaxation tolerance (unbalanced-force ratio) of the comparisons
+/// under mesh refinement.
+pub const TOL: f64 = 1e-5;
+
+/// The local damping used to relax each problem: not the paper's 0.8,
+/// which takes up to 30 times more steps to the same static state (the
+/// table in `tests/reference/fdem_p1.rs`).
+pub fn alpha(problem: &str) -> f64 {
+    if problem == "kirsch" { 0.2 } else { 0.1 }
+}
+
+/// The relaxation tolerance of a sweep in beta: `1e-2 / beta`, so that what
+/// the relaxation leaves stays about 1% of the spring error `C / beta`.
+pub fn sweep_tol(beta: f64) -> f64 {
+    1e-2 / beta
+}
+
 /// Gauss-Legendre points and weights on [0, 1], 5 points (from those on
 /// [-1, 1]: x = +-0.906179845938664, +-0.538469310105683, 0 with weights
 /// 0.236926885056189, 0.478628670499366, 0.568888888888889).

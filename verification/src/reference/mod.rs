@@ -14,6 +14,7 @@
 // Numerical kernels index several arrays with one loop variable.
 #![allow(clippy::needless_range_loop)]
 
+pub mod case;
 pub mod data;
 pub mod fdem_run;
 pub mod mesh;

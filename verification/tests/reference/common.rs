@@ -3,58 +3,12 @@
 
 use std::collections::BTreeMap;
 
-use fdem::mesh::ConformingMesh;
-use fdem_verification::reference::data::{ReferenceFile, read};
-use fdem_verification::reference::mesh::{Fingerprint, cracked, mesh};
-use fdem_verification::reference::problem::{Problem, problem};
+pub use fdem_verification::reference::case::Case;
 
-/// A problem with both libraries' committed solutions.
-pub struct Case {
-    pub problem: Problem,
-    pub skfem: ReferenceFile,
-    pub dolfinx: ReferenceFile,
-}
-
+/// The problem `name` with both libraries' committed solutions; panics,
+/// saying what is wrong, if they cannot be read.
 pub fn case(name: &str) -> Case {
-    let problem = problem(name).unwrap_or_else(|e| panic!("{e}"));
-    let skfem = read(name, "scikit-fem").unwrap_or_else(|e| panic!("{e}"));
-    let dolfinx = read(name, "dolfinx").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(skfem.levels.len(), problem.levels.len(), "{name}: scikit-fem file has other levels than problems.json");
-    assert_eq!(dolfinx.levels.len(), problem.levels.len(), "{name}: dolfinx file has other levels than problems.json");
-    Case { problem, skfem, dolfinx }
-}
-
-impl Case {
-    /// The mesh of `level`, regenerated (the solver's, with its flaw edges),
-    /// and its export with the flaw nodes duplicated (the references' mesh,
-    /// on which their nodal fields live; same triangles in the same order).
-    /// Panics, saying what to do, if it is not the mesh the committed
-    /// references were computed on.
-    pub fn meshes(&self, level: usize) -> (ConformingMesh, ConformingMesh) {
-        let p = &self.problem;
-        let m = mesh(p, p.levels[level]).unwrap_or_else(|e| panic!("{e}"));
-        let c = cracked(&m);
-        let got = Fingerprint::of(&c);
-        for r in [&self.skfem, &self.dolfinx] {
-            let want = &r.levels[level].fingerprint;
-            assert!(
-                got.matches(want),
-                "{} level {level}: the regenerated mesh {got:?} is not the one the {} references were computed on \
-                 ({want:?}); regenerate them (references/README.md)",
-                p.name,
-                r.library
-            );
-        }
-        (m, c)
-    }
-
-    /// The mesh of `level`, for problems without flaws (where the solver's
-    /// mesh and the references' are the same).
-    pub fn mesh(&self, level: usize) -> ConformingMesh {
-        let (m, c) = self.meshes(level);
-        assert!(m.flaw_edges.is_empty(), "{} has flaws: use Case::meshes", self.problem.name);
-        c
-    }
+    Case::load(name).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// One row of the error-against-run-time record.

@@ -35,28 +35,16 @@
 //! tolerance leaves).
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use fdem_verification::reference::fdem_run::solve;
+use fdem_verification::reference::fdem_run::{alpha, solve, sweep_tol};
 
 use crate::common::{Row, case, record};
-
-pub const TOL: f64 = 1e-5;
-
-/// The local damping used to relax each problem (see the table above).
-pub fn alpha(problem: &str) -> f64 {
-    if problem == "kirsch" { 0.2 } else { 0.1 }
-}
-
-/// The relaxation tolerance of a sweep in beta.
-fn sweep_tol(beta: f64) -> f64 {
-    1e-2 / beta
-}
 
 /// Kirsch's plate, coarsest mesh: the FDEM field tends to P1 as 1 / beta.
 #[test]
 fn kirsch_fdem_tends_to_p1_as_one_over_beta() {
     let c = case("kirsch");
     let level = 0;
-    let m = c.mesh(level);
+    let m = c.mesh(level).unwrap_or_else(|e| panic!("{e}"));
     let lv = &c.skfem.levels[level];
     let p1 = per_vertex(&m, &lv.u);
     let betas = [1e1, 1e2, 1e3, 1e4];
@@ -138,7 +126,7 @@ fn kirsch_fdem_tends_to_p1_as_one_over_beta() {
 fn uniaxial_fdem_differs_from_p1_by_the_spring_compliance() {
     for name in ["uniaxial-strain", "uniaxial-stress"] {
         let c = case(name);
-        let m = c.mesh(0);
+        let m = c.mesh(0).unwrap_or_else(|e| panic!("{e}"));
         let lv = &c.skfem.levels[0];
         let mut errs = Vec::new();
         let betas = [1e1, 1e2, 1e3];
@@ -173,7 +161,7 @@ fn uniaxial_fdem_differs_from_p1_by_the_spring_compliance() {
 #[test]
 fn griffith_fdem_tends_to_p1_with_an_open_crack() {
     let c = case("griffith");
-    let (m, cracked) = c.meshes(0);
+    let (m, cracked) = c.meshes(0).unwrap_or_else(|e| panic!("{e}"));
     let lv = &c.skfem.levels[0];
     let p1 = per_vertex(&cracked, &lv.u);
     let betas = [1e1, 1e2, 1e3];

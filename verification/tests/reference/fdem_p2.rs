@@ -30,11 +30,10 @@
 //! the same centroids (+3.1%).
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use fdem_verification::reference::fdem_run::solve;
+use fdem_verification::reference::fdem_run::{TOL, alpha, solve};
 use fdem_verification::reference::problem::Shape;
 
 use crate::common::{Row, case, record};
-use crate::fdem_p1::{TOL, alpha};
 
 #[test]
 #[ignore = "heavy: about 2.2e8 element-steps (a minute); run by .ci/run"]
@@ -45,7 +44,7 @@ fn kirsch_fdem_converges_to_p2_at_the_p1_rate() {
     let (mut hs, mut fdem, mut p1) = (Vec::new(), Vec::new(), Vec::new());
     let mut rows = Vec::new();
     for (level, lv) in c.skfem.levels.iter().enumerate() {
-        let m = c.mesh(level);
+        let m = c.mesh(level).unwrap_or_else(|e| panic!("{e}"));
         let f = solve(&c.problem, &m, beta, alpha("kirsch"), TOL, 20_000_000).unwrap_or_else(|e| panic!("{e}"));
         let fine = per_vertex(&m, &lv.fine_u);
         let ef = displacement_error(&m, &f.u, &fine);

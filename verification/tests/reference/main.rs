@@ -15,6 +15,7 @@
 //! Each comparison records its errors and wall times (FDEM, scikit-fem,
 //! dolfinx) under `CARGO_TARGET_TMPDIR/reference/` for the report.
 
+mod cantilever;
 mod common;
 mod fdem_p1;
 mod fdem_p2;

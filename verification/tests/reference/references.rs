@@ -32,7 +32,7 @@ fn scikit_fem_and_dolfinx_agree_to_solver_precision() {
         assert_eq!(c.skfem.library, "scikit-fem");
         assert_eq!(c.dolfinx.library, "dolfinx");
         for (i, (a, b)) in c.skfem.levels.iter().zip(&c.dolfinx.levels).enumerate() {
-            let m = c.meshes(i).1;
+            let m = c.meshes(i).unwrap_or_else(|e| panic!("{e}")).1;
             let du = displacement_error(&m, &per_vertex(&m, &a.u), &per_vertex(&m, &b.u));
             let ds = stress_error(&m, &a.stress, &b.stress);
             let fu = max_rel(&a.fine_u, &b.fine_u);
@@ -61,7 +61,7 @@ fn p1_reproduces_the_uniform_block_exactly() {
     for name in ["uniaxial-strain", "uniaxial-stress"] {
         let c = case(name);
         for i in 0..c.skfem.levels.len() {
-            let m = c.mesh(i);
+            let m = c.mesh(i).unwrap_or_else(|e| panic!("{e}"));
             let exact_u: Vec<[f64; 2]> = m.points.iter().map(|&x| c.problem.exact(x).0).collect();
             let exact_s: Vec<[f64; 3]> = (0..m.triangles.len()).map(|_| c.problem.exact([0.0, 0.0]).1).collect();
             for r in [&c.skfem, &c.dolfinx] {
@@ -84,7 +84,7 @@ fn p1_rates(name: &str) -> Vec<(f64, Vec<f64>)> {
     for r in [&c.skfem, &c.dolfinx] {
         let (mut hs, mut errs) = (Vec::new(), Vec::new());
         for (i, lv) in r.levels.iter().enumerate() {
-            let m = c.mesh(i);
+            let m = c.mesh(i).unwrap_or_else(|e| panic!("{e}"));
             let e = displacement_error(&m, &per_vertex(&m, &lv.u), &per_vertex(&m, &lv.fine_u));
             let s = stress_error(&m, &lv.stress, &lv.fine_stress);
             hs.push(lv.h);
@@ -162,7 +162,7 @@ fn cantilever_tip_deflection_is_timoshenkos() {
         assert!((got / exact - 1.0).abs() < 1e-6, "{}: P2 tip deflection {got} vs {exact}", r.library);
         // P1 on the finest level: linear along the loaded edge at y = D/2.
         let last = c.problem.levels.len() - 1;
-        let m = c.mesh(last);
+        let m = c.mesh(last).unwrap_or_else(|e| panic!("{e}"));
         let u = &r.levels[last].u;
         let tip = tip_value(&m, u, length, 0.5 * depth);
         let err = (tip / formula - 1.0).abs();

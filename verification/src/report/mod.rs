@@ -1,0 +1,173 @@
+//! The comparison report (issue 7): runs the elastic reference problems
+//! and the paper's scenes and writes `reports/` as one HTML page with PNG
+//! figures, plus the same numbers as JSON.
+//!
+//! * [`elastic`]: FDEM against the committed fine P2 reference over a sweep
+//!   of mesh sizes and spring stiffnesses, beside scikit-fem's and
+//!   dolfinx's P1 (error against wall time; convergence slopes);
+//! * [`scenes`]: the paper's two crack cases, stepped by hand with
+//!   snapshots of the crack pattern and the displacement field;
+//! * [`stability`]: the stiff and extreme cases of issue 8, where present;
+//! * [`bench`]: the latest criterion results, where present;
+//! * [`plots`] and [`fields`] draw the figures (plotters, text from the
+//!   font bundled in `verification/assets/`, so nothing depends on the
+//!   machine's fonts); [`html`] writes the page, [`json`] the numbers.
+//!
+//! Every number in a table of the page is read from the JSON value it is
+//! written from: each table row names its JSON pointer and each cell its
+//! key (`data-json`, `data-key`), which `tests/report` checks. Timings are
+//! the only numbers that differ between runs; their keys end in `_seconds`
+//! or `_per_second` (and the `performance` section is all timings), so
+//! [`json::compare`] can check everything else. The solver is bit-identical
+//! on any number of threads, so all other numbers are reproducible.
+
+pub mod bench;
+pub mod elastic;
+pub mod error;
+pub mod fields;
+pub mod html;
+pub mod json;
+pub mod plots;
+pub mod scenes;
+pub mod stability;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+pub use error::ReportError;
+
+/// Reports progress of the long stages (the binary draws bars; tests
+/// ignore it).
+pub trait Progress {
+    /// A new stage of `total` units (steps or runs).
+    fn start(&self, what: &str, total: u64);
+    /// `done` units of the current stage are done.
+    fn set(&self, done: u64);
+    /// The current stage is over; `line` says what it gave.
+    fn finish(&self, line: &str);
+    /// A line about one unit of the current stage.
+    fn note(&self, line: &str);
+}
+
+/// Progress that shows nothing.
+pub struct Silent;
+
+impl Progress for Silent {
+    fn start(&self, _: &str, _: u64) {}
+    fn set(&self, _: u64) {}
+    fn finish(&self, _: &str) {}
+    fn note(&self, _: &str) {}
+}
+
+/// What the report runs.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// `"full"` (the committed report) or `"quick"` (the tests' tiny one).
+    pub mode: String,
+    pub elastic: Vec<elastic::Sweep>,
+    pub scenes: Vec<scenes::SceneRun>,
+    /// Folders searched for criterion results (`<dir>/criterion/...`).
+    pub bench_dirs: Vec<PathBuf>,
+}
+
+impl Config {
+    /// The committed report: every elastic problem FDEM relaxes in the
+    /// budget, and both paper scenes at their embedded settings.
+    pub fn full() -> Config {
+        Config {
+            mode: "full".into(),
+            elastic: elastic::Sweep::full(),
+            scenes: scenes::SceneRun::full(),
+            bench_dirs: bench::default_dirs(),
+        }
+    }
+
+    /// A tiny report for the tests: one elastic problem, one coarse,
+    /// fast-loaded scene.
+    pub fn quick() -> Config {
+        Config {
+            mode: "quick".into(),
+            elastic: elastic::Sweep::quick(),
+            scenes: scenes::SceneRun::quick(),
+            bench_dirs: bench::default_dirs(),
+        }
+    }
+}
+
+/// Everything the page shows, as written to `report.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub mode: String,
+    /// `fdem` crate version.
+    pub fdem_version: String,
+    pub elastic: elastic::ElasticResult,
+    pub stability: stability::StabilityResult,
+    pub scenes: Vec<scenes::SceneResult>,
+    pub performance: Option<bench::Performance>,
+    /// Wall time of the whole report, s.
+    pub total_wall_seconds: f64,
+}
+
+/// The default output folder: `reports/` at the workspace root.
+pub fn default_out() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("reports")
+}
+
+/// Run everything `cfg` asks and write `out/index.html`,
+/// `out/report.json` and `out/figures/*.png`.
+pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Report, ReportError> {
+    let start = Instant::now();
+    let figures = out.join("figures");
+    std::fs::create_dir_all(&figures).map_err(|e| ReportError::io(&figures, e))?;
+    // Figures of an earlier report that this one may not draw again.
+    for entry in std::fs::read_dir(&figures).map_err(|e| ReportError::io(&figures, e))? {
+        let path = entry.map_err(|e| ReportError::io(&figures, e))?.path();
+        if path.extension().is_some_and(|x| x == "png") {
+            std::fs::remove_file(&path).map_err(|e| ReportError::io(&path, e))?;
+        }
+    }
+    plots::register_font()?;
+
+    let elastic = elastic::run_all(&cfg.elastic, progress)?;
+    let stability = stability::collect(cfg.mode == "quick", progress);
+    let mut scene_results = Vec::new();
+    let mut scene_data = Vec::new();
+    for run in &cfg.scenes {
+        let (r, d) = scenes::run(run, progress)?;
+        scene_results.push(r);
+        scene_data.push(d);
+    }
+    let performance = bench::collect(&cfg.bench_dirs);
+
+    progress.start("figures", 1);
+    let mut report = Report {
+        mode: cfg.mode.clone(),
+        fdem_version: fdem_version(),
+        elastic,
+        stability,
+        scenes: scene_results,
+        performance,
+        total_wall_seconds: 0.0,
+    };
+    plots::elastic_figures(&mut report.elastic, &figures)?;
+    for (r, d) in report.scenes.iter_mut().zip(&scene_data) {
+        fields::scene_figures(r, d, &figures)?;
+        plots::scene_figures(r, d, &figures)?;
+    }
+    if let Some(p) = &mut report.performance {
+        plots::performance_figure(p, &figures)?;
+    }
+    progress.finish("figures drawn");
+    report.total_wall_seconds = start.elapsed().as_secs_f64();
+    let value = serde_json::to_value(&report).map_err(ReportError::Json)?;
+    json::write(&value, &out.join("report.json"))?;
+    html::write(&report, &value, &out.join("index.html"))?;
+    Ok(report)
+}
+
+fn fdem_version() -> String {
+    // The solver and this crate share the workspace version.
+    env!("CARGO_PKG_VERSION").to_string()
+}

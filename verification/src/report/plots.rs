@@ -1,0 +1,474 @@
+//! The report's charts, drawn with plotters into PNG files: error against
+//! wall time and the convergence plots of the elastic problems, platen
+//! stress against strain and the cumulative break count of the scenes, and
+//! the benchmark throughputs. Text comes from the bundled DejaVu Sans
+//! (`verification/assets/DejaVuSans.ttf`, registered by [`register_font`]):
+//! nothing depends on the fonts of the machine or of the viewer.
+
+use std::ops::Range;
+use std::path::Path;
+
+use plotters::coord::combinators::IntoLogRange;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use super::ReportError;
+use super::bench::Performance;
+use super::elastic::ElasticResult;
+use super::scenes::{SceneData, SceneResult};
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+/// Make the bundled font plotters' `sans-serif`.
+pub fn register_font() -> Result<(), ReportError> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| ReportError::Font)
+}
+
+/// Series colours (colour-blind safe, after Okabe and Ito).
+pub const COLOURS: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+];
+pub const TENSION: RGBColor = RGBColor(213, 40, 20);
+pub const SHEAR: RGBColor = RGBColor(20, 80, 220);
+
+pub(super) fn fig_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> ReportError + '_ {
+    move |e| ReportError::figure(path, e)
+}
+
+/// A log range covering `values` (the positive ones), out to whole
+/// decades so that every axis has at least two labelled decades.
+fn log_range(values: impl Iterator<Item = f64>) -> Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| *v > 0.0 && v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return 0.1..10.0;
+    }
+    let (a, b) = ((lo / 1.3).log10().floor(), (hi * 1.3).log10().ceil());
+    // A hair wider, so that rounding in powf never drops the end labels.
+    0.999 * 10f64.powf(a)..1.001 * 10f64.powf(b.max(a + 1.0))
+}
+
+fn lin_range(values: impl Iterator<Item = f64>) -> Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return 0.0..1.0;
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-12);
+    (lo - pad).min(0.0)..hi + pad
+}
+
+/// One series of a log-log chart.
+struct Series {
+    label: String,
+    points: Vec<(f64, f64)>,
+    colour: RGBColor,
+    /// Draw the line through the points (else markers only).
+    line: bool,
+    dashed: bool,
+}
+
+/// Labels of a log axis: the 1, 2 and 5 of each decade (the others blank).
+fn log_label(v: &f64) -> String {
+    let m = v / 10f64.powf(v.log10().floor());
+    if [1.0, 2.0, 5.0, 10.0].iter().any(|k| (m - k).abs() < 1e-6 * k) { format!("{v:.0e}") } else { String::new() }
+}
+
+/// Width of the legend column right of a chart, px.
+const LEGEND: u32 = 250;
+
+/// A legend in its own column: a marker or a line, then the label.
+fn legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    entries: &[(String, RGBColor, bool)],
+) -> Result<(), String> {
+    let style = ("sans-serif", 13).into_font();
+    for (i, (label, colour, line)) in entries.iter().enumerate() {
+        let y = 50 + 22 * i as i32;
+        if *line {
+            area.draw(&PathElement::new(vec![(4, y), (22, y)], colour.stroke_width(2))).map_err(|e| e.to_string())?;
+        } else {
+            area.draw(&Circle::new((13, y), 4, colour.filled())).map_err(|e| e.to_string())?;
+        }
+        area.draw(&Text::new(label.clone(), (28, y - 7), style.clone())).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// A log-log chart of `series` in `area`, its legend in a column on the
+/// right; `verticals` are labelled vertical lines (x, label).
+fn loglog<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[Series],
+    verticals: &[(f64, String, RGBColor)],
+) -> Result<(), String> {
+    let (w, _) = area.dim_in_pixel();
+    let (area, side) = area.split_horizontally(w.saturating_sub(LEGEND));
+    let xr = log_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)).chain(verticals.iter().map(|v| v.0)));
+    let yr = log_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+    let mut chart = ChartBuilder::on(&area)
+        .caption(caption, ("sans-serif", 17))
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr.clone().log_scale(), yr.clone().log_scale())
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&log_label)
+        .y_label_formatter(&log_label)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let mut entries = Vec::new();
+    for (x, label, colour) in verticals {
+        chart
+            .draw_series(DashedLineSeries::new(vec![(*x, yr.start), (*x, yr.end)], 6, 4, colour.stroke_width(1)))
+            .map_err(|e| e.to_string())?;
+        entries.push((label.clone(), *colour, true));
+    }
+    for s in series {
+        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0 > 0.0 && p.1 > 0.0).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let c = s.colour;
+        if s.line && pts.len() > 1 {
+            if s.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(pts.clone(), 5, 3, c.stroke_width(2)))
+                    .map_err(|e| e.to_string())?;
+            } else {
+                chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2))).map_err(|e| e.to_string())?;
+            }
+        }
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled()))).map_err(|e| e.to_string())?;
+        entries.push((s.label.clone(), c, false));
+    }
+    legend(&side, &entries)
+}
+
+/// The error-against-time and convergence figures of each problem FDEM
+/// was run on.
+pub fn elastic_figures(e: &mut ElasticResult, dir: &Path) -> Result<(), ReportError> {
+    for p in &mut e.problems {
+        if p.fdem.is_empty() {
+            continue;
+        }
+        let mut betas: Vec<f64> = p.fdem.iter().map(|q| q.beta).collect();
+        betas.sort_by(f64::total_cmp);
+        betas.dedup();
+        let libs = ["scikit-fem", "dolfinx"];
+        // Error against wall time.
+        let mut series = Vec::new();
+        for (i, &b) in betas.iter().enumerate() {
+            series.push(Series {
+                label: format!("FDEM, beta = {b:e}"),
+                points: p.fdem.iter().filter(|q| q.beta == b).map(|q| (q.wall_seconds, q.u_error_p2)).collect(),
+                colour: COLOURS[i % 4],
+                line: true,
+                dashed: false,
+            });
+        }
+        for (i, lib) in libs.iter().enumerate() {
+            series.push(Series {
+                label: format!("{lib} P1"),
+                points: p
+                    .libraries
+                    .iter()
+                    .filter(|l| l.library == *lib)
+                    .map(|l| (l.solve_seconds, l.u_error_p2))
+                    .collect(),
+                colour: COLOURS[4 + i],
+                line: true,
+                dashed: true,
+            });
+        }
+        let verticals: Vec<(f64, String, RGBColor)> = p
+            .fine
+            .iter()
+            .enumerate()
+            .map(|(i, f)| (f.solve_seconds, format!("{} {} reference solve", f.library, f.element), COLOURS[4 + i]))
+            .collect();
+        let name = format!("{}-error-time.png", p.name);
+        let path = dir.join(&name);
+        {
+            let root = BitMapBackend::new(&path, (1000, 560)).into_drawing_area();
+            root.fill(&WHITE).map_err(fig_err(&path))?;
+            loglog(
+                &root,
+                &format!("{}: displacement error against wall time", p.name),
+                "wall time, s",
+                "relative L2 displacement error vs fine P2",
+                &series,
+                &verticals,
+            )
+            .map_err(fig_err(&path))?;
+            root.present().map_err(fig_err(&path))?;
+        }
+        p.figure_time = Some(name);
+
+        // Convergence: in h (left), in beta (right).
+        let mut in_h = Vec::new();
+        for (i, &b) in betas.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = p.fdem.iter().filter(|q| q.beta == b).map(|q| (q.h, q.u_error_p2)).collect();
+            if pts.len() > 1 {
+                in_h.push(Series {
+                    label: format!("FDEM, beta = {b:e}"),
+                    points: pts,
+                    colour: COLOURS[i % 4],
+                    line: true,
+                    dashed: false,
+                });
+            }
+        }
+        for (i, lib) in libs.iter().enumerate() {
+            in_h.push(Series {
+                label: format!("{lib} P1"),
+                points: p.libraries.iter().filter(|l| l.library == *lib).map(|l| (l.h, l.u_error_p2)).collect(),
+                colour: COLOURS[4 + i],
+                line: true,
+                dashed: true,
+            });
+        }
+        let first = p.fdem[0].level;
+        let lv: Vec<_> = p.fdem.iter().filter(|q| q.level == first).collect();
+        let in_beta = vec![
+            Series {
+                label: "displacement".into(),
+                points: lv.iter().map(|q| (q.beta, q.u_error_p1)).collect(),
+                colour: COLOURS[0],
+                line: true,
+                dashed: false,
+            },
+            Series {
+                label: "stress".into(),
+                points: lv.iter().map(|q| (q.beta, q.stress_error_p1)).collect(),
+                colour: COLOURS[1],
+                line: true,
+                dashed: false,
+            },
+        ];
+        let name = format!("{}-convergence.png", p.name);
+        let path = dir.join(&name);
+        {
+            let root = BitMapBackend::new(&path, (1300, 500)).into_drawing_area();
+            root.fill(&WHITE).map_err(fig_err(&path))?;
+            let (l, r) = root.split_horizontally(650);
+            loglog(
+                &l,
+                &format!("{}: error against element size", p.name),
+                "element size h, m",
+                "relative L2 displacement error vs fine P2",
+                &in_h,
+                &[],
+            )
+            .map_err(fig_err(&path))?;
+            loglog(
+                &r,
+                &format!("{}: FDEM against P1, level {first}", p.name),
+                "spring stiffness beta = k / (E t)",
+                "relative L2 difference from P1",
+                &in_beta,
+                &[],
+            )
+            .map_err(fig_err(&path))?;
+            root.present().map_err(fig_err(&path))?;
+        }
+        p.figure_convergence = Some(name);
+    }
+    Ok(())
+}
+
+/// Platen stress against strain with the breaks marked, and the
+/// cumulative count of breaks against step.
+pub fn scene_figures(r: &mut SceneResult, d: &SceneData, dir: &Path) -> Result<(), ReportError> {
+    let name = format!("{}-stress-strain.png", r.name);
+    let path = dir.join(&name);
+    {
+        let root = BitMapBackend::new(&path, (900, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(fig_err(&path))?;
+        let xs = |s: f64| s * 1e6;
+        let xr = lin_range(d.history.iter().map(|h| xs(h.strain)));
+        let yr = lin_range(d.history.iter().map(|h| h.stress_kpa).chain(d.breaks.iter().map(|b| b.3)));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("{}: platen stress against strain", r.name), ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(42)
+            .y_label_area_size(70)
+            .build_cartesian_2d(xr, yr)
+            .map_err(fig_err(&path))?;
+        chart
+            .configure_mesh()
+            .x_desc("axial strain (compressive), 1e-6")
+            .y_desc("platen stress (compressive), kPa")
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(fig_err(&path))?;
+        chart
+            .draw_series(LineSeries::new(d.history.iter().map(|h| (xs(h.strain), h.stress_kpa)), BLACK.stroke_width(2)))
+            .map_err(fig_err(&path))?
+            .label("platen stress")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+        for (tension, colour, label) in [(true, TENSION, "tensile break"), (false, SHEAR, "shear break")] {
+            let pts: Vec<(f64, f64)> = d.breaks.iter().filter(|b| b.1 == tension).map(|b| (xs(b.2), b.3)).collect();
+            if !pts.is_empty() {
+                chart
+                    .draw_series(pts.iter().map(|&p| Cross::new(p, 3, colour.stroke_width(1))))
+                    .map_err(fig_err(&path))?
+                    .label(label)
+                    .legend(move |(x, y)| Cross::new((x + 9, y), 4, colour.stroke_width(2)));
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(fig_err(&path))?;
+        root.present().map_err(fig_err(&path))?;
+    }
+    r.figures.stress_strain = Some(name);
+
+    if !r.fracture {
+        return Ok(());
+    }
+    let name = format!("{}-breaks.png", r.name);
+    let path = dir.join(&name);
+    {
+        let root = BitMapBackend::new(&path, (900, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(fig_err(&path))?;
+        let max = d.history.last().map(|h| h.breaks_tension + h.breaks_shear).unwrap_or(0).max(1) as f64;
+        let steps = d.history.last().map(|h| h.step).unwrap_or(1).max(1) as f64;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("{}: cumulative spring breaks (acoustic-emission-like)", r.name), ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(42)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..steps, 0.0..max * 1.05)
+            .map_err(fig_err(&path))?;
+        chart
+            .configure_mesh()
+            .x_desc("step")
+            .y_desc("broken springs")
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| if (v - v.round()).abs() < 1e-9 { format!("{v:.0}") } else { String::new() })
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(fig_err(&path))?;
+        type Count = fn(&super::scenes::HistoryRow) -> usize;
+        let series: [(&str, RGBColor, Count); 3] = [
+            ("all", BLACK, |h| h.breaks_tension + h.breaks_shear),
+            ("tension", TENSION, |h| h.breaks_tension),
+            ("shear", SHEAR, |h| h.breaks_shear),
+        ];
+        for (label, colour, f) in series {
+            chart
+                .draw_series(LineSeries::new(
+                    d.history.iter().map(|h| (h.step as f64, f(h) as f64)),
+                    colour.stroke_width(2),
+                ))
+                .map_err(fig_err(&path))?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+        }
+        for (i, (step, label)) in d.paper_marks.iter().enumerate() {
+            let x = *step as f64;
+            if x <= steps {
+                let grey = RGBColor(120, 120, 120);
+                chart
+                    .draw_series(DashedLineSeries::new(vec![(x, 0.0), (x, max * 1.05)], 5, 4, grey.stroke_width(1)))
+                    .map_err(fig_err(&path))?;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("{label} {step}"),
+                        (x, max * (0.7 - 0.08 * i as f64)),
+                        ("sans-serif", 12).into_font().color(&grey),
+                    )))
+                    .map_err(fig_err(&path))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(fig_err(&path))?;
+        root.present().map_err(fig_err(&path))?;
+    }
+    r.figures.breaks = Some(name);
+    Ok(())
+}
+
+/// Element-steps per second of each benchmark that states its elements.
+pub fn performance_figure(p: &mut Performance, dir: &Path) -> Result<(), ReportError> {
+    let rows: Vec<(String, f64)> =
+        p.rows.iter().filter_map(|r| r.element_steps_per_second.map(|v| (r.id.clone(), v))).collect();
+    if rows.is_empty() {
+        return Ok(());
+    }
+    let name = "performance.png".to_string();
+    let path = dir.join(&name);
+    {
+        let height = 120 + 40 * rows.len() as u32;
+        let root = BitMapBackend::new(&path, (900, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(fig_err(&path))?;
+        let max = rows.iter().map(|r| r.1).fold(0.0, f64::max) * 1e-6 * 1.15;
+        let n = rows.len() as f64;
+        let mut chart = ChartBuilder::on(&root)
+            .caption("benchmarks: element-steps per second", ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(42)
+            .y_label_area_size(10)
+            .build_cartesian_2d(0.0..max, 0.0..n)
+            .map_err(fig_err(&path))?;
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .disable_y_axis()
+            .x_desc("million element-steps per second")
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(fig_err(&path))?;
+        for (i, (id, v)) in rows.iter().enumerate() {
+            let y = n - 1.0 - i as f64;
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(0.0, y + 0.2), (v * 1e-6, y + 0.8)],
+                    COLOURS[0].filled(),
+                )))
+                .map_err(fig_err(&path))?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{id}: {:.2} M", v * 1e-6),
+                    (max * 0.01, y + 0.95),
+                    ("sans-serif", 13).into_font(),
+                )))
+                .map_err(fig_err(&path))?;
+        }
+        root.present().map_err(fig_err(&path))?;
+    }
+    p.figure = Some(name);
+    Ok(())
+}

@@ -1,0 +1,122 @@
+//! FDEM on Timoshenko's cantilever, relaxed by kinetic damping: against
+//! P1 on the same triangles, against the fine P2 solution under mesh
+//! refinement, and against Timoshenko's tip deflection.
+//!
+//! The cantilever's solution is a cubic, smooth on the scale of the beam,
+//! so P1's L2 displacement error falls as h^2 on its three levels
+//! (`references.rs` asserts it). FDEM's error against the converged
+//! solution is P1's plus the spring compliance, `C / beta` with C about 1
+//! (measured on level 0), so at beta = 1e3 the second term is a tenth of
+//! P1's error on the finest level or less, and FDEM must converge at P1's
+//! rate: the fitted rate is asserted within 0.3 of 2 and of P1's.
+//!
+//! Local damping does not relax this beam in a test's time (at beta = 1e3
+//! and alpha = 0.1 the unbalanced ratio is still 1.9e-4 after 3,000,000
+//! steps on the 135-element level); kinetic damping
+//! ([`fdem::pipeline::Params::kinetic_damping`], no local damping) reaches
+//! 1e-5 there in 43,000 steps. On the finer levels it stalls near 3e-5
+//! (the high-frequency motion of the bonded node pairs keeps resetting it),
+//! so the tolerance is 4e-5: level 1 then differs from P1 by 7.9e-4,
+//! against 1.0e-3 on level 0 relaxed to 1e-5, both the spring compliance
+//! `C / beta`, so what the relaxation leaves is below it.
+
+use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
+use fdem_verification::reference::fdem_run::setup;
+use fdem_verification::reference::problem::Shape;
+
+use crate::common::{Row, case, record};
+use crate::references::tip_value;
+
+/// Unbalanced-force ratio the kinetic relaxation must reach.
+const KINETIC_TOL: f64 = 4e-5;
+
+#[test]
+#[ignore = "heavy: about 5e8 element-steps (minutes); run by .ci/run"]
+fn cantilever_fdem_converges_at_the_p1_rate_to_timoshenkos_tip_deflection() {
+    let c = case("cantilever");
+    let Shape::Cantilever { length, depth, .. } = c.problem.shape else { panic!("cantilever") };
+    let beta = 1e3;
+    let exact_tip = c.problem.exact([length, 0.5 * depth]).0[1];
+    let (mut hs, mut fdem, mut p1) = (Vec::new(), Vec::new(), Vec::new());
+    let mut rows = Vec::new();
+    let levels = c.skfem.levels.len();
+    for (level, lv) in c.skfem.levels.iter().enumerate() {
+        let m = c.mesh(level).unwrap_or_else(|e| panic!("{e}"));
+        let start = std::time::Instant::now();
+        let mut sim = setup(&c.problem, &m, beta, 0.0).unwrap_or_else(|e| panic!("{e}"));
+        sim.params.kinetic_damping = true;
+        let mut ratio = f64::INFINITY;
+        while ratio >= KINETIC_TOL {
+            for _ in 0..50 {
+                sim.step().expect("stable relaxation");
+            }
+            ratio = sim.unbalanced_ratio();
+            assert!(sim.step < 4_000_000, "level {level}: ratio {ratio:e} after {} steps", sim.step);
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        let n = &sim.model.nodes;
+        let u: Vec<[f64; 2]> = (0..n.len()).map(|i| n.displacement(i)).collect();
+        let fine = per_vertex(&m, &lv.fine_u);
+        let ef = displacement_error(&m, &u, &fine);
+        let sf = stress_error(&m, &sim.model.elements.stress, &lv.fine_stress);
+        let ep = displacement_error(&m, &per_vertex(&m, &lv.u), &fine);
+        let same = displacement_error(&m, &u, &per_vertex(&m, &lv.u));
+        println!(
+            "cantilever level {level} (h {}, {} el): FDEM {} steps {seconds:.1} s, u vs P2 {:.3e}, stress {:.3e}; \
+             P1 u vs P2 {:.3e}; FDEM vs P1 {:.3e}",
+            lv.h,
+            m.triangles.len(),
+            sim.step,
+            ef.0,
+            sf.0,
+            ep.0,
+            same.0
+        );
+        // The spring compliance C / beta with C about 1: below 2e-3.
+        assert!(same.0 < 2e-3, "level {level}: FDEM differs from P1 on the same mesh by {:.3e}", same.0);
+        hs.push(lv.h);
+        fdem.push(ef.0);
+        p1.push(ep.0);
+        rows.push(Row {
+            problem: "cantilever".into(),
+            code: "fdem".into(),
+            level,
+            h: lv.h,
+            elements: m.triangles.len(),
+            beta: Some(beta),
+            tol: Some(KINETIC_TOL),
+            steps: Some(sim.step),
+            against: "fine P2".into(),
+            displacement_l2: ef.0,
+            stress_l2: sf.0,
+            seconds,
+        });
+        if level + 1 == levels {
+            // Tip deflection at the loaded edge's mid-depth, from the mean
+            // of each vertex's copies.
+            let mut sum = vec![[0.0; 2]; m.points.len()];
+            let mut count = vec![0u32; m.points.len()];
+            for (e, t) in m.triangles.iter().enumerate() {
+                for (k, &v) in t.iter().enumerate() {
+                    sum[v as usize][0] += u[3 * e + k][0];
+                    sum[v as usize][1] += u[3 * e + k][1];
+                    count[v as usize] += 1;
+                }
+            }
+            let nodal: Vec<[f64; 2]> =
+                sum.iter().zip(&count).map(|(s, &k)| [s[0] / k as f64, s[1] / k as f64]).collect();
+            let tip = tip_value(&m, &nodal, length, 0.5 * depth);
+            let err = (tip / exact_tip - 1.0).abs();
+            println!(
+                "FDEM tip deflection on the finest level: {tip:.6e} against Timoshenko's {exact_tip:.6e} ({err:.2e})"
+            );
+            assert!(err < 0.02, "FDEM tip deflection {tip} is {err:.2e} from Timoshenko's {exact_tip}");
+        }
+    }
+    record("fdem-p2-cantilever", &rows);
+    let rf = fitted_slope(&hs, &fdem);
+    let rp = fitted_slope(&hs, &p1);
+    println!("fitted rates in h: FDEM {rf:.3}, P1 {rp:.3}");
+    assert!((rf - 2.0).abs() < 0.3, "FDEM converges at rate {rf}, not 2");
+    assert!((rf - rp).abs() < 0.3, "FDEM converges at rate {rf}, P1 at {rp}");
+}
