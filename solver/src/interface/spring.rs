@@ -155,25 +155,17 @@ pub fn add_spring_forces(
     force: &mut [[f64; 2]],
     breaks: &mut Vec<Break>,
 ) {
-    for i in 0..ifs.len() {
-        let (a, b) = (ifs.a[i], ifs.b[i]);
-        let e = interface_ends(
-            a,
-            b,
-            ifs.length[i],
-            &mut ifs.state[i],
-            &mut ifs.normal[i],
-            &mut ifs.shear[i],
-            pos,
-            kn,
-            ks,
-            fracture,
-        );
+    // Zipped rows rather than indexed fields: no bounds checks, and the
+    // fields' addresses stay in registers.
+    let rows = ifs.a.iter().zip(&ifs.b).zip(&ifs.length);
+    let state = ifs.state.iter_mut().zip(ifs.normal.iter_mut()).zip(ifs.shear.iter_mut());
+    for (i, (((&a, &b), &length), ((state, normal), shear))) in rows.zip(state).enumerate() {
+        let e = interface_ends(a, b, length, state, normal, shear, pos, kn, ks, fracture);
         for k in 0..2 {
             if e.broke & (1 << k) != 0 {
-                breaks.push(record(i, k, ifs.state[i][k], e.before[k]));
+                breaks.push(record(i, k, state[k], e.before[k]));
             }
-            if ifs.state[i][k].is_intact() || e.broke & (1 << k) != 0 {
+            if state[k].is_intact() || e.broke & (1 << k) != 0 {
                 let f = e.force[k];
                 let (na, nb) = (a[k] as usize, b[k] as usize);
                 force[na][0] += f[0];
