@@ -28,8 +28,9 @@ use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
 use crate::model::SpringState;
 use crate::output::history::History;
 use crate::output::{atomic::write_atomic, vtu};
-use crate::pipeline::{Params, Simulation};
+use crate::pipeline::{Energies, Params, Simulation};
 use crate::scene::{MeshSource, Scene};
+use crate::timing::StageTimes;
 
 /// Mesh a scene and build its simulation.
 pub fn build(scene: &Scene) -> Result<(ConformingMesh, Simulation), SceneError> {
@@ -96,6 +97,10 @@ pub struct Summary {
     pub breaks_shear: usize,
     /// Energy dissipated by contact friction, J.
     pub friction_work: f64,
+    /// The energies of the last state and the energy balance so far.
+    pub energies: Energies,
+    /// Wall time spent in each stage of the step, s.
+    pub stage_times: StageTimes,
     /// Wing onset, wing angles, coalescence (the crack paths themselves are
     /// in `cracks.json`).
     pub onset: Option<Onset>,
@@ -304,6 +309,8 @@ pub fn run(
             breaks_tension: sim.breaks.iter().filter(|b| b.mode == SpringState::Tension).count(),
             breaks_shear: sim.breaks.iter().filter(|b| b.mode == SpringState::Shear).count(),
             friction_work: sim.friction_work,
+            energies: sim.energies(),
+            stage_times: sim.stage_times,
             onset: report.onset,
             wings: report.wings.clone(),
             coalescence: report.coalescence.clone(),

@@ -163,6 +163,32 @@ fn main() -> Result<()> {
                 "breaks: {} tensile, {} shear; friction dissipated {:.3e} J",
                 summary.breaks_tension, summary.breaks_shear, summary.friction_work
             );
+            let e = &summary.energies;
+            println!(
+                "energy: work in {:.4e} J = kinetic {:.3e} + strain {:.3e} + springs {:.3e} + contact {:.3e} \
+                 + damped {:.3e} + friction {:.3e} + broken {:.3e} (start {:.3e}, residual {:.1e} of the energy in)",
+                e.work_in,
+                e.kinetic,
+                e.strain,
+                e.spring,
+                e.contact,
+                e.damped,
+                e.friction,
+                e.broken,
+                e.initial,
+                e.balance_residual() / (e.work_in + e.initial).max(f64::MIN_POSITIVE)
+            );
+            let t = &summary.stage_times;
+            let per = |s: f64| 1e9 * s / (summary.steps.max(1) as f64 * summary.elements.max(1) as f64);
+            println!(
+                "time per element-step: elements {:.1} ns, springs {:.1} ns, contact detection {:.1} ns, \
+                 contact forces {:.1} ns, integration {:.1} ns",
+                per(t.elements),
+                per(t.springs),
+                per(t.contact_detection),
+                per(t.contact_forces),
+                per(t.integration)
+            );
             if let Some(o) = summary.onset {
                 println!(
                     "wing onset: step {} (platen load {:.4e} N) at ({:.4}, {:.4}) m",

@@ -5,7 +5,14 @@
 //! Columns: `step, time` (s), `kinetic_energy` (J), `unbalanced_ratio`, and
 //! per constrained or loaded edge group `G`: `G_ux, G_uy` (mean displacement
 //! of its nodes, m) and `G_fx, G_fy` (force of the boundary on the body, N;
-//! compression on the top platen is negative `G_fy`).
+//! compression on the top platen is negative `G_fy`). Then the energy
+//! balance ([`crate::pipeline::Energies`], J): `strain_energy`,
+//! `spring_energy`, `contact_energy`, `work_in`, `damped`, `friction`,
+//! `broken`; and the wall time spent so far in each stage of the step
+//! ([`crate::timing::StageTimes`], s): `seconds_elements`,
+//! `seconds_springs`, `seconds_contact_detection`, `seconds_contact_forces`,
+//! `seconds_integration` (the only columns that differ between two runs of
+//! one scene).
 //!
 //! When a run stops, the file's last line says why: `# stop: ...` (see
 //! [`crate::run::Stop`]); a file without it is from a run that is still
@@ -17,6 +24,7 @@ use std::path::Path;
 use super::atomic::write_atomic;
 use crate::error::SolverError;
 use crate::pipeline::Simulation;
+use crate::timing::StageTimes;
 
 #[derive(Debug, Clone, Default)]
 pub struct History {
@@ -41,6 +49,12 @@ impl History {
                 }
             }
         }
+        for e in ["strain_energy", "spring_energy", "contact_energy", "work_in", "damped", "friction", "broken"] {
+            header.push(e.to_string());
+        }
+        for stage in StageTimes::NAMES {
+            header.push(format!("seconds_{stage}"));
+        }
         History { groups, header, rows: Vec::new() }
     }
 
@@ -51,6 +65,9 @@ impl History {
             let (f, u) = sim.group_load(g);
             row.extend_from_slice(&[u[0], u[1], f[0], f[1]]);
         }
+        let e = sim.energies();
+        row.extend_from_slice(&[e.strain, e.spring, e.contact, e.work_in, e.damped, e.friction, e.broken]);
+        row.extend_from_slice(&sim.stage_times.values());
         self.rows.push(row);
     }
 
