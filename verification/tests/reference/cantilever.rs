@@ -14,11 +14,19 @@
 //! and alpha = 0.1 the unbalanced ratio is still 1.9e-4 after 3,000,000
 //! steps on the 135-element level); kinetic damping
 //! ([`fdem::pipeline::Params::kinetic_damping`], no local damping) reaches
-//! 1e-5 there in 43,000 steps. On the finer levels it stalls near 3e-5
-//! (the high-frequency motion of the bonded node pairs keeps resetting it),
-//! so the tolerance is 4e-5: level 1 then differs from P1 by 7.9e-4,
-//! against 1.0e-3 on level 0 relaxed to 1e-5, both the spring compliance
-//! `C / beta`, so what the relaxation leaves is below it.
+//! 1e-5 there in 43,000 steps. On the finer levels it stalls (near 3e-5
+//! on level 1, 1.0e-4 on level 2: the high-frequency motion of the bonded
+//! node pairs keeps resetting it), so each level is relaxed to 1e-5 or
+//! until the ratio stops falling, and the comparison with P1 on the same
+//! triangles (the spring compliance `C / beta` plus what the relaxation
+//! left, asserted below 2e-3) checks the result.
+//!
+//! Measured (beta = 1e3, this machine, 221 s in all): 43,000, 300,000 and
+//! 600,000 steps on levels 0-2 (135, 542, 2098 elements); FDEM against P2
+//! 1.047e-1, 2.611e-2, 6.466e-3 (rate 2.008), P1 1.056e-1, 2.697e-2,
+//! 7.365e-3 (rate 1.921); FDEM against P1 on the same triangles 1.0e-3,
+//! 8.9e-4, 9.1e-4; tip deflection on level 2 -8.842e-3 m against
+//! Timoshenko's -8.900e-3 (0.65%).
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
 use fdem_verification::reference::fdem_run::setup;
@@ -27,11 +35,11 @@ use fdem_verification::reference::problem::Shape;
 use crate::common::{Row, case, record};
 use crate::references::tip_value;
 
-/// Unbalanced-force ratio the kinetic relaxation must reach.
-const KINETIC_TOL: f64 = 4e-5;
+/// Unbalanced-force ratio the relaxation aims at.
+const KINETIC_TOL: f64 = 1e-5;
 
 #[test]
-#[ignore = "heavy: about 5e8 element-steps (minutes); run by .ci/run"]
+#[ignore = "heavy: about 1.4e9 element-steps (about 4 minutes); run by .ci/run"]
 fn cantilever_fdem_converges_at_the_p1_rate_to_timoshenkos_tip_deflection() {
     let c = case("cantilever");
     let Shape::Cantilever { length, depth, .. } = c.problem.shape else { panic!("cantilever") };
@@ -45,13 +53,22 @@ fn cantilever_fdem_converges_at_the_p1_rate_to_timoshenkos_tip_deflection() {
         let start = std::time::Instant::now();
         let mut sim = setup(&c.problem, &m, beta, 0.0).unwrap_or_else(|e| panic!("{e}"));
         sim.params.kinetic_damping = true;
-        let mut ratio = f64::INFINITY;
+        // Until the ratio reaches the tolerance, or stops falling (by less
+        // than 5% over 100,000 steps); the comparison with P1 on the same
+        // mesh below then checks what the relaxation left.
+        let (mut ratio, mut earlier) = (f64::INFINITY, f64::INFINITY);
         while ratio >= KINETIC_TOL {
             for _ in 0..50 {
                 sim.step().expect("stable relaxation");
             }
             ratio = sim.unbalanced_ratio();
-            assert!(sim.step < 4_000_000, "level {level}: ratio {ratio:e} after {} steps", sim.step);
+            if sim.step.is_multiple_of(100_000) {
+                println!("  level {level}: ratio {ratio:.2e} at step {}", sim.step);
+                if ratio > 0.95 * earlier {
+                    break;
+                }
+                earlier = ratio;
+            }
         }
         let seconds = start.elapsed().as_secs_f64();
         let n = &sim.model.nodes;

@@ -12,13 +12,10 @@
 //! P1's own rate on these Kirsch meshes is about 1.35, not yet the
 //! asymptotic 2: the Kirsch field varies on the scale a/4 near the hole
 //! (the a^4/r^4 terms) and the finest level has h = a/4 (hole segments
-//! a/16). `references.rs` checks the rate 2 on the cantilever, whose
-//! solution is smooth on the scale of the beam; FDEM is not compared there
-//! because local damping does not relax that slender beam in a test's
-//! time: on the coarsest mesh (135 elements) the unbalanced ratio is still
-//! 3.6e-2 after 400,000 steps at beta = 100 and alpha = 0.8; alpha = 0.1
-//! reaches 1e-4 in 39,750 steps at beta = 100, but at beta = 1e3 is still
-//! at 1.9e-4 after 3,000,000 steps.
+//! a/16). `cantilever.rs` checks FDEM's rate 2 on the cantilever, whose
+//! solution is smooth on the scale of the beam (relaxed there by kinetic
+//! damping: local damping does not relax that slender beam in a test's
+//! time).
 //!
 //! Measured (alpha = 0.2, beta = 1e3, to 1e-5, on this shared machine):
 //! 44,300 steps on level 0 (106 elements), 66,000 on level 1 (379),

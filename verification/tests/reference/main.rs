@@ -9,8 +9,11 @@
 //!   deflection, Kirsch's hoop stress);
 //! * `fdem_p1`: FDEM against P1 on the same triangles, as the springs
 //!   stiffen (`1 / beta`);
-//! * `fdem_p2`: FDEM against the fine P2 solution under refinement (heavy,
-//!   run by `.ci/run`).
+//! * `fdem_p2`: FDEM against the fine P2 solution under refinement on the
+//!   Kirsch plate (heavy, run by `.ci/run`);
+//! * `cantilever`: FDEM on the cantilever against P1, the fine P2 solution
+//!   (rate 2 under refinement) and Timoshenko's tip deflection (heavy, run
+//!   by `.ci/run`).
 //!
 //! Each comparison records its errors and wall times (FDEM, scikit-fem,
 //! dolfinx) under `CARGO_TARGET_TMPDIR/reference/` for the report.
