@@ -12,19 +12,8 @@ use serde::Serialize;
 
 use super::Progress;
 
-/// One stability case.
-#[derive(Debug, Clone, Serialize)]
-pub struct Row {
-    pub case: String,
-    pub setting: String,
-    /// Time step used over the computed stability limit.
-    pub dt_ratio: f64,
-    /// Relative drift of the total energy, where the case measures it.
-    pub energy_drift: Option<f64>,
-    pub outcome: String,
-    pub passed: bool,
-    pub wall_seconds: f64,
-}
+/// One stability case: the cases' own row.
+pub use crate::stability::StabilityRow as Row;
 
 /// The stability section: its rows, or why there are none.
 #[derive(Debug, Clone, Serialize)]
@@ -39,18 +28,7 @@ fn rows(quick: bool) -> Result<Vec<Row>, String> {
     if quick {
         return Err("quick mode: the stiff and extreme cases (issue 8) are not run".into());
     }
-    Ok(crate::stability::cases(true)
-        .into_iter()
-        .map(|r| Row {
-            case: r.case,
-            setting: r.setting,
-            dt_ratio: r.dt_ratio,
-            energy_drift: r.energy_drift,
-            outcome: r.outcome,
-            passed: r.passed,
-            wall_seconds: r.wall_seconds,
-        })
-        .collect())
+    Ok(crate::stability::cases(true))
 }
 
 /// Run the stability cases, if they exist.
