@@ -43,6 +43,7 @@ pub mod output;
 pub mod pipeline;
 pub mod run;
 pub mod scene;
+pub mod simd;
 pub mod timing;
 
 pub use error::{CheckpointError, MeshError, SceneError, SolverError};

@@ -25,7 +25,7 @@ use crate::contact::{Contacts, edge_of};
 use crate::dynamics::damping::DampingFrame;
 use crate::dynamics::integrate::{Partial, integrate};
 use crate::dynamics::timestep::{nodal_limits, stable_step};
-use crate::element::cst;
+use crate::element::{batch, cst};
 use crate::error::{SceneError, SolverError};
 use crate::interface::Break;
 use crate::interface::spring::{Fracture, SpringStage, spring_energy};
@@ -469,42 +469,28 @@ impl Simulation {
         let el = &mut m.elements;
         let (pos, ext, force) = (&m.nodes.pos, &m.nodes.ext, &mut m.nodes.force);
         let (grad, area) = (&el.grad, &el.area);
-        // Each element's rows of every field are handed to the kernel by
-        // zipped chunks: no indexing, so no bounds checks, and the fields'
-        // addresses stay in registers.
-        type Rows<'a> = (&'a [[f64; 2]], &'a [[f64; 2]], &'a [[f64; 2]; 3], &'a f64);
-        let kernel = |(x, ext, g, &a): Rows, f: &mut [[f64; 2]], stress: &mut [f64; 3], strain: &mut [f64; 3]| {
-            let o = cst::element([x[0], x[1], x[2]], g, a, p.lame, p.thickness);
-            for k in 0..3 {
-                f[k][0] = ext[k][0] + o.force[k][0];
-                f[k][1] = ext[k][1] + o.force[k][1];
-            }
-            *stress = o.stress;
-            *strain = o.strain;
-            o.jacobian.is_nan() || o.jacobian <= 0.0
+        let run = |pos, ext, grad, area, force, stress, strain| {
+            let inputs = batch::Inputs { pos, ext, grad, area, lame: p.lame, thickness: p.thickness };
+            batch::forces(&inputs, &mut batch::Outputs { force, stress, strain })
         };
         // A small model, or a pool of one thread, runs on the calling
         // thread: there a parallel stage costs more to start than it saves.
         let bad = if area.len() >= 2 * ELEMENT_CHUNK && rayon::current_num_threads() > 1 {
+            let nodes = 3 * ELEMENT_CHUNK;
             (
-                pos.par_chunks_exact(3),
-                ext.par_chunks_exact(3),
-                grad.par_iter(),
-                area.par_iter(),
-                force.par_chunks_exact_mut(3),
-                el.stress.par_iter_mut(),
-                el.strain.par_iter_mut(),
+                pos.par_chunks(nodes),
+                ext.par_chunks(nodes),
+                grad.par_chunks(ELEMENT_CHUNK),
+                area.par_chunks(ELEMENT_CHUNK),
+                force.par_chunks_mut(nodes),
+                el.stress.par_chunks_mut(ELEMENT_CHUNK),
+                el.strain.par_chunks_mut(ELEMENT_CHUNK),
             )
                 .into_par_iter()
-                .with_min_len(ELEMENT_CHUNK)
-                .map(|(x, ext, g, a, f, stress, strain)| kernel((x, ext, g, a), f, stress, strain))
+                .map(|(x, ext, g, a, f, stress, strain)| run(x, ext, g, a, f, stress, strain))
                 .reduce(|| false, |x, y| x | y)
         } else {
-            let rows = pos.chunks_exact(3).zip(ext.chunks_exact(3)).zip(grad).zip(area);
-            let out = force.chunks_exact_mut(3).zip(el.stress.iter_mut()).zip(el.strain.iter_mut());
-            rows.zip(out).fold(false, |bad, ((((x, ext), g), a), ((f, stress), strain))| {
-                bad | kernel((x, ext, g, a), f, stress, strain)
-            })
+            run(pos, ext, grad, area, force, &mut el.stress, &mut el.strain)
         };
         if bad {
             // The first inverted element, in element order.

@@ -63,6 +63,231 @@ pub struct Partial {
 /// order) is the same bit for bit on any number of threads.
 pub const CHUNK: usize = 2048;
 
+/// The rows of one chunk's fields other than position and velocity, all
+/// of the chunk's length.
+#[derive(Clone, Copy)]
+pub(crate) struct Rows<'a> {
+    pub mass: &'a [f64],
+    pub fixed: &'a [u8],
+    pub vel_bc: &'a [[f64; 2]],
+    pub force: &'a [[f64; 2]],
+    pub ext: &'a [[f64; 2]],
+    pub pos0: &'a [[f64; 2]],
+}
+
+/// The constants of an integration pass.
+#[derive(Clone, Copy)]
+pub(crate) struct Consts {
+    pub dt: f64,
+    pub alpha: f64,
+    pub frame: DampingFrame,
+    /// `max_travel^2`, m^2.
+    pub max2: f64,
+}
+
+/// The running sums of a chunk, in the order the nodes add to them.
+#[derive(Clone, Copy, Default)]
+struct Sums {
+    kinetic: f64,
+    damped: f64,
+    work_in: f64,
+    bad: bool,
+}
+
+/// Advance node `j` of a chunk: the reference arithmetic, which the SIMD
+/// kernel reproduces bit for bit.
+#[inline(always)]
+fn node(p: &mut [f64; 2], vel: &mut [f64; 2], r: &Rows, j: usize, k: &Consts, s: &mut Sums) {
+    let m = r.mass[j];
+    let old = *vel;
+    let mut v = old;
+    let x0 = r.pos0[j];
+    let rel = k.frame.velocity(x0);
+    let dtm = k.dt / m;
+    for c in 0..2 {
+        let f = r.force[j][c];
+        if r.fixed[j] & (1 << c) != 0 {
+            v[c] = r.vel_bc[j][c];
+            s.work_in -= (f - r.ext[j][c]) * (0.5 * (old[c] + v[c]));
+        } else {
+            let fd = local_damping(f, v[c] - rel[c], k.alpha);
+            v[c] += (f + fd) * dtm;
+            let central = 0.5 * (old[c] + v[c]);
+            s.damped -= fd * central;
+            s.work_in += r.ext[j][c] * central;
+        }
+    }
+    p[0] += v[0] * k.dt;
+    p[1] += v[1] * k.dt;
+    let (cx, cy) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
+    *vel = v;
+    s.kinetic += m * (cx * cx + cy * cy);
+    let (ux, uy) = (p[0] - x0[0], p[1] - x0[1]);
+    let d2 = ux * ux + uy * uy;
+    s.bad |= d2.is_nan() | (d2 > k.max2);
+}
+
+/// One chunk, node by node (the reference kernel).
+fn chunk_scalar(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], r: &Rows, k: &Consts) -> Partial {
+    let mut s = Sums::default();
+    for (j, (p, v)) in pos.iter_mut().zip(vel.iter_mut()).enumerate() {
+        node(p, v, r, j, k, &mut s);
+    }
+    Partial { kinetic: s.kinetic, damped: s.damped * k.dt, work_in: s.work_in * k.dt, bad: s.bad }
+}
+
+/// One chunk: with AVX2 where the processor has it (two nodes per 256-bit
+/// register, the same operations in the same order, so the same bits), else
+/// node by node.
+fn chunk(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], r: &Rows, k: &Consts) -> Partial {
+    let n = pos.len();
+    assert!(
+        vel.len() == n
+            && r.mass.len() == n
+            && r.fixed.len() == n
+            && r.vel_bc.len() == n
+            && r.force.len() == n
+            && r.ext.len() == n
+            && r.pos0.len() == n,
+        "a chunk's rows have one length"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::avx2() {
+        // SAFETY: the processor has AVX2, and every row has the chunk's
+        // length (asserted above).
+        return unsafe { avx2::chunk(pos, vel, r, k) };
+    }
+    chunk_scalar(pos, vel, r, k)
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    //! [`super::node`] on two nodes at a time: lanes `[x_j, y_j, x_j+1,
+    //! y_j+1]`, matching the interleaved `[f64; 2]` rows. Every lane does
+    //! exactly the scalar operations (no fused multiply-add, no
+    //! reassociation); the three energy sums, whose order fixes their bits,
+    //! are then taken lane by lane in node order, as the scalar loop adds
+    //! them.
+    use std::arch::x86_64::*;
+
+    use super::{Consts, Partial, Rows, Sums, node};
+
+    /// Lane masks of the constrained components of a node pair: index
+    /// `fixed[j] & 3 | (fixed[j + 1] & 3) << 2`.
+    const MASKS: [[u64; 4]; 16] = {
+        let mut m = [[0u64; 4]; 16];
+        let mut i = 0;
+        while i < 16 {
+            let mut l = 0;
+            while l < 4 {
+                if i & (1 << l) != 0 {
+                    m[i][l] = u64::MAX;
+                }
+                l += 1;
+            }
+            i += 1;
+        }
+        m
+    };
+
+    /// # Safety
+    /// The processor must have AVX2, and every row of `r` and `vel` must
+    /// have the length of `pos`.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn chunk(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], r: &Rows, k: &Consts) -> Partial {
+        let n = pos.len();
+        let mut s = Sums::default();
+        let (pp, vp) = (pos.as_mut_ptr() as *mut f64, vel.as_mut_ptr() as *mut f64);
+        let (fp, ep, x0p, bcp) = (
+            r.force.as_ptr() as *const f64,
+            r.ext.as_ptr() as *const f64,
+            r.pos0.as_ptr() as *const f64,
+            r.vel_bc.as_ptr() as *const f64,
+        );
+        let dt = _mm256_set1_pd(k.dt);
+        let neg_alpha = _mm256_set1_pd(-k.alpha);
+        let (half, one, zero) = (_mm256_set1_pd(0.5), _mm256_set1_pd(1.0), _mm256_setzero_pd());
+        let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+        let sign_bit = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MIN));
+        let fr = k.frame;
+        let (fa, fb) = (_mm256_setr_pd(fr.x0, fr.y0, fr.x0, fr.y0), _mm256_setr_pd(fr.xx, fr.yy, fr.xx, fr.yy));
+        let max2 = _mm256_set1_pd(k.max2);
+        let mut bad = _mm256_setzero_pd();
+        let (mut d, mut w, mut ke) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
+        for q in 0..n / 2 {
+            let j = 2 * q;
+            let o = 2 * j;
+            // SAFETY (all loads and stores): j + 1 < n, so lanes o..o + 4
+            // lie inside every row.
+            let (old, f, x0, e) = unsafe {
+                (
+                    _mm256_loadu_pd(vp.add(o)),
+                    _mm256_loadu_pd(fp.add(o)),
+                    _mm256_loadu_pd(x0p.add(o)),
+                    _mm256_loadu_pd(ep.add(o)),
+                )
+            };
+            let m2 = _mm256_permute4x64_pd::<0b01_01_00_00>(_mm256_castpd128_pd256(unsafe {
+                _mm_loadu_pd(r.mass.as_ptr().add(j))
+            }));
+            let bits = (r.fixed[j] & 3) as usize | ((r.fixed[j + 1] & 3) as usize) << 2;
+            let mask = unsafe { _mm256_loadu_pd(MASKS[bits].as_ptr() as *const f64) };
+            // Damping against the frame's velocity, x0 + xx X (per lane).
+            let rel = _mm256_add_pd(fa, _mm256_mul_pd(fb, x0));
+            let dv = _mm256_sub_pd(old, rel);
+            let sign = _mm256_sub_pd(
+                _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(dv, zero), one),
+                _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(dv, zero), one),
+            );
+            let fd = _mm256_mul_pd(_mm256_mul_pd(neg_alpha, _mm256_and_pd(f, abs)), sign);
+            let dtm = _mm256_div_pd(dt, m2);
+            let free = _mm256_add_pd(old, _mm256_mul_pd(_mm256_add_pd(f, fd), dtm));
+            let v = if bits == 0 { free } else { _mm256_blendv_pd(free, unsafe { _mm256_loadu_pd(bcp.add(o)) }, mask) };
+            let central = _mm256_mul_pd(half, _mm256_add_pd(old, v));
+            // Free lanes: damped -= fd c, work_in += ext c; constrained:
+            // work_in -= (f - ext) c, which is work_in + (-(f - ext) c).
+            let dterm = _mm256_andnot_pd(mask, _mm256_mul_pd(fd, central));
+            let wfix = _mm256_xor_pd(_mm256_mul_pd(_mm256_sub_pd(f, e), central), sign_bit);
+            let wterm = _mm256_blendv_pd(_mm256_mul_pd(e, central), wfix, mask);
+            let p = _mm256_add_pd(unsafe { _mm256_loadu_pd(pp.add(o)) }, _mm256_mul_pd(v, dt));
+            unsafe {
+                _mm256_storeu_pd(pp.add(o), p);
+                _mm256_storeu_pd(vp.add(o), v);
+            }
+            // m (cx^2 + cy^2) per node, in lanes 0 and 2.
+            let c2 = _mm256_mul_pd(central, central);
+            let kin = _mm256_mul_pd(m2, _mm256_hadd_pd(c2, c2));
+            let u = _mm256_sub_pd(p, x0);
+            let u2 = _mm256_mul_pd(u, u);
+            let d2 = _mm256_hadd_pd(u2, u2);
+            bad = _mm256_or_pd(
+                bad,
+                _mm256_or_pd(_mm256_cmp_pd::<_CMP_UNORD_Q>(d2, d2), _mm256_cmp_pd::<_CMP_GT_OQ>(d2, max2)),
+            );
+            unsafe {
+                _mm256_storeu_pd(d.as_mut_ptr(), dterm);
+                _mm256_storeu_pd(w.as_mut_ptr(), wterm);
+                _mm256_storeu_pd(ke.as_mut_ptr(), kin);
+            }
+            s.damped -= d[0];
+            s.damped -= d[1];
+            s.work_in += w[0];
+            s.work_in += w[1];
+            s.kinetic += ke[0];
+            s.damped -= d[2];
+            s.damped -= d[3];
+            s.work_in += w[2];
+            s.work_in += w[3];
+            s.kinetic += ke[2];
+        }
+        s.bad |= _mm256_movemask_pd(bad) != 0;
+        if n % 2 == 1 {
+            node(&mut pos[n - 1], &mut vel[n - 1], r, n - 1, k, &mut s);
+        }
+        Partial { kinetic: s.kinetic, damped: s.damped * k.dt, work_in: s.work_in * k.dt, bad: s.bad }
+    }
+}
+
 /// Advance every node by one step, in parallel over fixed chunks of nodes;
 /// `partials` holds one [`Partial`] per chunk
 /// (`nodes.len().div_ceil(CHUNK)` of them).
@@ -79,47 +304,19 @@ pub fn integrate(
     let (mass, fixed, vel_bc, force, ext, pos0) =
         (&nodes.mass, &nodes.fixed, &nodes.vel_bc, &nodes.force, &nodes.ext, &nodes.pos0);
     assert_eq!(partials.len(), nodes.pos.len().div_ceil(CHUNK), "one partial per chunk of nodes");
-    let kernel = |chunk: usize, pos: &mut [[f64; 2]], vel: &mut [[f64; 2]]| {
-        let (mut kinetic, mut damped, mut work_in) = (0.0, 0.0, 0.0);
-        // Whether any node is non-finite or too far: a flag the loop
-        // carries without a branch; the node is looked for only then.
-        let mut bad = false;
-        // The chunk's own rows of every field, all of one length: the loop
-        // then needs no bounds checks, and the fields' addresses stay in
-        // registers.
-        let rows = chunk * CHUNK..chunk * CHUNK + pos.len();
-        let (mass, fixed, vel_bc) = (&mass[rows.clone()], &fixed[rows.clone()], &vel_bc[rows.clone()]);
-        let (force, ext, pos0) = (&force[rows.clone()], &ext[rows.clone()], &pos0[rows]);
-        let frame = *frame;
-        for (j, (p, vel)) in pos.iter_mut().zip(vel.iter_mut()).enumerate() {
-            let m = mass[j];
-            let old = *vel;
-            let mut v = old;
-            let x0 = pos0[j];
-            let rel = frame.velocity(x0);
-            for c in 0..2 {
-                let f = force[j][c];
-                if fixed[j] & (1 << c) != 0 {
-                    v[c] = vel_bc[j][c];
-                    work_in -= (f - ext[j][c]) * (0.5 * (old[c] + v[c]));
-                } else {
-                    let fd = local_damping(f, v[c] - rel[c], alpha);
-                    v[c] += (f + fd) * (dt / m);
-                    let central = 0.5 * (old[c] + v[c]);
-                    damped -= fd * central;
-                    work_in += ext[j][c] * central;
-                }
-            }
-            p[0] += v[0] * dt;
-            p[1] += v[1] * dt;
-            let (cx, cy) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
-            *vel = v;
-            kinetic += m * (cx * cx + cy * cy);
-            let (ux, uy) = (p[0] - x0[0], p[1] - x0[1]);
-            let d2 = ux * ux + uy * uy;
-            bad |= d2.is_nan() | (d2 > max2);
-        }
-        Partial { kinetic, damped: damped * dt, work_in: work_in * dt, bad }
+    let consts = Consts { dt, alpha, frame: *frame, max2 };
+    let kernel = |chunk_index: usize, pos: &mut [[f64; 2]], vel: &mut [[f64; 2]]| {
+        // The chunk's own rows of every field, all of one length.
+        let rows = chunk_index * CHUNK..chunk_index * CHUNK + pos.len();
+        let r = Rows {
+            mass: &mass[rows.clone()],
+            fixed: &fixed[rows.clone()],
+            vel_bc: &vel_bc[rows.clone()],
+            force: &force[rows.clone()],
+            ext: &ext[rows.clone()],
+            pos0: &pos0[rows],
+        };
+        chunk(pos, vel, &r, &consts)
     };
     if partials.len() == 1 || rayon::current_num_threads() == 1 {
         // One chunk or one thread: no parallel work to start; the chunks
@@ -149,4 +346,67 @@ pub fn integrate(
         .flatten()
         .map(|i| i as u32);
     IntegrateOut { kinetic: 0.5 * kinetic, damped, work_in, diverged }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 kernel gives the scalar kernel's positions, velocities and
+    /// sums bit for bit: free, constrained and loaded nodes mixed, an odd
+    /// chunk length (the scalar tail), a moving damping frame, and nodes at
+    /// rest relative to it (where the damping's sign is zero).
+    #[test]
+    fn avx2_chunk_matches_the_scalar_kernel() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !std::arch::is_x86_feature_detected!("avx2") {
+                return;
+            }
+            let mut state = 0x9e37_79b9_7f4a_7c15u64;
+            let mut rnd = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            for n in [1usize, 2, 7, 2048, 2047] {
+                let frame = DampingFrame { x0: 1e-4, xx: -2e-3, y0: -3e-4, yy: 5e-3 };
+                let pos0: Vec<[f64; 2]> = (0..n).map(|_| [rnd(), rnd()]).collect();
+                let pos: Vec<[f64; 2]> = pos0.iter().map(|p| [p[0] + 1e-6 * rnd(), p[1] + 1e-6 * rnd()]).collect();
+                let mut vel: Vec<[f64; 2]> = (0..n).map(|_| [1e-3 * rnd(), 1e-3 * rnd()]).collect();
+                for j in (0..n).step_by(5) {
+                    vel[j] = frame.velocity(pos0[j]);
+                }
+                let force: Vec<[f64; 2]> = (0..n).map(|_| [rnd(), rnd()]).collect();
+                let ext: Vec<[f64; 2]> = (0..n).map(|j| if j % 3 == 0 { [rnd(), rnd()] } else { [0.0; 2] }).collect();
+                let mass: Vec<f64> = (0..n).map(|_| 1.0 + rnd()).collect();
+                let fixed: Vec<u8> = (0..n).map(|j| [0, 0, 1, 2, 3, 0, 0][j % 7]).collect();
+                let vel_bc: Vec<[f64; 2]> = (0..n).map(|_| [rnd(), rnd()]).collect();
+                let r = Rows { mass: &mass, fixed: &fixed, vel_bc: &vel_bc, force: &force, ext: &ext, pos0: &pos0 };
+                let k = Consts { dt: 1e-3, alpha: 0.8, frame, max2: 0.25 };
+                let (mut p1, mut v1) = (pos.clone(), vel.clone());
+                let (mut p2, mut v2) = (pos.clone(), vel.clone());
+                let a = chunk_scalar(&mut p1, &mut v1, &r, &k);
+                // SAFETY: AVX2 is present (checked above); equal lengths.
+                let b = unsafe { avx2::chunk(&mut p2, &mut v2, &r, &k) };
+                let bits = |v: &[[f64; 2]]| v.iter().flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
+                assert!(bits(&p1) == bits(&p2), "positions differ (n = {n})");
+                assert!(bits(&v1) == bits(&v2), "velocities differ (n = {n})");
+                let sums = |p: &Partial| [p.kinetic.to_bits(), p.damped.to_bits(), p.work_in.to_bits()];
+                assert_eq!(sums(&a), sums(&b), "sums differ (n = {n})");
+                assert_eq!(a.bad, b.bad);
+                // A node beyond the travel limit, and a non-finite one, are
+                // seen by both.
+                for poison in [[10.0, 0.0], [f64::NAN, 0.0]] {
+                    let mut p3 = pos.clone();
+                    p3[n / 2] = poison;
+                    let (mut p4, mut v3, mut v4) = (p3.clone(), vel.clone(), vel.clone());
+                    assert!(chunk_scalar(&mut p3, &mut v3, &r, &k).bad);
+                    // SAFETY: as above.
+                    assert!(unsafe { avx2::chunk(&mut p4, &mut v4, &r, &k) }.bad);
+                }
+            }
+        }
+    }
 }

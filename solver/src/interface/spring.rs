@@ -155,24 +155,68 @@ pub fn add_spring_forces(
     force: &mut [[f64; 2]],
     breaks: &mut Vec<Break>,
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::avx2() {
+        // SAFETY: the processor has AVX2.
+        unsafe { super::spring_avx2::add_spring_forces(ifs, pos, kn, ks, fracture, force, breaks) };
+        return;
+    }
+    add_spring_forces_from(0, ifs, pos, kn, ks, fracture, force, breaks);
+}
+
+/// [`add_spring_forces`] for interfaces `from..`, one at a time (the
+/// reference loop).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn add_spring_forces_from(
+    from: usize,
+    ifs: &mut Interfaces,
+    pos: &[[f64; 2]],
+    kn: f64,
+    ks: f64,
+    fracture: Option<&Fracture>,
+    force: &mut [[f64; 2]],
+    breaks: &mut Vec<Break>,
+) {
     // Zipped rows rather than indexed fields: no bounds checks, and the
     // fields' addresses stay in registers.
-    let rows = ifs.a.iter().zip(&ifs.b).zip(&ifs.length);
-    let state = ifs.state.iter_mut().zip(ifs.normal.iter_mut()).zip(ifs.shear.iter_mut());
+    let rows = ifs.a[from..].iter().zip(&ifs.b[from..]).zip(&ifs.length[from..]);
+    let state = ifs.state[from..].iter_mut().zip(ifs.normal[from..].iter_mut()).zip(ifs.shear[from..].iter_mut());
     for (i, (((&a, &b), &length), ((state, normal), shear))) in rows.zip(state).enumerate() {
-        let e = interface_ends(a, b, length, state, normal, shear, pos, kn, ks, fracture);
-        for k in 0..2 {
-            if e.broke & (1 << k) != 0 {
-                breaks.push(record(i, k, state[k], e.before[k]));
-            }
-            if state[k].is_intact() || e.broke & (1 << k) != 0 {
-                let f = e.force[k];
-                let (na, nb) = (a[k] as usize, b[k] as usize);
-                force[na][0] += f[0];
-                force[na][1] += f[1];
-                force[nb][0] -= f[0];
-                force[nb][1] -= f[1];
-            }
+        one_interface(from + i, a, b, length, state, normal, shear, pos, kn, ks, fracture, force, breaks);
+    }
+}
+
+/// Interface `i` of [`add_spring_forces`]: its end forces, breaking, and
+/// the forces added to its four nodes.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn one_interface(
+    i: usize,
+    a: [u32; 2],
+    b: [u32; 2],
+    length: f64,
+    state: &mut [SpringState; 2],
+    normal: &mut [f64; 2],
+    shear: &mut [f64; 2],
+    pos: &[[f64; 2]],
+    kn: f64,
+    ks: f64,
+    fracture: Option<&Fracture>,
+    force: &mut [[f64; 2]],
+    breaks: &mut Vec<Break>,
+) {
+    let e = interface_ends(a, b, length, state, normal, shear, pos, kn, ks, fracture);
+    for k in 0..2 {
+        if e.broke & (1 << k) != 0 {
+            breaks.push(record(i, k, state[k], e.before[k]));
+        }
+        if state[k].is_intact() || e.broke & (1 << k) != 0 {
+            let f = e.force[k];
+            let (na, nb) = (a[k] as usize, b[k] as usize);
+            force[na][0] += f[0];
+            force[na][1] += f[1];
+            force[nb][0] -= f[0];
+            force[nb][1] -= f[1];
         }
     }
 }
@@ -348,5 +392,62 @@ mod tests {
         // (Not `==` on the records: their platen load is NaN here.)
         let key = |b: &Break| (b.interface, b.end, b.mode, b.normal.to_bits(), b.shear.to_bits());
         assert!(s_breaks.iter().map(key).eq(p_breaks.iter().map(key)), "break records differ");
+    }
+    /// The AVX2 loop gives the scalar loop's forces, stored forces, states
+    /// and break records bit for bit: intact blocks, blocks with broken
+    /// ends, a few breaks, with and without fracture, and an interface
+    /// count that leaves a scalar tail.
+    #[test]
+    fn avx2_loop_matches_the_scalar_loop() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !std::arch::is_x86_feature_detected!("avx2") {
+                return;
+            }
+            let model = explode(&structured(0.1, 0.1, 21, 17));
+            let mut state = 0x9e37_79b9_7f4a_7c15u64;
+            let mut rnd = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let pos: Vec<[f64; 2]> =
+                model.nodes.pos0.iter().map(|p| [p[0] + 8e-11 * rnd(), p[1] + 8e-11 * rnd()]).collect();
+            let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1 };
+            let mut ifs = model.interfaces.clone();
+            for i in (0..ifs.len()).step_by(37) {
+                ifs.state[i][i % 2] = SpringState::Flaw;
+            }
+            assert!(!ifs.len().is_multiple_of(4), "a scalar tail");
+            let n = model.nodes.len();
+            for fracture in [None, Some(&fr)] {
+                let (mut s_ifs, mut v_ifs) = (ifs.clone(), ifs.clone());
+                let (mut s_force, mut v_force) = (vec![[0.5, -0.25]; n], vec![[0.5, -0.25]; n]);
+                let (mut s_breaks, mut v_breaks) = (Vec::new(), Vec::new());
+                add_spring_forces_from(0, &mut s_ifs, &pos, 1e11, 1e11, fracture, &mut s_force, &mut s_breaks);
+                // SAFETY: AVX2 is present (checked above).
+                unsafe {
+                    super::super::spring_avx2::add_spring_forces(
+                        &mut v_ifs,
+                        &pos,
+                        1e11,
+                        1e11,
+                        fracture,
+                        &mut v_force,
+                        &mut v_breaks,
+                    )
+                };
+                if fracture.is_some() {
+                    assert!(!s_breaks.is_empty() && s_breaks.len() < ifs.len() / 8, "{} breaks", s_breaks.len());
+                }
+                let bits = |v: &[[f64; 2]]| v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
+                assert!(bits(&s_force) == bits(&v_force), "forces differ");
+                assert!(bits(&s_ifs.normal) == bits(&v_ifs.normal) && bits(&s_ifs.shear) == bits(&v_ifs.shear));
+                assert_eq!(s_ifs.state, v_ifs.state);
+                let key = |b: &Break| (b.interface, b.end, b.mode, b.normal.to_bits(), b.shear.to_bits());
+                assert!(s_breaks.iter().map(key).eq(v_breaks.iter().map(key)), "break records differ");
+            }
+        }
     }
 }

@@ -1,0 +1,184 @@
+//! [`super::spring::add_spring_forces`] four interfaces at a time with
+//! AVX2: lane l holds interface `i + l`. Every lane does the scalar loop's
+//! operations in its order (no fused multiply-add, no reassociation), and
+//! the forces are added to the nodes interface by interface, end by end, as
+//! the scalar loop adds them, so the result is the same bit for bit. A
+//! block of four in which any end is not intact, or any end breaks this
+//! step, goes through the scalar loop instead (breaks are rare, and broken
+//! interfaces are the contact stage's business).
+
+use std::arch::x86_64::*;
+
+use super::Break;
+use super::spring::{Fracture, add_spring_forces_from, one_interface};
+use crate::model::Interfaces;
+
+/// Positions of the nodes `idx` as lane vectors `(x, y)`.
+///
+/// # Safety
+/// Every index must be below `pos.len()` (as [f64; 2] rows at `pp`).
+#[inline]
+#[target_feature(enable = "avx2")]
+unsafe fn gather(pp: *const f64, idx: [u32; 4]) -> (__m256d, __m256d) {
+    // SAFETY: the caller's bounds.
+    let p: [__m128d; 4] = std::array::from_fn(|l| unsafe { _mm_loadu_pd(pp.add(2 * idx[l] as usize)) });
+    let v02 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p[0]), p[2]);
+    let v13 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p[1]), p[3]);
+    (_mm256_unpacklo_pd(v02, v13), _mm256_unpackhi_pd(v02, v13))
+}
+
+/// Lane vectors `(k0, k1)` of four interfaces as their `[f64; 2]` rows
+/// (8 doubles at `out`).
+///
+/// # Safety
+/// 8 writable doubles at `out`.
+#[inline]
+#[target_feature(enable = "avx2")]
+unsafe fn store_pairs(out: *mut f64, k0: __m256d, k1: __m256d) {
+    let (lo, hi) = (_mm256_unpacklo_pd(k0, k1), _mm256_unpackhi_pd(k0, k1));
+    // SAFETY: the caller's bounds.
+    unsafe {
+        _mm256_storeu_pd(out, _mm256_permute2f128_pd::<0x20>(lo, hi));
+        _mm256_storeu_pd(out.add(4), _mm256_permute2f128_pd::<0x31>(lo, hi));
+    }
+}
+
+/// # Safety
+/// The processor must have AVX2.
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn add_spring_forces(
+    ifs: &mut Interfaces,
+    pos: &[[f64; 2]],
+    kn: f64,
+    ks: f64,
+    fracture: Option<&Fracture>,
+    force: &mut [[f64; 2]],
+    breaks: &mut Vec<Break>,
+) {
+    let n = ifs.len();
+    assert!(
+        ifs.b.len() == n
+            && ifs.length.len() == n
+            && ifs.state.len() == n
+            && ifs.normal.len() == n
+            && ifs.shear.len() == n
+            && force.len() == pos.len(),
+        "interface rows of one length, a force per node"
+    );
+    let nodes = pos.len();
+    let pp = pos.as_ptr() as *const f64;
+    let (kn_v, ks_v) = (_mm256_set1_pd(kn), _mm256_set1_pd(ks));
+    let one = _mm256_set1_pd(1.0);
+    let zero = _mm256_setzero_pd();
+    let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+    let sign_bit = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MIN));
+    // Envelope::new(T, C, mu, 0.5 t L): T (0.5 t) L and C (0.5 t) L.
+    let env = fracture.map(|fr| {
+        (
+            _mm256_set1_pd(fr.tensile_strength),
+            _mm256_set1_pd(fr.cohesion),
+            _mm256_set1_pd(fr.friction),
+            _mm256_set1_pd(0.5 * fr.thickness),
+        )
+    });
+    let mut i = 0;
+    while i + 4 <= n {
+        let (a, b) = (&ifs.a[i..i + 4], &ifs.b[i..i + 4]);
+        let intact = ifs.state[i..i + 4].iter().all(|s| s[0].is_intact() && s[1].is_intact());
+        let in_bounds = a.iter().chain(b).all(|e| (e[0] as usize) < nodes && (e[1] as usize) < nodes);
+        if !intact || !in_bounds {
+            scalar_block(i, ifs, pos, kn, ks, fracture, force, breaks);
+            i += 4;
+            continue;
+        }
+        let col = |s: &[[u32; 2]], k: usize| [s[0][k], s[1][k], s[2][k], s[3][k]];
+        // SAFETY: every index is below `nodes` (checked above).
+        let (xa0, xa1, xb0, xb1) =
+            unsafe { (gather(pp, col(a, 0)), gather(pp, col(a, 1)), gather(pp, col(b, 0)), gather(pp, col(b, 1))) };
+        let (add, sub, mul) = (
+            |p: __m256d, q: __m256d| _mm256_add_pd(p, q),
+            |p: __m256d, q: __m256d| _mm256_sub_pd(p, q),
+            |p: __m256d, q: __m256d| _mm256_mul_pd(p, q),
+        );
+        let tx = add(sub(xa1.0, xa0.0), sub(xb1.0, xb0.0));
+        let ty = add(sub(xa1.1, xa0.1), sub(xb1.1, xb0.1));
+        let inv = _mm256_div_pd(one, _mm256_sqrt_pd(add(mul(tx, tx), mul(ty, ty))));
+        let (tx, ty) = (mul(tx, inv), mul(ty, inv));
+        let (nx, ny) = (ty, _mm256_xor_pd(tx, sign_bit));
+        let mut fnor = [zero; 2];
+        let mut fsh = [zero; 2];
+        for (k, (xa, xb)) in [(xa0, xb0), (xa1, xb1)].into_iter().enumerate() {
+            let (dx, dy) = (sub(xb.0, xa.0), sub(xb.1, xa.1));
+            fnor[k] = mul(kn_v, add(mul(dx, nx), mul(dy, ny)));
+            fsh[k] = mul(ks_v, add(mul(dx, tx), mul(dy, ty)));
+        }
+        if let Some((t, c, mu, half_t)) = env {
+            // SAFETY: interfaces i..i + 4 exist.
+            let area = mul(half_t, unsafe { _mm256_loadu_pd(ifs.length.as_ptr().add(i)) });
+            let (tension, cohesion) = (mul(t, area), mul(c, area));
+            let mut breaks_here = zero;
+            for k in 0..2 {
+                let limit = add(cohesion, mul(_mm256_max_pd(_mm256_xor_pd(fnor[k], sign_bit), zero), mu));
+                breaks_here = _mm256_or_pd(
+                    breaks_here,
+                    _mm256_or_pd(
+                        _mm256_cmp_pd::<_CMP_GT_OQ>(fnor[k], tension),
+                        _mm256_cmp_pd::<_CMP_GT_OQ>(_mm256_and_pd(fsh[k], abs), limit),
+                    ),
+                );
+            }
+            if _mm256_movemask_pd(breaks_here) != 0 {
+                scalar_block(i, ifs, pos, kn, ks, fracture, force, breaks);
+                i += 4;
+                continue;
+            }
+        }
+        // SAFETY: rows i..i + 4 of normal and shear: 8 doubles each.
+        unsafe {
+            store_pairs(ifs.normal.as_mut_ptr().add(i) as *mut f64, fnor[0], fnor[1]);
+            store_pairs(ifs.shear.as_mut_ptr().add(i) as *mut f64, fsh[0], fsh[1]);
+        }
+        // The end forces fn n + fs tau, then added in interface order.
+        let mut f = [[[0.0f64; 4]; 2]; 2];
+        for k in 0..2 {
+            let fx = add(mul(fnor[k], nx), mul(fsh[k], tx));
+            let fy = add(mul(fnor[k], ny), mul(fsh[k], ty));
+            // SAFETY: local arrays of four doubles.
+            unsafe {
+                _mm256_storeu_pd(f[k][0].as_mut_ptr(), fx);
+                _mm256_storeu_pd(f[k][1].as_mut_ptr(), fy);
+            }
+        }
+        for l in 0..4 {
+            for k in 0..2 {
+                let (fx, fy) = (f[k][0][l], f[k][1][l]);
+                let (na, nb) = (a[l][k] as usize, b[l][k] as usize);
+                force[na][0] += fx;
+                force[na][1] += fy;
+                force[nb][0] -= fx;
+                force[nb][1] -= fy;
+            }
+        }
+        i += 4;
+    }
+    add_spring_forces_from(i, ifs, pos, kn, ks, fracture, force, breaks);
+}
+
+/// Interfaces `i..i + 4` through the scalar loop.
+#[allow(clippy::too_many_arguments)]
+fn scalar_block(
+    i: usize,
+    ifs: &mut Interfaces,
+    pos: &[[f64; 2]],
+    kn: f64,
+    ks: f64,
+    fracture: Option<&Fracture>,
+    force: &mut [[f64; 2]],
+    breaks: &mut Vec<Break>,
+) {
+    for j in i..i + 4 {
+        let (a, b, length) = (ifs.a[j], ifs.b[j], ifs.length[j]);
+        let (state, normal, shear) = (&mut ifs.state[j], &mut ifs.normal[j], &mut ifs.shear[j]);
+        one_interface(j, a, b, length, state, normal, shear, pos, kn, ks, fracture, force, breaks);
+    }
+}
