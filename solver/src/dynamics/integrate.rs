@@ -85,13 +85,29 @@ pub(crate) struct Consts {
     pub max2: f64,
 }
 
-/// The running sums of a chunk, in the order the nodes add to them.
+/// The running sums of a chunk, in lanes: component c of node j adds to
+/// lane `2 (j % 2) + c` (the kinetic energy of node j to lane `j % 2`), the
+/// lanes of the AVX2 kernel, so that the sums need not be taken one node
+/// after the other. The lanes are combined in a fixed order
+/// ([`Sums::partial`]): the same bits on any machine and thread count.
 #[derive(Clone, Copy, Default)]
 struct Sums {
-    kinetic: f64,
-    damped: f64,
-    work_in: f64,
+    kinetic: [f64; 2],
+    damped: [f64; 4],
+    work_in: [f64; 4],
     bad: bool,
+}
+
+impl Sums {
+    fn partial(&self, dt: f64) -> Partial {
+        let four = |l: [f64; 4]| (l[0] + l[1]) + (l[2] + l[3]);
+        Partial {
+            kinetic: self.kinetic[0] + self.kinetic[1],
+            damped: four(self.damped) * dt,
+            work_in: four(self.work_in) * dt,
+            bad: self.bad,
+        }
+    }
 }
 
 /// Advance node `j` of a chunk: the reference arithmetic, which the SIMD
@@ -104,24 +120,25 @@ fn node(p: &mut [f64; 2], vel: &mut [f64; 2], r: &Rows, j: usize, k: &Consts, s:
     let x0 = r.pos0[j];
     let rel = k.frame.velocity(x0);
     let dtm = k.dt / m;
+    let lane = 2 * (j % 2);
     for c in 0..2 {
         let f = r.force[j][c];
         if r.fixed[j] & (1 << c) != 0 {
             v[c] = r.vel_bc[j][c];
-            s.work_in -= (f - r.ext[j][c]) * (0.5 * (old[c] + v[c]));
+            s.work_in[lane + c] -= (f - r.ext[j][c]) * (0.5 * (old[c] + v[c]));
         } else {
             let fd = local_damping(f, v[c] - rel[c], k.alpha);
             v[c] += (f + fd) * dtm;
             let central = 0.5 * (old[c] + v[c]);
-            s.damped -= fd * central;
-            s.work_in += r.ext[j][c] * central;
+            s.damped[lane + c] -= fd * central;
+            s.work_in[lane + c] += r.ext[j][c] * central;
         }
     }
     p[0] += v[0] * k.dt;
     p[1] += v[1] * k.dt;
     let (cx, cy) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
     *vel = v;
-    s.kinetic += m * (cx * cx + cy * cy);
+    s.kinetic[j % 2] += m * (cx * cx + cy * cy);
     let (ux, uy) = (p[0] - x0[0], p[1] - x0[1]);
     let d2 = ux * ux + uy * uy;
     s.bad |= d2.is_nan() | (d2 > k.max2);
@@ -133,7 +150,7 @@ fn chunk_scalar(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], r: &Rows, k: &Consts
     for (j, (p, v)) in pos.iter_mut().zip(vel.iter_mut()).enumerate() {
         node(p, v, r, j, k, &mut s);
     }
-    Partial { kinetic: s.kinetic, damped: s.damped * k.dt, work_in: s.work_in * k.dt, bad: s.bad }
+    s.partial(k.dt)
 }
 
 /// One chunk: with AVX2 where the processor has it (two nodes per 256-bit
@@ -165,9 +182,8 @@ mod avx2 {
     //! [`super::node`] on two nodes at a time: lanes `[x_j, y_j, x_j+1,
     //! y_j+1]`, matching the interleaved `[f64; 2]` rows. Every lane does
     //! exactly the scalar operations (no fused multiply-add, no
-    //! reassociation); the three energy sums, whose order fixes their bits,
-    //! are then taken lane by lane in node order, as the scalar loop adds
-    //! them.
+    //! reassociation), and the energy sums are kept in the same lanes as
+    //! the scalar kernel's [`super::Sums`].
     use std::arch::x86_64::*;
 
     use super::{Consts, Partial, Rows, Sums, node};
@@ -213,7 +229,7 @@ mod avx2 {
         let (fa, fb) = (_mm256_setr_pd(fr.x0, fr.y0, fr.x0, fr.y0), _mm256_setr_pd(fr.xx, fr.yy, fr.xx, fr.yy));
         let max2 = _mm256_set1_pd(k.max2);
         let mut bad = _mm256_setzero_pd();
-        let (mut d, mut w, mut ke) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
+        let (mut damped, mut work_in, mut kinetic) = (zero, zero, zero);
         for q in 0..n / 2 {
             let j = 2 * q;
             let o = 2 * j;
@@ -264,27 +280,23 @@ mod avx2 {
                 bad,
                 _mm256_or_pd(_mm256_cmp_pd::<_CMP_UNORD_Q>(d2, d2), _mm256_cmp_pd::<_CMP_GT_OQ>(d2, max2)),
             );
-            unsafe {
-                _mm256_storeu_pd(d.as_mut_ptr(), dterm);
-                _mm256_storeu_pd(w.as_mut_ptr(), wterm);
-                _mm256_storeu_pd(ke.as_mut_ptr(), kin);
-            }
-            s.damped -= d[0];
-            s.damped -= d[1];
-            s.work_in += w[0];
-            s.work_in += w[1];
-            s.kinetic += ke[0];
-            s.damped -= d[2];
-            s.damped -= d[3];
-            s.work_in += w[2];
-            s.work_in += w[3];
-            s.kinetic += ke[2];
+            damped = _mm256_sub_pd(damped, dterm);
+            work_in = _mm256_add_pd(work_in, wterm);
+            kinetic = _mm256_add_pd(kinetic, kin);
         }
+        let mut ke = [0.0f64; 4];
+        // SAFETY: local arrays of four doubles.
+        unsafe {
+            _mm256_storeu_pd(s.damped.as_mut_ptr(), damped);
+            _mm256_storeu_pd(s.work_in.as_mut_ptr(), work_in);
+            _mm256_storeu_pd(ke.as_mut_ptr(), kinetic);
+        }
+        s.kinetic = [ke[0], ke[2]];
         s.bad |= _mm256_movemask_pd(bad) != 0;
         if n % 2 == 1 {
             node(&mut pos[n - 1], &mut vel[n - 1], r, n - 1, k, &mut s);
         }
-        Partial { kinetic: s.kinetic, damped: s.damped * k.dt, work_in: s.work_in * k.dt, bad: s.bad }
+        s.partial(k.dt)
     }
 }
 

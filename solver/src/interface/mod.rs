@@ -5,7 +5,7 @@
 pub mod mohr_coulomb;
 pub mod spring;
 #[cfg(target_arch = "x86_64")]
-pub(crate) mod spring_avx2;
+mod spring_avx2;
 
 use crate::model::SpringState;
 

@@ -139,6 +139,62 @@ fn record(i: usize, k: usize, mode: SpringState, before: [f64; 2]) -> Break {
     }
 }
 
+/// The rows of a run of consecutive interfaces, `first..first + a.len()`.
+pub(super) struct Rows<'a> {
+    pub first: usize,
+    pub a: &'a [[u32; 2]],
+    pub b: &'a [[u32; 2]],
+    pub length: &'a [f64],
+    pub state: &'a mut [[SpringState; 2]],
+    pub normal: &'a mut [[f64; 2]],
+    pub shear: &'a mut [[f64; 2]],
+}
+
+impl<'a> Rows<'a> {
+    /// Every interface.
+    fn all(ifs: &'a mut Interfaces) -> Rows<'a> {
+        Rows {
+            first: 0,
+            a: &ifs.a,
+            b: &ifs.b,
+            length: &ifs.length,
+            state: &mut ifs.state,
+            normal: &mut ifs.normal,
+            shear: &mut ifs.shear,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.a.len()
+    }
+}
+
+/// Where the end forces go: node `n` takes `+f` (the side-a node of an end)
+/// or `-f` (the side-b node).
+pub(super) trait Sink {
+    fn add(&mut self, n: usize, f: [f64; 2]);
+    fn sub(&mut self, n: usize, f: [f64; 2]);
+}
+
+/// Straight into the force array.
+struct Direct<'a>(&'a mut [[f64; 2]]);
+
+impl Sink for Direct<'_> {
+    #[inline(always)]
+    fn add(&mut self, n: usize, f: [f64; 2]) {
+        let x = &mut self.0[n];
+        x[0] += f[0];
+        x[1] += f[1];
+    }
+
+    #[inline(always)]
+    fn sub(&mut self, n: usize, f: [f64; 2]) {
+        let x = &mut self.0[n];
+        x[0] -= f[0];
+        x[1] -= f[1];
+    }
+}
+
 /// Add the forces of all intact springs to `force`, and store each end
 /// spring's normal and shear force in `ifs.normal`, `ifs.shear`. With
 /// `fracture`, break the springs outside their envelope and append a
@@ -155,122 +211,201 @@ pub fn add_spring_forces(
     force: &mut [[f64; 2]],
     breaks: &mut Vec<Break>,
 ) {
+    run_rows(&mut Rows::all(ifs), pos, kn, ks, fracture, &mut Direct(force), breaks);
+}
+
+/// The interfaces of `rows` in order, with AVX2 where the processor has it
+/// (the same bits).
+fn run_rows<S: Sink>(
+    rows: &mut Rows,
+    pos: &[[f64; 2]],
+    kn: f64,
+    ks: f64,
+    fracture: Option<&Fracture>,
+    sink: &mut S,
+    breaks: &mut Vec<Break>,
+) {
     #[cfg(target_arch = "x86_64")]
     if crate::simd::avx2() {
         // SAFETY: the processor has AVX2.
-        unsafe { super::spring_avx2::add_spring_forces(ifs, pos, kn, ks, fracture, force, breaks) };
+        unsafe { super::spring_avx2::run(rows, pos, kn, ks, fracture, sink, breaks) };
         return;
     }
-    add_spring_forces_from(0, ifs, pos, kn, ks, fracture, force, breaks);
+    run_rows_from(0, rows, pos, kn, ks, fracture, sink, breaks);
 }
 
-/// [`add_spring_forces`] for interfaces `from..`, one at a time (the
-/// reference loop).
+/// Rows `from..` of `rows`, one interface at a time (the reference loop).
 #[allow(clippy::too_many_arguments)]
-pub(super) fn add_spring_forces_from(
+pub(super) fn run_rows_from<S: Sink>(
     from: usize,
-    ifs: &mut Interfaces,
+    rows: &mut Rows,
     pos: &[[f64; 2]],
     kn: f64,
     ks: f64,
     fracture: Option<&Fracture>,
-    force: &mut [[f64; 2]],
+    sink: &mut S,
     breaks: &mut Vec<Break>,
 ) {
-    // Zipped rows rather than indexed fields: no bounds checks, and the
-    // fields' addresses stay in registers.
-    let rows = ifs.a[from..].iter().zip(&ifs.b[from..]).zip(&ifs.length[from..]);
-    let state = ifs.state[from..].iter_mut().zip(ifs.normal[from..].iter_mut()).zip(ifs.shear[from..].iter_mut());
-    for (i, (((&a, &b), &length), ((state, normal), shear))) in rows.zip(state).enumerate() {
-        one_interface(from + i, a, b, length, state, normal, shear, pos, kn, ks, fracture, force, breaks);
+    for j in from..rows.len() {
+        one_interface(j, rows, pos, kn, ks, fracture, sink, breaks);
     }
 }
 
-/// Interface `i` of [`add_spring_forces`]: its end forces, breaking, and
-/// the forces added to its four nodes.
+/// Row `j` of `rows`: its end forces, breaking, and the forces added to its
+/// four nodes (side a then side b, end 0 then end 1).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn one_interface(
-    i: usize,
-    a: [u32; 2],
-    b: [u32; 2],
-    length: f64,
-    state: &mut [SpringState; 2],
-    normal: &mut [f64; 2],
-    shear: &mut [f64; 2],
+pub(super) fn one_interface<S: Sink>(
+    j: usize,
+    rows: &mut Rows,
     pos: &[[f64; 2]],
     kn: f64,
     ks: f64,
     fracture: Option<&Fracture>,
-    force: &mut [[f64; 2]],
+    sink: &mut S,
     breaks: &mut Vec<Break>,
 ) {
-    let e = interface_ends(a, b, length, state, normal, shear, pos, kn, ks, fracture);
+    let (a, b) = (rows.a[j], rows.b[j]);
+    let (state, normal, shear) = (&mut rows.state[j], &mut rows.normal[j], &mut rows.shear[j]);
+    let e = interface_ends(a, b, rows.length[j], state, normal, shear, pos, kn, ks, fracture);
     for k in 0..2 {
         if e.broke & (1 << k) != 0 {
-            breaks.push(record(i, k, state[k], e.before[k]));
+            breaks.push(record(rows.first + j, k, state[k], e.before[k]));
         }
         if state[k].is_intact() || e.broke & (1 << k) != 0 {
-            let f = e.force[k];
-            let (na, nb) = (a[k] as usize, b[k] as usize);
-            force[na][0] += f[0];
-            force[na][1] += f[1];
-            force[nb][0] -= f[0];
-            force[nb][1] -= f[1];
+            sink.add(a[k] as usize, e.force[k]);
+            sink.sub(b[k] as usize, e.force[k]);
         }
     }
 }
 
-/// Interfaces per parallel task.
-const CHUNK: usize = 512;
+/// Interfaces per range of the parallel stage. Fixed, not derived from the
+/// thread count, so that which range owns a node, and with it every sum,
+/// is the same on any number of threads.
+const RANGE: usize = 2048;
+
+/// An end force on a node that an earlier range owns, kept until the
+/// parallel pass is over.
+#[derive(Debug, Clone, Copy)]
+struct Deferred {
+    node: u32,
+    /// The side-b node: it takes `-f`.
+    minus: bool,
+    f: [f64; 2],
+}
 
 /// The spring stage of a step, in parallel and bit-identical to
-/// [`add_spring_forces`] for any number of threads: each interface's end
-/// forces are computed on their own (in parallel), then every node gathers
-/// the forces of the interface ends it belongs to, in interface order (the
-/// order the serial loop adds them in), and the breaks are recorded in
-/// interface order.
+/// [`add_spring_forces`] for any number of threads.
+///
+/// The interfaces are cut into fixed ranges of [`RANGE`], and each node is
+/// owned by the first range whose interfaces act on it. Ranges run in
+/// parallel; each adds its end forces straight into the nodes it owns (no
+/// other range writes them then) and keeps those on nodes owned by an
+/// earlier range. After the parallel pass the kept forces are added range
+/// by range, in interface order. Every node therefore sums its forces in
+/// interface order, as the serial loop does: first its owner's, then each
+/// later range's. In a mesh numbered along a space-filling curve most
+/// interfaces of a range act only on nodes it owns; what is kept is the
+/// range's boundary with earlier ones.
 #[derive(Debug, Clone, Default)]
 pub struct SpringStage {
-    /// Per interface, the force on the side-a node of each end, N (the
-    /// side-b node takes the opposite).
-    force: Vec<[[f64; 2]; 2]>,
-    /// Per interface, bit k set: end k broke this step. (The forces just
-    /// before a break are not stored: the rare break records recompute
-    /// them from the positions, which the stage does not change.)
-    broke: Vec<u8>,
-    /// Per exploded node, the interface ends acting on it: rows
-    /// `start[n]..start[n + 1]` of `entry`, each `4 i + 2 k + side` (side 1
-    /// for the b node, which takes the opposite force), sorted.
-    start: Vec<u32>,
-    entry: Vec<u32>,
+    /// Per node: the first range whose interfaces act on it (`u32::MAX`:
+    /// none).
+    owner: Vec<u32>,
+    /// Per range: this step's end forces on nodes of earlier ranges, in
+    /// order (capacity for all of them, so a step does not allocate).
+    deferred: Vec<Vec<Deferred>>,
+    /// Per range: this step's breaks.
+    breaks: Vec<Vec<Break>>,
+}
+
+/// The force array, written by the ranges of [`SpringStage::run`] at the
+/// nodes each owns.
+#[derive(Clone, Copy)]
+struct Shared(*mut [f64; 2]);
+
+// SAFETY: the ranges write disjoint nodes (each only those it owns), and
+// nothing reads the array during the parallel pass.
+unsafe impl Send for Shared {}
+unsafe impl Sync for Shared {}
+
+impl Shared {
+    fn get(self) -> *mut [f64; 2] {
+        self.0
+    }
+}
+
+/// A range's sink: straight into its own nodes, kept for the others.
+struct Owned<'a> {
+    force: *mut [f64; 2],
+    owner: &'a [u32],
+    range: u32,
+    deferred: &'a mut Vec<Deferred>,
+}
+
+impl Owned<'_> {
+    #[inline(always)]
+    fn put(&mut self, n: usize, f: [f64; 2], minus: bool) {
+        if self.owner[n] == self.range {
+            // SAFETY: n < owner.len() = the force array's length, and only
+            // this range writes node n during the parallel pass.
+            let x = unsafe { &mut *self.force.add(n) };
+            if minus {
+                x[0] -= f[0];
+                x[1] -= f[1];
+            } else {
+                x[0] += f[0];
+                x[1] += f[1];
+            }
+        } else {
+            self.deferred.push(Deferred { node: n as u32, minus, f });
+        }
+    }
+}
+
+impl Sink for Owned<'_> {
+    #[inline(always)]
+    fn add(&mut self, n: usize, f: [f64; 2]) {
+        self.put(n, f, false);
+    }
+
+    #[inline(always)]
+    fn sub(&mut self, n: usize, f: [f64; 2]) {
+        self.put(n, f, true);
+    }
 }
 
 impl SpringStage {
     /// For the interfaces of a model with `nodes` exploded nodes.
     pub fn new(ifs: &Interfaces, nodes: usize) -> SpringStage {
-        let mut count = vec![0u32; nodes + 1];
+        let ranges = ifs.len().div_ceil(RANGE);
+        let mut owner = vec![u32::MAX; nodes];
+        let mut kept = vec![0usize; ranges];
         for i in 0..ifs.len() {
+            let r = (i / RANGE) as u32;
             for k in 0..2 {
-                count[ifs.a[i][k] as usize + 1] += 1;
-                count[ifs.b[i][k] as usize + 1] += 1;
-            }
-        }
-        for n in 0..nodes {
-            count[n + 1] += count[n];
-        }
-        let mut fill = count.clone();
-        let mut entry = vec![0u32; count[nodes] as usize];
-        // Interfaces in order, so each row comes out sorted.
-        for i in 0..ifs.len() {
-            for k in 0..2 {
-                for (side, n) in [(0, ifs.a[i][k]), (1, ifs.b[i][k])] {
-                    entry[fill[n as usize] as usize] = (4 * i + 2 * k + side) as u32;
-                    fill[n as usize] += 1;
+                for n in [ifs.a[i][k], ifs.b[i][k]] {
+                    let o = &mut owner[n as usize];
+                    if *o == u32::MAX {
+                        *o = r;
+                    }
+                    if *o != r {
+                        kept[r as usize] += 1;
+                    }
                 }
             }
         }
-        SpringStage { force: vec![[[0.0; 2]; 2]; ifs.len()], broke: vec![0; ifs.len()], start: count, entry }
+        SpringStage {
+            owner,
+            deferred: kept.iter().map(|&c| Vec::with_capacity(c)).collect(),
+            breaks: vec![Vec::new(); ranges],
+        }
+    }
+
+    /// The share of end forces kept for after the parallel pass.
+    pub fn kept_share(&self) -> f64 {
+        let kept: usize = self.deferred.iter().map(|d| d.capacity()).sum();
+        kept as f64 / (4 * RANGE * self.deferred.len()).max(1) as f64
     }
 
     /// [`add_spring_forces`], in parallel.
@@ -286,56 +421,46 @@ impl SpringStage {
         breaks: &mut Vec<Break>,
     ) {
         use rayon::prelude::*;
-        if ifs.len() < 2 * CHUNK || rayon::current_num_threads() == 1 {
-            // Too few, or one thread: not worth starting parallel work (nor
-            // the gather's extra pass); the same bits.
+        if ifs.len() < 2 * RANGE || rayon::current_num_threads() == 1 {
+            // Too few, or one thread: the serial loop, the same bits.
             add_spring_forces(ifs, pos, kn, ks, fracture, force, breaks);
             return;
         }
-        let (a, b, length) = (&ifs.a, &ifs.b, &ifs.length);
-        let any_break = (
-            self.force.par_iter_mut(),
-            self.broke.par_iter_mut(),
-            ifs.state.par_iter_mut(),
-            ifs.normal.par_iter_mut(),
-            ifs.shear.par_iter_mut(),
+        assert_eq!(self.owner.len(), force.len(), "the stage was made for this model");
+        assert_eq!(self.deferred.len(), ifs.len().div_ceil(RANGE), "the stage was made for these interfaces");
+        let shared = Shared(force.as_mut_ptr());
+        let owner = &self.owner;
+        (
+            ifs.a.par_chunks(RANGE),
+            ifs.b.par_chunks(RANGE),
+            ifs.length.par_chunks(RANGE),
+            ifs.state.par_chunks_mut(RANGE),
+            ifs.normal.par_chunks_mut(RANGE),
+            ifs.shear.par_chunks_mut(RANGE),
+            self.deferred.par_iter_mut(),
+            self.breaks.par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
-            .with_min_len(CHUNK)
-            .map(|(i, (g, broke, st, nor, sh))| {
-                let e = interface_ends(a[i], b[i], length[i], st, nor, sh, pos, kn, ks, fracture);
-                *g = e.force;
-                *broke = e.broke;
-                e.broke != 0
-            })
-            .reduce(|| false, |x, y| x | y);
-        let (ends, broke, start, entry) = (&self.force, &self.broke, &self.start, &self.entry);
-        let state = &ifs.state;
-        force.par_iter_mut().enumerate().with_min_len(4 * CHUNK).for_each(|(n, f)| {
-            for &code in &entry[start[n] as usize..start[n + 1] as usize] {
-                let (i, k, side) = ((code >> 2) as usize, ((code >> 1) & 1) as usize, code & 1);
-                if state[i][k].is_intact() || broke[i] & (1 << k) != 0 {
-                    let g = ends[i][k];
-                    if side == 0 {
-                        f[0] += g[0];
-                        f[1] += g[1];
-                    } else {
-                        f[0] -= g[0];
-                        f[1] -= g[1];
-                    }
+            .for_each(|(r, (a, b, length, state, normal, shear, deferred, brk))| {
+                deferred.clear();
+                brk.clear();
+                let mut rows = Rows { first: r * RANGE, a, b, length, state, normal, shear };
+                let mut sink = Owned { force: shared.get(), owner, range: r as u32, deferred };
+                run_rows(&mut rows, pos, kn, ks, fracture, &mut sink, brk);
+            });
+        let mut direct = Direct(force);
+        for d in &self.deferred {
+            for e in d {
+                if e.minus {
+                    direct.sub(e.node as usize, e.f);
+                } else {
+                    direct.add(e.node as usize, e.f);
                 }
             }
-        });
-        if any_break {
-            for (i, &bits) in self.broke.iter().enumerate() {
-                for k in 0..2 {
-                    if bits & (1 << k) != 0 {
-                        let before = trial_forces(a[i], b[i], pos, kn, ks).2[k];
-                        breaks.push(record(i, k, ifs.state[i][k], before));
-                    }
-                }
-            }
+        }
+        for b in &self.breaks {
+            breaks.extend_from_slice(b);
         }
     }
 }
@@ -364,7 +489,7 @@ mod tests {
     /// springs break in both modes.
     #[test]
     fn parallel_stage_matches_the_serial_loop() {
-        let model = explode(&structured(0.1, 0.1, 30, 30));
+        let model = explode(&structured(0.1, 0.1, 50, 50));
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut rnd = || {
             state ^= state << 13;
@@ -379,9 +504,13 @@ mod tests {
         let (mut s_force, mut p_force) = (vec![[0.5, -0.25]; n], vec![[0.5, -0.25]; n]);
         let (mut s_breaks, mut p_breaks) = (Vec::new(), Vec::new());
         let mut stage = SpringStage::new(&model.interfaces, n);
+        assert!(model.interfaces.len() > 2 * RANGE, "the parallel path runs");
+        let share = stage.kept_share();
+        assert!(share > 0.0 && share < 0.2, "kept for after the parallel pass: {share}");
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");
         for _ in 0..2 {
             add_spring_forces(&mut s_ifs, &pos, 1e11, 1e11, Some(&fr), &mut s_force, &mut s_breaks);
-            stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut p_force, &mut p_breaks);
+            pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut p_force, &mut p_breaks));
         }
         let tension = s_breaks.iter().filter(|b| b.mode == SpringState::Tension).count();
         assert!(tension > 10 && s_breaks.len() - tension > 10, "both modes: {tension} of {}", s_breaks.len());
@@ -425,18 +554,12 @@ mod tests {
                 let (mut s_ifs, mut v_ifs) = (ifs.clone(), ifs.clone());
                 let (mut s_force, mut v_force) = (vec![[0.5, -0.25]; n], vec![[0.5, -0.25]; n]);
                 let (mut s_breaks, mut v_breaks) = (Vec::new(), Vec::new());
-                add_spring_forces_from(0, &mut s_ifs, &pos, 1e11, 1e11, fracture, &mut s_force, &mut s_breaks);
+                let mut sink = Direct(&mut s_force);
+                run_rows_from(0, &mut Rows::all(&mut s_ifs), &pos, 1e11, 1e11, fracture, &mut sink, &mut s_breaks);
+                let (mut rows, mut sink) = (Rows::all(&mut v_ifs), Direct(&mut v_force));
                 // SAFETY: AVX2 is present (checked above).
                 unsafe {
-                    super::super::spring_avx2::add_spring_forces(
-                        &mut v_ifs,
-                        &pos,
-                        1e11,
-                        1e11,
-                        fracture,
-                        &mut v_force,
-                        &mut v_breaks,
-                    )
+                    super::super::spring_avx2::run(&mut rows, &pos, 1e11, 1e11, fracture, &mut sink, &mut v_breaks)
                 };
                 if fracture.is_some() {
                     assert!(!s_breaks.is_empty() && s_breaks.len() < ifs.len() / 8, "{} breaks", s_breaks.len());

@@ -1,4 +1,4 @@
-//! [`super::spring::add_spring_forces`] four interfaces at a time with
+//! The spring loop of [`super::spring`] four interfaces at a time with
 //! AVX2: lane l holds interface `i + l`. Every lane does the scalar loop's
 //! operations in its order (no fused multiply-add, no reassociation), and
 //! the forces are added to the nodes interface by interface, end by end, as
@@ -10,8 +10,7 @@
 use std::arch::x86_64::*;
 
 use super::Break;
-use super::spring::{Fracture, add_spring_forces_from, one_interface};
-use crate::model::Interfaces;
+use super::spring::{Fracture, Rows, Sink, one_interface, run_rows_from};
 
 /// Positions of the nodes `idx` as lane vectors `(x, y)`.
 ///
@@ -46,24 +45,23 @@ unsafe fn store_pairs(out: *mut f64, k0: __m256d, k1: __m256d) {
 /// # Safety
 /// The processor must have AVX2.
 #[target_feature(enable = "avx2")]
-pub(crate) unsafe fn add_spring_forces(
-    ifs: &mut Interfaces,
+pub(super) unsafe fn run<S: Sink>(
+    rows: &mut Rows,
     pos: &[[f64; 2]],
     kn: f64,
     ks: f64,
     fracture: Option<&Fracture>,
-    force: &mut [[f64; 2]],
+    sink: &mut S,
     breaks: &mut Vec<Break>,
 ) {
-    let n = ifs.len();
+    let n = rows.len();
     assert!(
-        ifs.b.len() == n
-            && ifs.length.len() == n
-            && ifs.state.len() == n
-            && ifs.normal.len() == n
-            && ifs.shear.len() == n
-            && force.len() == pos.len(),
-        "interface rows of one length, a force per node"
+        rows.b.len() == n
+            && rows.length.len() == n
+            && rows.state.len() == n
+            && rows.normal.len() == n
+            && rows.shear.len() == n,
+        "interface rows of one length"
     );
     let nodes = pos.len();
     let pp = pos.as_ptr() as *const f64;
@@ -83,11 +81,11 @@ pub(crate) unsafe fn add_spring_forces(
     });
     let mut i = 0;
     while i + 4 <= n {
-        let (a, b) = (&ifs.a[i..i + 4], &ifs.b[i..i + 4]);
-        let intact = ifs.state[i..i + 4].iter().all(|s| s[0].is_intact() && s[1].is_intact());
+        let (a, b) = (&rows.a[i..i + 4], &rows.b[i..i + 4]);
+        let intact = rows.state[i..i + 4].iter().all(|s| s[0].is_intact() && s[1].is_intact());
         let in_bounds = a.iter().chain(b).all(|e| (e[0] as usize) < nodes && (e[1] as usize) < nodes);
         if !intact || !in_bounds {
-            scalar_block(i, ifs, pos, kn, ks, fracture, force, breaks);
+            run_block(i, rows, pos, kn, ks, fracture, sink, breaks);
             i += 4;
             continue;
         }
@@ -113,8 +111,8 @@ pub(crate) unsafe fn add_spring_forces(
             fsh[k] = mul(ks_v, add(mul(dx, tx), mul(dy, ty)));
         }
         if let Some((t, c, mu, half_t)) = env {
-            // SAFETY: interfaces i..i + 4 exist.
-            let area = mul(half_t, unsafe { _mm256_loadu_pd(ifs.length.as_ptr().add(i)) });
+            // SAFETY: rows i..i + 4 exist.
+            let area = mul(half_t, unsafe { _mm256_loadu_pd(rows.length.as_ptr().add(i)) });
             let (tension, cohesion) = (mul(t, area), mul(c, area));
             let mut breaks_here = zero;
             for k in 0..2 {
@@ -128,15 +126,15 @@ pub(crate) unsafe fn add_spring_forces(
                 );
             }
             if _mm256_movemask_pd(breaks_here) != 0 {
-                scalar_block(i, ifs, pos, kn, ks, fracture, force, breaks);
+                run_block(i, rows, pos, kn, ks, fracture, sink, breaks);
                 i += 4;
                 continue;
             }
         }
         // SAFETY: rows i..i + 4 of normal and shear: 8 doubles each.
         unsafe {
-            store_pairs(ifs.normal.as_mut_ptr().add(i) as *mut f64, fnor[0], fnor[1]);
-            store_pairs(ifs.shear.as_mut_ptr().add(i) as *mut f64, fsh[0], fsh[1]);
+            store_pairs(rows.normal.as_mut_ptr().add(i) as *mut f64, fnor[0], fnor[1]);
+            store_pairs(rows.shear.as_mut_ptr().add(i) as *mut f64, fsh[0], fsh[1]);
         }
         // The end forces fn n + fs tau, then added in interface order.
         let mut f = [[[0.0f64; 4]; 2]; 2];
@@ -151,34 +149,29 @@ pub(crate) unsafe fn add_spring_forces(
         }
         for l in 0..4 {
             for k in 0..2 {
-                let (fx, fy) = (f[k][0][l], f[k][1][l]);
-                let (na, nb) = (a[l][k] as usize, b[l][k] as usize);
-                force[na][0] += fx;
-                force[na][1] += fy;
-                force[nb][0] -= fx;
-                force[nb][1] -= fy;
+                let end = [f[k][0][l], f[k][1][l]];
+                sink.add(a[l][k] as usize, end);
+                sink.sub(b[l][k] as usize, end);
             }
         }
         i += 4;
     }
-    add_spring_forces_from(i, ifs, pos, kn, ks, fracture, force, breaks);
+    run_rows_from(i, rows, pos, kn, ks, fracture, sink, breaks);
 }
 
-/// Interfaces `i..i + 4` through the scalar loop.
+/// Rows `i..i + 4` through the scalar loop.
 #[allow(clippy::too_many_arguments)]
-fn scalar_block(
+fn run_block<S: Sink>(
     i: usize,
-    ifs: &mut Interfaces,
+    rows: &mut Rows,
     pos: &[[f64; 2]],
     kn: f64,
     ks: f64,
     fracture: Option<&Fracture>,
-    force: &mut [[f64; 2]],
+    sink: &mut S,
     breaks: &mut Vec<Break>,
 ) {
     for j in i..i + 4 {
-        let (a, b, length) = (ifs.a[j], ifs.b[j], ifs.length[j]);
-        let (state, normal, shear) = (&mut ifs.state[j], &mut ifs.normal[j], &mut ifs.shear[j]);
-        one_interface(j, a, b, length, state, normal, shear, pos, kn, ks, fracture, force, breaks);
+        one_interface(j, rows, pos, kn, ks, fracture, sink, breaks);
     }
 }
