@@ -8,7 +8,14 @@
 //! the case `REPEATS` times and prints each wall time and the median, the
 //! steps, the peak load and why it stopped; `cargo test --benches` (no
 //! `--bench` argument) runs the first `SMOKE_STEPS` steps once, as a check
-//! that it still runs.
+//! that it still runs. `FDEM_BENCH_REPEATS` sets the number of runs, and
+//! each run also reports when the peak came: its step and the wall time
+//! up to it.
+//!
+//! Measured (session 4, 2 threads, loaded machine, the `fdem` program):
+//! the peak, 1,176 N, comes at step 149,000; at step 380,000 the load is
+//! still 62% of it and levelling off (friction on the broken faces), so
+//! a run ends at the step cap, not at half the peak.
 
 use std::time::Instant;
 
@@ -22,6 +29,9 @@ const REPEATS: usize = 3;
 struct Outcome {
     seconds: f64,
     steps: u64,
+    /// The step of the highest load, and the wall time up to it, s.
+    peak_step: u64,
+    seconds_to_peak: f64,
     elements: usize,
     peak: f64,
     last: f64,
@@ -34,11 +44,16 @@ fn run(scene: &Scene, max_steps: u64) -> Outcome {
     let start = Instant::now();
     let (mut peak, mut last) = (0.0f64, 0.0f64);
     let mut post_peak = false;
+    let (mut peak_step, mut seconds_to_peak) = (0, 0.0);
     while sim.step < max_steps {
         sim.step().expect("stable");
         if sim.step.is_multiple_of(100) {
             last = sim.group_load(platen).0[1].abs();
-            peak = peak.max(last);
+            if last > peak {
+                peak = last;
+                peak_step = sim.step;
+                seconds_to_peak = start.elapsed().as_secs_f64();
+            }
             if last < 0.5 * peak {
                 post_peak = true;
                 break;
@@ -48,6 +63,8 @@ fn run(scene: &Scene, max_steps: u64) -> Outcome {
     Outcome {
         seconds: start.elapsed().as_secs_f64(),
         steps: sim.step,
+        peak_step,
+        seconds_to_peak,
         elements: sim.model.elements.len(),
         peak,
         last,
@@ -65,23 +82,26 @@ fn main() {
         println!("scenes/single_flaw: {} steps of {} elements ran (smoke test)", o.steps, o.elements);
         return;
     }
+    let repeats = std::env::var("FDEM_BENCH_REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(REPEATS).max(1);
     let mut times = Vec::new();
-    for k in 0..REPEATS {
+    for k in 0..repeats {
         let o = run(&scene, MAX_STEPS);
         println!(
-            "scenes/single_flaw run {}: {:.1} s, {} steps of {} elements ({:.2} M element-steps/s), peak load {:.0} N, \
-             last {:.0} N, {}",
+            "scenes/single_flaw run {}: {:.1} s, {} steps of {} elements ({:.2} M element-steps/s), peak load {:.0} N \
+             at step {} after {:.1} s, last {:.0} N, {}",
             k + 1,
             o.seconds,
             o.steps,
             o.elements,
             o.elements as f64 * o.steps as f64 / o.seconds / 1e6,
             o.peak,
+            o.peak_step,
+            o.seconds_to_peak,
             o.last,
             if o.post_peak { "stopped at half the peak" } else { "step cap reached before the load fell to half" }
         );
         times.push(o.seconds);
     }
     times.sort_by(f64::total_cmp);
-    println!("scenes/single_flaw: median {:.1} s over {REPEATS} runs", times[REPEATS / 2]);
+    println!("scenes/single_flaw: median {:.1} s over {repeats} runs", times[repeats / 2]);
 }
