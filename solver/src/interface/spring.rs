@@ -545,9 +545,16 @@ mod tests {
                 model.nodes.pos0.iter().map(|p| [p[0] + 8e-11 * rnd(), p[1] + 8e-11 * rnd()]).collect();
             let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1 };
             let mut ifs = model.interfaces.clone();
-            for i in (0..ifs.len()).step_by(37) {
+            // Ends not intact: one end of every fifth interface, both of
+            // every eleventh.
+            for i in (0..ifs.len()).step_by(5) {
                 ifs.state[i][i % 2] = SpringState::Flaw;
             }
+            for i in (0..ifs.len()).step_by(11) {
+                ifs.state[i] = [SpringState::Tension; 2];
+            }
+            // A run broken through (whole blocks of four).
+            ifs.state[40..49].fill([SpringState::Shear; 2]);
             assert!(!ifs.len().is_multiple_of(4), "a scalar tail");
             let n = model.nodes.len();
             for fracture in [None, Some(&fr)] {

@@ -2,15 +2,32 @@
 //! AVX2: lane l holds interface `i + l`. Every lane does the scalar loop's
 //! operations in its order (no fused multiply-add, no reassociation), and
 //! the forces are added to the nodes interface by interface, end by end, as
-//! the scalar loop adds them, so the result is the same bit for bit. A
-//! block of four in which any end is not intact, or any end breaks this
-//! step, goes through the scalar loop instead (breaks are rare, and broken
-//! interfaces are the contact stage's business).
+//! the scalar loop adds them, so the result is the same bit for bit. Ends
+//! that are not intact are masked out (no force, stored forces zero), as
+//! the scalar loop skips them; a block of four in which any end breaks this
+//! step goes through the scalar loop instead (breaks are rare).
 
 use std::arch::x86_64::*;
 
 use super::Break;
 use super::spring::{Fracture, Rows, Sink, one_interface, run_rows_from};
+
+/// Lane masks: entry m has lane l set where bit l of m is.
+const LANES: [[u64; 4]; 16] = {
+    let mut m = [[0u64; 4]; 16];
+    let mut i = 0;
+    while i < 16 {
+        let mut l = 0;
+        while l < 4 {
+            if i & (1 << l) != 0 {
+                m[i][l] = u64::MAX;
+            }
+            l += 1;
+        }
+        i += 1;
+    }
+    m
+};
 
 /// Positions of the nodes `idx` as lane vectors `(x, y)`.
 ///
@@ -82,13 +99,28 @@ pub(super) unsafe fn run<S: Sink>(
     let mut i = 0;
     while i + 4 <= n {
         let (a, b) = (&rows.a[i..i + 4], &rows.b[i..i + 4]);
-        let intact = rows.state[i..i + 4].iter().all(|s| s[0].is_intact() && s[1].is_intact());
+        // Bit l of live[k]: end k of interface i + l is intact.
+        let mut live = [0usize; 2];
+        for (l, st) in rows.state[i..i + 4].iter().enumerate() {
+            for k in 0..2 {
+                live[k] |= (st[k].is_intact() as usize) << l;
+            }
+        }
+        if live == [0, 0] {
+            // Broken through: no force, as the scalar loop.
+            rows.normal[i..i + 4].fill([0.0; 2]);
+            rows.shear[i..i + 4].fill([0.0; 2]);
+            i += 4;
+            continue;
+        }
         let in_bounds = a.iter().chain(b).all(|e| (e[0] as usize) < nodes && (e[1] as usize) < nodes);
-        if !intact || !in_bounds {
+        if !in_bounds {
             run_block(i, rows, pos, kn, ks, fracture, sink, breaks);
             i += 4;
             continue;
         }
+        // SAFETY: entries of a table of 16.
+        let mask = live.map(|m| unsafe { _mm256_loadu_pd(LANES[m].as_ptr() as *const f64) });
         let col = |s: &[[u32; 2]], k: usize| [s[0][k], s[1][k], s[2][k], s[3][k]];
         // SAFETY: every index is below `nodes` (checked above).
         let (xa0, xa1, xb0, xb1) =
@@ -117,13 +149,11 @@ pub(super) unsafe fn run<S: Sink>(
             let mut breaks_here = zero;
             for k in 0..2 {
                 let limit = add(cohesion, mul(_mm256_max_pd(_mm256_xor_pd(fnor[k], sign_bit), zero), mu));
-                breaks_here = _mm256_or_pd(
-                    breaks_here,
-                    _mm256_or_pd(
-                        _mm256_cmp_pd::<_CMP_GT_OQ>(fnor[k], tension),
-                        _mm256_cmp_pd::<_CMP_GT_OQ>(_mm256_and_pd(fsh[k], abs), limit),
-                    ),
+                let out = _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(fnor[k], tension),
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(_mm256_and_pd(fsh[k], abs), limit),
                 );
+                breaks_here = _mm256_or_pd(breaks_here, _mm256_and_pd(out, mask[k]));
             }
             if _mm256_movemask_pd(breaks_here) != 0 {
                 run_block(i, rows, pos, kn, ks, fracture, sink, breaks);
@@ -131,10 +161,13 @@ pub(super) unsafe fn run<S: Sink>(
                 continue;
             }
         }
+        // Stored forces: zero (+0.0, as the scalar loop) at ends not intact.
+        let (n0, n1) = (_mm256_and_pd(fnor[0], mask[0]), _mm256_and_pd(fnor[1], mask[1]));
+        let (s0, s1) = (_mm256_and_pd(fsh[0], mask[0]), _mm256_and_pd(fsh[1], mask[1]));
         // SAFETY: rows i..i + 4 of normal and shear: 8 doubles each.
         unsafe {
-            store_pairs(rows.normal.as_mut_ptr().add(i) as *mut f64, fnor[0], fnor[1]);
-            store_pairs(rows.shear.as_mut_ptr().add(i) as *mut f64, fsh[0], fsh[1]);
+            store_pairs(rows.normal.as_mut_ptr().add(i) as *mut f64, n0, n1);
+            store_pairs(rows.shear.as_mut_ptr().add(i) as *mut f64, s0, s1);
         }
         // The end forces fn n + fs tau, then added in interface order.
         let mut f = [[[0.0f64; 4]; 2]; 2];
@@ -149,9 +182,11 @@ pub(super) unsafe fn run<S: Sink>(
         }
         for l in 0..4 {
             for k in 0..2 {
-                let end = [f[k][0][l], f[k][1][l]];
-                sink.add(a[l][k] as usize, end);
-                sink.sub(b[l][k] as usize, end);
+                if live[k] & (1 << l) != 0 {
+                    let end = [f[k][0][l], f[k][1][l]];
+                    sink.add(a[l][k] as usize, end);
+                    sink.sub(b[l][k] as usize, end);
+                }
             }
         }
         i += 4;
