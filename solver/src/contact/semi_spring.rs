@@ -115,24 +115,45 @@ fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Semi-springs of `src` penetrating `tgt`, appended to `out`.
+///
+/// Two shortcuts that change no decision and no value: whether the faces
+/// face each other is first read off the sign of `d_s . d` (the facing
+/// test `n_s . n < 0` is that sign, scaled by `1 / (L_s L)` with a few
+/// roundings), and decided that way wherever the sign is beyond any
+/// rounding, so most pairs that do not face each other cost no square
+/// root; and the normals of the target's other two edges are computed only
+/// when a semi-spring is behind the target edge and within its span.
 #[inline]
 fn test_pair(pos: &[[f64; 2]], src: u32, tgt: u32, out: &mut Vec<Contact>) {
     let (a, b) = edge_nodes(tgt);
     let (xa, xb) = (pos[a as usize], pos[b as usize]);
     let d = sub(xb, xa);
-    let l = dot(d, d).sqrt();
     let (i, j) = edge_nodes(src);
     let (xi, xj) = (pos[i as usize], pos[j as usize]);
     let ds = sub(xj, xi);
+    // n_s . n = (d_s . d) / (L_s L) up to a relative error of a few units
+    // in the last place in each of its two terms; with |d_s . d| above
+    // 1e-12 of the terms' magnitudes no rounding can change its sign.
+    let (p0, p1) = (ds[0] * d[0], ds[1] * d[1]);
+    let q = p0 + p1;
+    let margin = 1e-12 * (p0.abs() + p1.abs());
+    if q > margin {
+        // Facing away, or the same way (n_s . n >= 0): no contact.
+        return;
+    }
+    let l = dot(d, d).sqrt();
     let ls = dot(ds, ds).sqrt();
     if !(l > 0.0 && ls > 0.0) {
         return;
     }
     let t = [d[0] / l, d[1] / l];
     let n = [t[1], -t[0]];
-    let ns = [ds[1] / ls, -ds[0] / ls];
-    if dot(ns, n) >= 0.0 {
-        return;
+    if q >= -margin {
+        // Too close to call by the shortcut: the exact test.
+        let ns = [ds[1] / ls, -ds[0] / ls];
+        if dot(ns, n) >= 0.0 {
+            return;
+        }
     }
     // The target's third node and its other two edges' outward normals.
     let c = 3 * (tgt / 3) + (tgt % 3 + 2) % 3;
@@ -142,17 +163,21 @@ fn test_pair(pos: &[[f64; 2]], src: u32, tgt: u32, out: &mut Vec<Contact>) {
         let le = dot(e, e).sqrt();
         [e[1] / le, -e[0] / le]
     };
-    let (n_bc, n_ca) = (out_normal(xb, xc), out_normal(xc, xa));
+    let mut others: Option<([f64; 2], [f64; 2])> = None;
     for end in 0..2u32 {
         let x = if end == 0 { INDENT } else { 1.0 - INDENT };
         let p = [xi[0] + x * ds[0], xi[1] + x * ds[1]];
         let r = sub(p, xa);
         let g = dot(r, n);
         let s = dot(r, t) / l;
+        if !(g < 0.0 && (0.0..=1.0).contains(&s)) {
+            continue;
+        }
+        let (n_bc, n_ca) = *others.get_or_insert_with(|| (out_normal(xb, xc), out_normal(xc, xa)));
         // Signed distances to the other edges (negative inside).
         let g_bc = dot(sub(p, xb), n_bc);
         let g_ca = dot(sub(p, xc), n_ca);
-        if g < 0.0 && g_bc < 0.0 && g_ca < 0.0 && -g <= -g_bc && -g <= -g_ca && (0.0..=1.0).contains(&s) {
+        if g_bc < 0.0 && g_ca < 0.0 && -g <= -g_bc && -g <= -g_ca {
             out.push(Contact { spring: 2 * src + end, target: tgt, gap: g, s, weight: 0.5, normal: 0.0, shear: 0.0 });
         }
     }
@@ -290,4 +315,102 @@ pub fn detect_and_apply(
         shear[k] = carried;
     }
     dissipated
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The narrow phase as first written: every square root up front, the
+    /// facing test on the unit normals.
+    fn test_pair_reference(pos: &[[f64; 2]], src: u32, tgt: u32, out: &mut Vec<Contact>) {
+        let (a, b) = edge_nodes(tgt);
+        let (xa, xb) = (pos[a as usize], pos[b as usize]);
+        let d = sub(xb, xa);
+        let l = dot(d, d).sqrt();
+        let (i, j) = edge_nodes(src);
+        let (xi, xj) = (pos[i as usize], pos[j as usize]);
+        let ds = sub(xj, xi);
+        let ls = dot(ds, ds).sqrt();
+        if !(l > 0.0 && ls > 0.0) {
+            return;
+        }
+        let t = [d[0] / l, d[1] / l];
+        let n = [t[1], -t[0]];
+        let ns = [ds[1] / ls, -ds[0] / ls];
+        if dot(ns, n) >= 0.0 {
+            return;
+        }
+        let c = 3 * (tgt / 3) + (tgt % 3 + 2) % 3;
+        let xc = pos[c as usize];
+        let out_normal = |p0: [f64; 2], p1: [f64; 2]| {
+            let e = sub(p1, p0);
+            let le = dot(e, e).sqrt();
+            [e[1] / le, -e[0] / le]
+        };
+        let (n_bc, n_ca) = (out_normal(xb, xc), out_normal(xc, xa));
+        for end in 0..2u32 {
+            let x = if end == 0 { INDENT } else { 1.0 - INDENT };
+            let p = [xi[0] + x * ds[0], xi[1] + x * ds[1]];
+            let r = sub(p, xa);
+            let g = dot(r, n);
+            let s = dot(r, t) / l;
+            let g_bc = dot(sub(p, xb), n_bc);
+            let g_ca = dot(sub(p, xc), n_ca);
+            if g < 0.0 && g_bc < 0.0 && g_ca < 0.0 && -g <= -g_bc && -g <= -g_ca && (0.0..=1.0).contains(&s) {
+                out.push(Contact {
+                    spring: 2 * src + end,
+                    target: tgt,
+                    gap: g,
+                    s,
+                    weight: 0.5,
+                    normal: 0.0,
+                    shear: 0.0,
+                });
+            }
+        }
+    }
+
+    /// The shortcuts of [`test_pair`] change nothing: the same contacts,
+    /// bit for bit, over a million random pairs of triangles, a share of
+    /// them with faces at right angles to within a few units in the last
+    /// place (where the sign shortcut must give way to the exact test), and
+    /// degenerate edges.
+    #[test]
+    fn shortcuts_find_the_same_contacts() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut found, mut close_calls) = (0usize, 0usize);
+        for case in 0..1_000_000u32 {
+            // Element 0 near the origin, element 1 overlapping it.
+            let mut pos: Vec<[f64; 2]> = (0..6).map(|_| [0.01 * rnd(), 0.01 * rnd()]).collect();
+            match case % 4 {
+                // Edge 3 (nodes 3 -> 4) at right angles to edge 0, up to
+                // round-off.
+                1 => {
+                    let d = sub(pos[1], pos[0]);
+                    let k = 1.0 + 1e-15 * rnd();
+                    pos[4] = [pos[3][0] - d[1] * k, pos[3][1] + d[0]];
+                    close_calls += 1;
+                }
+                // A degenerate edge.
+                2 if case % 64 == 2 => pos[4] = pos[3],
+                _ => {}
+            }
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for (src, tgt) in [(3, 0), (0, 3), (4, 1), (5, 2), (3, 2)] {
+                test_pair(&pos, src, tgt, &mut a);
+                test_pair_reference(&pos, src, tgt, &mut b);
+            }
+            let key = |c: &Contact| (c.spring, c.target, c.gap.to_bits(), c.s.to_bits());
+            assert!(a.iter().map(key).eq(b.iter().map(key)), "case {case}: {a:?} against {b:?}");
+            found += a.len();
+        }
+        assert!(found > 10_000 && close_calls > 0, "{found} contacts");
+    }
 }
