@@ -38,6 +38,11 @@ use crate::timing::{Lap, StageTimes};
 /// Elements per parallel task.
 const ELEMENT_CHUNK: usize = 256;
 
+/// Elements below which the element stage runs on the calling thread
+/// (below about 3,000 elements a stage takes tens of microseconds, and
+/// starting parallel work costs a good part of that).
+const PARALLEL_ELEMENTS: usize = 12 * ELEMENT_CHUNK;
+
 /// Constants of a run.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Params {
@@ -475,7 +480,7 @@ impl Simulation {
         };
         // A small model, or a pool of one thread, runs on the calling
         // thread: there a parallel stage costs more to start than it saves.
-        let bad = if area.len() >= 2 * ELEMENT_CHUNK && rayon::current_num_threads() > 1 {
+        let bad = if area.len() >= PARALLEL_ELEMENTS && rayon::current_num_threads() > 1 {
             let nodes = 3 * ELEMENT_CHUNK;
             (
                 pos.par_chunks(nodes),

@@ -63,6 +63,11 @@ pub struct Partial {
 /// order) is the same bit for bit on any number of threads.
 pub const CHUNK: usize = 2048;
 
+/// Chunks below which the pass runs on the calling thread: 10,240 nodes,
+/// a model of about 3,400 elements, where one pass takes tens of
+/// microseconds and starting parallel work would cost a good part of that.
+const PARALLEL_CHUNKS: usize = 5;
+
 /// The rows of one chunk's fields other than position and velocity, all
 /// of the chunk's length.
 #[derive(Clone, Copy)]
@@ -330,8 +335,8 @@ pub fn integrate(
         };
         chunk(pos, vel, &r, &consts)
     };
-    if partials.len() == 1 || rayon::current_num_threads() == 1 {
-        // One chunk or one thread: no parallel work to start; the chunks
+    if partials.len() < PARALLEL_CHUNKS || rayon::current_num_threads() == 1 {
+        // Few chunks or one thread: no parallel work to start; the chunks
         // in order, so the same sums.
         let chunks = nodes.pos.chunks_mut(CHUNK).zip(nodes.vel.chunks_mut(CHUNK));
         for (chunk, ((pos, vel), part)) in chunks.zip(partials.iter_mut()).enumerate() {

@@ -422,7 +422,8 @@ impl SpringStage {
     ) {
         use rayon::prelude::*;
         if ifs.len() < 2 * RANGE || rayon::current_num_threads() == 1 {
-            // Too few, or one thread: the serial loop, the same bits.
+            // Too few (a model under about 2,700 elements), or one thread:
+            // the serial loop, the same bits.
             add_spring_forces(ifs, pos, kn, ks, fracture, force, breaks);
             return;
         }
@@ -504,7 +505,7 @@ mod tests {
         let (mut s_force, mut p_force) = (vec![[0.5, -0.25]; n], vec![[0.5, -0.25]; n]);
         let (mut s_breaks, mut p_breaks) = (Vec::new(), Vec::new());
         let mut stage = SpringStage::new(&model.interfaces, n);
-        assert!(model.interfaces.len() > 2 * RANGE, "the parallel path runs");
+        assert!(model.interfaces.len() >= 2 * RANGE, "the parallel path runs");
         let share = stage.kept_share();
         assert!(share > 0.0 && share < 0.2, "kept for after the parallel pass: {share}");
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");

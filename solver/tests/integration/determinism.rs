@@ -3,7 +3,9 @@
 //! wings break within a few thousand steps, stepped on pools of 1 and 2
 //! threads (and 4, more than this machine has cores), and twice on one
 //! thread, compared bit for bit: positions, velocities, interface states,
-//! every break record, the kinetic energy and the friction work.
+//! every break record, the kinetic energy and the friction work. The
+//! coarse mesh (4,456 elements, 6,585 interfaces) is above every stage's
+//! threshold for running in parallel (about 3,000 elements).
 
 use fdem::Simulation;
 
