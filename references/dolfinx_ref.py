@@ -21,6 +21,7 @@ import numpy as np
 import dolfinx
 import dolfinx.fem.petsc
 import petsc4py
+import petsc4py.PETSc
 import ufl
 from dolfinx import fem, geometry
 from dolfinx import mesh as dmesh
@@ -127,6 +128,9 @@ def solve_problem(p, m, order):
                 tx, ty = fp.traction(p, X[0], X[1], n[0], n[1], UflMath)
                 term = th * ufl.inner(ufl.as_vector([tx, ty]), v) * ds(k + 1)
                 load = term if load is None else load + term
+    if load is None:
+        # No traction (flaw: held platens only): a zero right-hand side.
+        load = ufl.inner(fem.Constant(msh, petsc4py.PETSc.ScalarType((0.0, 0.0))), v) * ufl.dx
     problem = fem.petsc.LinearProblem(a, load, bcs=bcs,
                                       petsc_options={"ksp_type": "preonly", "pc_type": "lu"})
     # The wall time counted is assembly and solve: form compilation (FFCx
@@ -139,7 +143,9 @@ def solve_problem(p, m, order):
     S = fem.VectorFunctionSpace(msh, ("DG", order - 1), dim=3)
     sh = fem.Function(S)
     sh.interpolate(fem.Expression(ufl.as_vector([s[0, 0], s[1, 1], s[0, 1]]), S.element.interpolation_points()))
-    return msh, V, uh, sh, sec
+    # The integral of sigma_yy over the body (for the platen force of flaw).
+    syy = msh.comm.allreduce(fem.assemble_scalar(fem.form(s[1, 1] * ufl.dx)), op=MPI.SUM)
+    return msh, V, uh, sh, sec, syy
 
 
 def component_bc(p, msh, V, c, facets=None, point=None):
@@ -167,17 +173,18 @@ def main():
     for p in fp.load_problems():
         name = p["name"]
         fm = fp.load_mesh(mesh_dir, name, "fine")
-        fmsh, fV, fu, fs, fsec = solve_problem(p, fm, 2)
+        fmsh, fV, fu, fs, fsec, fsyy = solve_problem(p, fm, 2)
         fdofs = fV.dofmap.index_map.size_global * fV.dofmap.index_map_bs
         scalars = {}
         for key, (pt, (what, c)) in fp.probe_points(p).items():
             q = np.array([pt])
             scalars[key] = float(evaluate(fmsh, fu if what == "u" else fs, q)[0, c])
         scalars.update(fp.crack_scalars(p, lambda q: evaluate(fmsh, fu, q)))
+        scalars.update(fp.flaw_scalars(p, lambda q: evaluate(fmsh, fu, q), fsyy))
         levels = []
         for i in range(len(p["levels"])):
             m = fp.load_mesh(mesh_dir, name, i)
-            msh, V, uh, sh, sec = solve_problem(p, m, 1)
+            msh, V, uh, sh, sec, _ = solve_problem(p, m, 1)
             pts, tri = m["points"], m["triangles"]
             cent = pts[tri].mean(axis=1)
             _, cell_of_tri = cells_at(msh, cent)

@@ -14,6 +14,13 @@ conditions by kind, the same as verification/src/reference/problem.rs:
 * griffith (square plate with an inclined central slit): top and bottom
   loaded by the remote tension, (0, 0) held in x and y, (W, 0) in y; the
   slit's inner nodes are duplicated in the exported mesh.
+* flaw (the paper's single-flaw specimen with its flaw cut as an open slot
+  of width `aperture`, whose faces form the free group flaw0): the scene's
+  frictionless platens, bottom held in y at 0, top held in y at -d
+  (`displacement`), x free on both, the corner (0, 0) also held in x. The
+  "exact" field is the uniform uniaxial one without the flaw (it sets the
+  held displacements); the fine scalars are the platen force and the
+  slot's closure at its centre (flaw_scalars).
 
 Held components take the exact displacement, tractions are the exact
 sigma n; so every problem converges to its exact solution.
@@ -71,6 +78,8 @@ def conditions(p):
     if k == "griffith":
         return [("bottom", "traction", None), ("top", "traction", None)], \
             [((0.0, 0.0), 0b11), ((p["side"], 0.0), 0b10)]
+    if k == "flaw":
+        return [("bottom", "held", 0b10), ("top", "held", 0b10)], [((0.0, 0.0), 0b01)]
     if k == "kirsch":
         return [
             ("left", "held", 0b01),
@@ -104,6 +113,14 @@ def exact(p, x, y, xp=np):
         else:
             ep, nup = e / (1 - nu * nu), nu / (1 - nu)
         return (-nup * S / ep * x, S / ep * y), (zero, zero + S, zero)
+    if k == "flaw":
+        # The uniform field without the flaw: it sets the held platens.
+        if mat["plane"] == "stress":
+            ep, nup = e, nu
+        else:
+            ep, nup = e / (1 - nu * nu), nu / (1 - nu)
+        eyy = -p["displacement"] / p["height"]
+        return (-nup * eyy * x, eyy * y), (zero, zero + ep * eyy, zero)
     if k == "cantilever":
         L, D, P = p["length"], p["depth"], p["load"]
         inertia = mat["thickness"] * D**3 / 12
@@ -181,6 +198,30 @@ def crack_scalars(p, u_at):
     out["K_I"] = float(np.polyfit(r, k1, 1)[1])
     out["K_II"] = float(np.polyfit(r, k2, 1)[1])
     return out
+
+
+def flaw_scalars(p, u_at, syy_integral):
+    """For flaw: the platen force, N (y force of the top platen on the
+    body, compression negative), and the slot's closure at its centre, m.
+
+    The platen force is t / H times the integral of sigma_yy over the body:
+    the virtual work of the solution's stress on w = (0, y / H), which is in
+    the finite-element space, is 1 on the top and 0 on the bottom, so it
+    sums the nodal reactions of the top exactly (syy_integral is that
+    integral, m^2 Pa, computed by the script). The closure is the relative
+    displacement of the two long faces along the slot's normal n (the flaw
+    direction turned counter-clockwise), sampled 1e-4 of the aperture
+    inside the material at the centre: u_n(lower face) - u_n(upper face),
+    positive when the slot closes."""
+    if p["kind"] != "flaw":
+        return {}
+    th, H = p["material"]["thickness"], p["height"]
+    ang = np.radians(p["angle"])
+    n = np.array([-np.sin(ang), np.cos(ang)])
+    c = np.array(p["center"])
+    off = 0.5 * p["aperture"] * (1 + 1e-4)
+    up, lo = u_at(np.atleast_2d(c + off * n)), u_at(np.atleast_2d(c - off * n))
+    return {"platen_force": float(th / H * syy_integral), "closure_centre": float((lo - up)[0] @ n)}
 
 
 def sample_points(mesh):

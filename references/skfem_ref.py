@@ -130,6 +130,9 @@ def main():
             q = np.array([pt])
             scalars[key] = float((fine.u_at(q) if what == "u" else fine.stress_at(q))[0, c])
         scalars.update(fp.crack_scalars(p, fine.u_at))
+        # sigma_yy is linear in each P2 element: the rule of order 4 is exact.
+        syy = float((stress_at_quadrature(p, fbasis, fu)[1] * fbasis.dx).sum())
+        scalars.update(fp.flaw_scalars(p, fine.u_at, syy))
         levels = []
         for i in range(len(p["levels"])):
             m = fp.load_mesh(mesh_dir, name, i)

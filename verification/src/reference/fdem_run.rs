@@ -7,14 +7,22 @@
 //! `f_a = t_z sum_g w_g t(x_g) N_a(x_g) L` over a 5-point Gauss rule on
 //! each loaded edge (exact for a traction up to degree 8; the Python
 //! scripts integrate with their own quadrature). Held components are placed
-//! at the exact displacement on every copy of the node.
+//! at the exact displacement on every copy of the node. For `flaw` (held
+//! platens, no load) every node starts on the uniform field between the
+//! platens, as the scene's `initial_velocity = "uniaxial"` starts it on the
+//! uniform motion: the relaxation then has only the flaw's disturbance to
+//! remove (the static state it reaches is the same from any start); its
+//! masses are then equalised ([`equalise_masses`]) and it is relaxed first
+//! with the corner pin released (`release_pin`). Even so the finest
+//! level does not yet relax to the tolerance
+//! (`tests/reference/single_flaw.rs`).
 
 use std::time::Instant;
 
 use fdem::Simulation;
 use fdem::mesh::ConformingMesh;
 
-use super::problem::{Condition, Problem};
+use super::problem::{Condition, Problem, Shape};
 use crate::simulation;
 
 /// The relaxed FDEM field.
@@ -115,8 +123,99 @@ pub fn setup(problem: &Problem, mesh: &ConformingMesh, beta: f64, alpha: f64) ->
             hold(&mut sim, problem, i, bits);
         }
     }
+    if let Shape::Flaw { .. } = problem.shape {
+        let n = &mut sim.model.nodes;
+        for i in 0..n.len() {
+            let u = problem.exact(n.pos0[i]).0;
+            n.pos[i] = [n.pos0[i][0] + u[0], n.pos0[i][1] + u[1]];
+        }
+    }
     sim.model.nodes.force.copy_from_slice(&sim.model.nodes.ext);
     Ok(sim)
+}
+
+/// Mass scaling for dynamic relaxation (Underwood's): raise each node's
+/// mass so that its Gershgorin limit `2 sqrt(m_i / k_i)` equals the
+/// largest one, and lengthen the step by the same factor. The static
+/// state does not depend on the masses; the slot's 1 mm ends make
+/// elements ten times smaller than h next to them, and with springs of a
+/// fixed stiffness per end the stable step is proportional to the element
+/// size, so without scaling they set a step ten times shorter than the
+/// rest of the mesh needs.
+pub fn equalise_masses(sim: &mut Simulation) {
+    let p = sim.params;
+    let lim = fdem::dynamics::timestep::nodal_limits(&sim.model, p.lame, p.thickness, p.kn, p.ks);
+    let (lo, hi) = lim.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
+    if !(lo > 0.0 && hi.is_finite()) {
+        return;
+    }
+    for (i, &l) in lim.iter().enumerate() {
+        sim.model.nodes.mass[i] *= (hi / l).powi(2);
+    }
+    sim.params.dt *= hi / lo;
+    sim.params.dt_limit *= hi / lo;
+}
+
+/// The first stage of a `flaw` relaxation. The corner pin (0, 0) is the
+/// only x support and at equilibrium carries no force (nothing else acts
+/// in x), so it only fixes the body's x translation; but relaxing against
+/// it is slow: the translation is a mode whose only stiffness is the
+/// pinned corner element's, against the whole body's mass (measured on the
+/// 856-element mesh: the FDEM field, 3.8e-2 from P1, almost all of it a
+/// uniform x shift, lost only 4% to 5% of that per 50,000 steps with local
+/// damping 0.1 to 0.8). So the pin is released, the body relaxes with its mean x
+/// velocity removed after every step (no x momentum: the unpinned body
+/// would otherwise drift under the damping forces), until the
+/// unbalanced-force ratio is below `tol`; then the body is shifted in x so
+/// that the corner copies are at the exact displacement again, and the pin
+/// is restored. The caller relaxes the pinned body to `tol` (the shift
+/// leaves only what the springs between the corner copies carry). Returns
+/// the ratio the first stage reached.
+fn release_pin(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64) -> Result<f64, String> {
+    let (_, points) = problem.conditions();
+    let n = sim.model.nodes.len();
+    let pinned: Vec<usize> = (0..n)
+        .filter(|&i| {
+            let q = sim.model.nodes.pos0[i];
+            points.iter().any(|(p, bits)| {
+                bits & 1 != 0 && (q[0] - p[0]).hypot(q[1] - p[1]) < 1e-12 * (1.0 + p[0].abs() + p[1].abs())
+            })
+        })
+        .collect();
+    for &i in &pinned {
+        sim.model.nodes.fixed[i] &= !1;
+    }
+    let mut ratio = f64::INFINITY;
+    while sim.step < max_steps && ratio >= tol {
+        sim.step().map_err(|e| format!("{}: {e}", problem.name))?;
+        let nodes = &mut sim.model.nodes;
+        let (mut mv, mut mass) = (0.0, 0.0);
+        for i in 0..n {
+            if nodes.fixed[i] & 1 == 0 {
+                mv += nodes.mass[i] * nodes.vel[i][0];
+                mass += nodes.mass[i];
+            }
+        }
+        let v = mv / mass;
+        for i in 0..n {
+            if nodes.fixed[i] & 1 == 0 {
+                nodes.vel[i][0] -= v;
+            }
+        }
+        if sim.step.is_multiple_of(50) {
+            ratio = sim.unbalanced_ratio();
+        }
+    }
+    let nodes = &mut sim.model.nodes;
+    let shift = pinned.iter().map(|&i| nodes.displacement(i)[0] - problem.exact(nodes.pos0[i]).0[0]).sum::<f64>()
+        / pinned.len().max(1) as f64;
+    for i in 0..n {
+        nodes.pos[i][0] -= shift;
+    }
+    for &i in &pinned {
+        hold(sim, problem, i, 0b01);
+    }
+    Ok(ratio)
 }
 
 /// Hold the components `bits` of node `i` at the exact displacement.
@@ -143,16 +242,33 @@ pub fn solve(
     tol: f64,
     max_steps: u64,
 ) -> Result<FdemField, String> {
+    solve_keeping(problem, mesh, beta, alpha, tol, max_steps).map(|(f, _)| f)
+}
+
+/// [`solve`], also returning the relaxed simulation (its spring forces
+/// and boundary reactions).
+pub fn solve_keeping(
+    problem: &Problem,
+    mesh: &ConformingMesh,
+    beta: f64,
+    alpha: f64,
+    tol: f64,
+    max_steps: u64,
+) -> Result<(FdemField, Simulation), String> {
     let start = Instant::now();
     let mut sim = setup(problem, mesh, beta, alpha)?;
     let mut ratio = f64::INFINITY;
-    while sim.step < max_steps {
+    if let Shape::Flaw { .. } = problem.shape {
+        equalise_masses(&mut sim);
+        let first = release_pin(&mut sim, problem, tol, max_steps)?;
+        // The pinned body's ratio is known after its first step; if the
+        // first stage used every step, report what it reached.
+        ratio = if sim.step >= max_steps { first } else { f64::INFINITY };
+    }
+    while sim.step < max_steps && ratio >= tol {
         sim.step().map_err(|e| format!("{}: {e}", problem.name))?;
         if sim.step.is_multiple_of(50) {
             ratio = sim.unbalanced_ratio();
-            if ratio < tol {
-                break;
-            }
         }
     }
     if ratio >= tol {
@@ -163,11 +279,12 @@ pub fn solve(
         ));
     }
     let n = &sim.model.nodes;
-    Ok(FdemField {
+    let field = FdemField {
         u: (0..n.len()).map(|i| n.displacement(i)).collect(),
         stress: sim.model.elements.stress.clone(),
         steps: sim.step,
         seconds: start.elapsed().as_secs_f64(),
         ratio,
-    })
+    };
+    Ok((field, sim))
 }

@@ -1,7 +1,10 @@
 //! The meshes of the reference problems, and their export for the Python
 //! reference scripts.
 //!
-//! Rectangles (`uniaxial`, `cantilever`) come from the solver's own mesher,
+//! Rectangles (`uniaxial`, `cantilever`), the plate with a slit
+//! (`griffith`) and the specimen with a slot (`flaw`: the slot's inside
+//! removed, its faces the group `flaw0`, as for the scene's flaws of
+//! nonzero width) come from the solver's own mesher,
 //! [`fdem::mesh::generate::specimen`]. The Kirsch quarter plate, which that
 //! mesher cannot make, is meshed here the same way: its boundary loop
 //! (`bottom`, `right`, `top`, `left`, then the quarter-circle `hole` as a
@@ -37,6 +40,14 @@ pub fn mesh(problem: &Problem, h: f64) -> Result<ConformingMesh, String> {
     };
     match problem.shape {
         Shape::Uniaxial { width, height, .. } => rect(width, height),
+        Shape::Flaw { width, height, .. } => specimen(&Specimen {
+            width,
+            height,
+            element_size: h,
+            min_angle: problem.min_angle,
+            flaws: problem.shape.flaw().into_iter().collect(),
+        })
+        .map_err(|e| format!("{}: {e}", problem.name)),
         Shape::Cantilever { length, depth, .. } => rect(length, depth),
         Shape::Griffith { side, half_length, inclination, .. } => specimen(&Specimen {
             width: side,

@@ -65,6 +65,35 @@
 //!   with `E' = E / (1 - nu^2)` (plane strain) or E; the plate's finite
 //!   width raises K by about `sqrt(sec(pi a / W)) - 1` (Feddersen), 1.1%
 //!   for a / W = 0.075.
+//! * `flaw`: the paper's single-flaw specimen (the embedded scene
+//!   `solver/scenes/single-flaw.toml`: `[0, W] x [0, H]`, one flaw of
+//!   length 2a at `angle` from +x centred at `center`) under its platens,
+//!   in the linear regime: before any spring breaks and before the flaw
+//!   faces touch. So that the faces cannot touch, the flaw is an open
+//!   *slot* of width `aperture` (lab flaws are cut about 1 mm wide): the
+//!   rectangle `2a x aperture` is removed and its faces form the free
+//!   group `flaw0`. The platens as in the scene, frictionless: `bottom`
+//!   held in y at 0, `top` held in y at `-d` (`displacement` d, m), x free
+//!   on both, the corner (0, 0) also held in x. [`Problem::exact`] gives
+//!   the uniform uniaxial field without the flaw, which sets the held
+//!   displacements,
+//!
+//!   ```text
+//!   u = (nu' d / H x, -d / H y),   sigma_yy = -E' d / H,   sigma_xx = sigma_xy = 0
+//!   ```
+//!
+//!   (`E' = E / (1 - nu^2)`, `nu' = nu / (1 - nu)` in plane strain). The
+//!   flaw makes the specimen more compliant: by Griffith's energy
+//!   argument, an open slit of length 2a at beta from the load in a plate
+//!   under the remote stress S stores the extra strain energy
+//!   `pi a^2 S^2 sin^2(beta) t / E'` (the integral of `(K_I^2 + K_II^2) / E'`
+//!   over both tips as the crack grows from 0 to a, with Westergaard's K of
+//!   `griffith`), so under the held platens the platen force falls below the
+//!   uncracked `E' d W t / H` by the factor `1 / (1 + 2 pi a^2 sin^2(beta) /
+//!   (W H))`, 3.4% for the scene's flaw (more in the finite specimen: its
+//!   width raises K, see `tests/reference/references.rs`). The slot's four
+//!   corners are re-entrant (270 degrees): the stress there is singular as
+//!   `r^(lambda - 1)`, lambda = 0.5445 (Williams' mode I exponent).
 
 use std::path::{Path, PathBuf};
 
@@ -143,6 +172,7 @@ pub enum Shape {
     Cantilever { length: f64, depth: f64, load: f64 },
     Kirsch { radius: f64, side: f64, stress: f64, hole_size: f64 },
     Griffith { side: f64, half_length: f64, inclination: f64, stress: f64 },
+    Flaw { width: f64, height: f64, center: [f64; 2], length: f64, angle: f64, aperture: f64, displacement: f64 },
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -220,6 +250,19 @@ pub enum Condition {
     Traction,
 }
 
+impl Shape {
+    /// The flaw of a `flaw` problem, as the scene mesher takes it (angle
+    /// in radians, width the slot's aperture).
+    pub fn flaw(&self) -> Option<fdem::scene::Flaw> {
+        match *self {
+            Shape::Flaw { center, length, angle, aperture, .. } => {
+                Some(fdem::scene::Flaw { center, length, angle: angle.to_radians(), width: aperture })
+            }
+            _ => None,
+        }
+    }
+}
+
 /// The boundary groups of a problem and what happens on them.
 pub type GroupConditions = Vec<(&'static str, Condition)>;
 /// Single points held in x (bit 0) or y (bit 1).
@@ -238,6 +281,9 @@ impl Problem {
                 vec![("bottom", Condition::Traction), ("top", Condition::Traction)],
                 vec![([0.0, 0.0], 0b11), ([side, 0.0], 0b10)],
             ),
+            Shape::Flaw { .. } => {
+                (vec![("bottom", Condition::Held(0b10)), ("top", Condition::Held(0b10))], vec![([0.0, 0.0], 0b01)])
+            }
             Shape::Kirsch { .. } => (
                 vec![
                     ("left", Condition::Held(0b01)),
@@ -251,7 +297,7 @@ impl Problem {
     }
 
     /// The exact displacement (m) and stress (Pa) at `p` (for `griffith`, the
-    /// uncracked far field).
+    /// uncracked far field; for `flaw`, the uniform field without the flaw).
     pub fn exact(&self, p: [f64; 2]) -> ([f64; 2], [f64; 3]) {
         let m = &self.material;
         let (e, nu) = (m.youngs_modulus, m.poisson_ratio);
@@ -304,6 +350,14 @@ impl Problem {
                     PlaneDef::Strain => (e / (1.0 - nu * nu), nu / (1.0 - nu)),
                 };
                 ([-nup * stress / ep * p[0], stress / ep * p[1]], [0.0, stress, 0.0])
+            }
+            Shape::Flaw { height, displacement, .. } => {
+                let (ep, nup) = match m.plane {
+                    PlaneDef::Stress => (e, nu),
+                    PlaneDef::Strain => (e / (1.0 - nu * nu), nu / (1.0 - nu)),
+                };
+                let eyy = -displacement / height;
+                ([-nup * eyy * p[0], eyy * p[1]], [0.0, ep * eyy, 0.0])
             }
         }
     }

@@ -13,7 +13,13 @@
 //!   Kirsch plate (heavy, run by `.ci/run`);
 //! * `cantilever`: FDEM on the cantilever against P1, the fine P2 solution
 //!   (rate 2 under refinement) and Timoshenko's tip deflection (heavy, run
-//!   by `.ci/run`).
+//!   by `.ci/run`);
+//! * `single_flaw`: the paper's single-flaw specimen (its flaw an open
+//!   1 mm slot) under its platens below breaking: the problem against the
+//!   embedded scene, P1 below the scene's strength with the slot open, and
+//!   FDEM against P1 on the coarsest level, and on every level against
+//!   the fine P2 solution (heavy, run by `.ci/run`; not yet passing on the
+//!   finest level, see its docs).
 //!
 //! Each comparison records its errors and wall times (FDEM, scikit-fem,
 //! dolfinx) under `CARGO_TARGET_TMPDIR/reference/` for the report.
@@ -23,3 +29,4 @@ mod common;
 mod fdem_p1;
 mod fdem_p2;
 mod references;
+mod single_flaw;

@@ -249,3 +249,70 @@ fn griffith_crack_opening_and_stress_intensity() {
         }
     }
 }
+
+/// The single-flaw specimen: the fine P2 platen force against Griffith's
+/// energy estimate for an open slit of the same length (see
+/// `problem.rs`): the flaw lowers the force below the uncracked
+/// `E' d W t / H` by the factor `1 / (1 + 2 pi a^2 sin^2(beta) / (W H))`
+/// (3.4% here). The specimen is finite (a / W = 0.15: the width raises K,
+/// by Feddersen's `sec(pi a / W)` in K^2, 12% at the tips) and the slot is
+/// 1 mm wide, so the drop is asserted within 35% of the estimate, and
+/// every level's P1 force above the fine P2 one (P1 is stiffer), by less
+/// than the drop. The slot's closure at its centre is positive (the
+/// compression closes it) and far below the aperture.
+#[test]
+fn single_flaw_platen_force_is_griffiths_estimate() {
+    let c = case("single-flaw");
+    let Shape::Flaw { width, height, length, angle, aperture, displacement, .. } = c.problem.shape else {
+        panic!("single-flaw")
+    };
+    let m = c.problem.material;
+    let ep = m.youngs_modulus / (1.0 - m.poisson_ratio.powi(2));
+    let uncracked = -ep * displacement / height * width * m.thickness;
+    let a = 0.5 * length;
+    // Angle between the flaw and the load axis y.
+    let beta = (90.0 - angle).to_radians();
+    let drop = 1.0 - 1.0 / (1.0 + 2.0 * std::f64::consts::PI * a * a * beta.sin().powi(2) / (width * height));
+    for r in [&c.skfem, &c.dolfinx] {
+        let force = r.fine.scalars["platen_force"];
+        let got = 1.0 - force / uncracked;
+        let closure = r.fine.scalars["closure_centre"];
+        println!(
+            "{} P2: platen force {force:.5} N, uncracked {uncracked:.5} N: drop {:.3}% (Griffith's estimate {:.3}%); \
+             closure at the centre {closure:.3e} m (aperture {aperture} m)",
+            r.library,
+            100.0 * got,
+            100.0 * drop
+        );
+        assert!(
+            (got / drop - 1.0).abs() < 0.35,
+            "{}: the flaw lowers the platen force by {got:.4}, not ~{drop:.4}",
+            r.library
+        );
+        assert!(closure > 0.0 && closure < 1e-4 * aperture, "{}: closure {closure:e} m", r.library);
+        let mesh = |i| c.mesh(i).unwrap_or_else(|e| panic!("{e}"));
+        for (i, lv) in r.levels.iter().enumerate() {
+            let p1 = crate::single_flaw::p1_platen_force(&c.problem, &mesh(i), &lv.stress);
+            let excess = p1 / force - 1.0;
+            println!("  level {i}: P1 platen force {p1:.5} N, {:+.3}% from P2", 100.0 * excess);
+            assert!(excess > 0.0 && excess < got, "{} level {i}: P1 force {p1} vs P2 {force}", r.library);
+        }
+    }
+}
+
+/// P1 on the single-flaw specimen converges to the fine P2 solution far
+/// more slowly than h^2 on these levels: the slot's four re-entrant
+/// corners (270 degrees) make the displacement singular as `r^0.5445`
+/// there (so `h^1.09` at best in L2 on uniform meshes), and the mesher
+/// puts the slot's 1 mm ends in one segment on every level and grades
+/// from there, so the elements next to the slot, where the error lives,
+/// shrink much less than h. Measured: 1.725e-2, 1.442e-2, 9.762e-3 at
+/// h = 0.04, 0.02, 0.01 (fitted rate 0.41, local 0.26 then 0.56). The test
+/// asserts the fitted rate between 0.3 and 2.3 and the local rate rising.
+#[test]
+fn p1_on_the_single_flaw_specimen_converges() {
+    for (rate, local) in p1_rates("single-flaw") {
+        assert!(rate > 0.3 && rate < 2.3, "single-flaw: P1 converges at rate {rate}");
+        assert!(local.windows(2).all(|w| w[1] > w[0]), "single-flaw: local rates {local:?} do not rise");
+    }
+}
