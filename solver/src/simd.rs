@@ -23,3 +23,22 @@ pub fn avx2() -> bool {
         allowed && has
     })
 }
+
+/// Lane masks of a 256-bit register of four doubles: entry m has lane l
+/// all ones where bit l of m is set, zero elsewhere (for blends and
+/// masking by a 4-bit pattern).
+pub(crate) const LANE_MASKS: [[u64; 4]; 16] = {
+    let mut m = [[0u64; 4]; 16];
+    let mut i = 0;
+    while i < 16 {
+        let mut l = 0;
+        while l < 4 {
+            if i & (1 << l) != 0 {
+                m[i][l] = u64::MAX;
+            }
+            l += 1;
+        }
+        i += 1;
+    }
+    m
+};

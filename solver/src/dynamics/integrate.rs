@@ -193,23 +193,9 @@ mod avx2 {
 
     use super::{Consts, Partial, Rows, Sums, node};
 
-    /// Lane masks of the constrained components of a node pair: index
+    /// Lane masks of the constrained components of a node pair, by
     /// `fixed[j] & 3 | (fixed[j + 1] & 3) << 2`.
-    const MASKS: [[u64; 4]; 16] = {
-        let mut m = [[0u64; 4]; 16];
-        let mut i = 0;
-        while i < 16 {
-            let mut l = 0;
-            while l < 4 {
-                if i & (1 << l) != 0 {
-                    m[i][l] = u64::MAX;
-                }
-                l += 1;
-            }
-            i += 1;
-        }
-        m
-    };
+    use crate::simd::LANE_MASKS as MASKS;
 
     /// # Safety
     /// The processor must have AVX2, and every row of `r` and `vel` must

@@ -11,23 +11,7 @@ use std::arch::x86_64::*;
 
 use super::Break;
 use super::spring::{Fracture, Rows, Sink, one_interface, run_rows_from};
-
-/// Lane masks: entry m has lane l set where bit l of m is.
-const LANES: [[u64; 4]; 16] = {
-    let mut m = [[0u64; 4]; 16];
-    let mut i = 0;
-    while i < 16 {
-        let mut l = 0;
-        while l < 4 {
-            if i & (1 << l) != 0 {
-                m[i][l] = u64::MAX;
-            }
-            l += 1;
-        }
-        i += 1;
-    }
-    m
-};
+use crate::simd::LANE_MASKS as LANES;
 
 /// Positions of the nodes `idx` as lane vectors `(x, y)`.
 ///
