@@ -174,6 +174,16 @@ impl<'a> Rows<'a> {
 pub(super) trait Sink {
     fn add(&mut self, n: usize, f: [f64; 2]);
     fn sub(&mut self, n: usize, f: [f64; 2]);
+
+    /// Whether every node that interfaces `first..first + 4` (global
+    /// indices, `first` a multiple of 4) act on may be written straight
+    /// away, with [`Sink::add_owned`] and [`Sink::sub_owned`].
+    fn owns_block(&self, first: usize) -> bool;
+
+    /// [`Sink::add`] for a node of a block that [`Sink::owns_block`]
+    /// said is owned.
+    fn add_owned(&mut self, n: usize, f: [f64; 2]);
+    fn sub_owned(&mut self, n: usize, f: [f64; 2]);
 }
 
 /// Straight into the force array.
@@ -192,6 +202,21 @@ impl Sink for Direct<'_> {
         let x = &mut self.0[n];
         x[0] -= f[0];
         x[1] -= f[1];
+    }
+
+    #[inline(always)]
+    fn owns_block(&self, _first: usize) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn add_owned(&mut self, n: usize, f: [f64; 2]) {
+        self.add(n, f);
+    }
+
+    #[inline(always)]
+    fn sub_owned(&mut self, n: usize, f: [f64; 2]) {
+        self.sub(n, f);
     }
 }
 
@@ -317,6 +342,10 @@ pub struct SpringStage {
     deferred: Vec<Vec<Deferred>>,
     /// Per range: this step's breaks.
     breaks: Vec<Vec<Break>>,
+    /// Per block of four interfaces (`4 b..4 b + 4`): whether its range
+    /// owns every node the block acts on, so that it may write them
+    /// without looking each one up.
+    owned_block: Vec<bool>,
 }
 
 /// The force array, written by the ranges of [`SpringStage::run`] at the
@@ -339,6 +368,7 @@ impl Shared {
 struct Owned<'a> {
     force: *mut [f64; 2],
     owner: &'a [u32],
+    owned_block: &'a [bool],
     range: u32,
     deferred: &'a mut Vec<Deferred>,
 }
@@ -373,6 +403,30 @@ impl Sink for Owned<'_> {
     fn sub(&mut self, n: usize, f: [f64; 2]) {
         self.put(n, f, true);
     }
+
+    #[inline(always)]
+    fn owns_block(&self, first: usize) -> bool {
+        self.owned_block.get(first / 4).copied().unwrap_or(false)
+    }
+
+    #[inline(always)]
+    fn add_owned(&mut self, n: usize, f: [f64; 2]) {
+        assert!(n < self.owner.len(), "a node of the model");
+        // SAFETY: n is in the array (asserted), and this range owns it
+        // (the caller's block is owned): only this range writes it now.
+        let x = unsafe { &mut *self.force.add(n) };
+        x[0] += f[0];
+        x[1] += f[1];
+    }
+
+    #[inline(always)]
+    fn sub_owned(&mut self, n: usize, f: [f64; 2]) {
+        assert!(n < self.owner.len(), "a node of the model");
+        // SAFETY: as for add_owned.
+        let x = unsafe { &mut *self.force.add(n) };
+        x[0] -= f[0];
+        x[1] -= f[1];
+    }
 }
 
 impl SpringStage {
@@ -395,10 +449,18 @@ impl SpringStage {
                 }
             }
         }
+        let owned_block = (0..ifs.len() / 4)
+            .map(|blk| {
+                let r = (4 * blk / RANGE) as u32;
+                (4 * blk..4 * blk + 4)
+                    .all(|i| (0..2).all(|k| owner[ifs.a[i][k] as usize] == r && owner[ifs.b[i][k] as usize] == r))
+            })
+            .collect();
         SpringStage {
             owner,
             deferred: kept.iter().map(|&c| Vec::with_capacity(c)).collect(),
             breaks: vec![Vec::new(); ranges],
+            owned_block,
         }
     }
 
@@ -430,7 +492,7 @@ impl SpringStage {
         assert_eq!(self.owner.len(), force.len(), "the stage was made for this model");
         assert_eq!(self.deferred.len(), ifs.len().div_ceil(RANGE), "the stage was made for these interfaces");
         let shared = Shared(force.as_mut_ptr());
-        let owner = &self.owner;
+        let (owner, owned_block) = (&self.owner, &self.owned_block);
         (
             ifs.a.par_chunks(RANGE),
             ifs.b.par_chunks(RANGE),
@@ -447,7 +509,7 @@ impl SpringStage {
                 deferred.clear();
                 brk.clear();
                 let mut rows = Rows { first: r * RANGE, a, b, length, state, normal, shear };
-                let mut sink = Owned { force: shared.get(), owner, range: r as u32, deferred };
+                let mut sink = Owned { force: shared.get(), owner, owned_block, range: r as u32, deferred };
                 run_rows(&mut rows, pos, kn, ks, fracture, &mut sink, brk);
             });
         let mut direct = Direct(force);
@@ -580,5 +642,30 @@ mod tests {
                 assert!(s_breaks.iter().map(key).eq(v_breaks.iter().map(key)), "break records differ");
             }
         }
+    }
+    /// A block written without looking its nodes up acts only on nodes no
+    /// earlier range acts on (what makes the unchecked writes race-free and
+    /// in order), and most blocks are such blocks.
+    #[test]
+    fn owned_blocks_act_only_on_their_ranges_nodes() {
+        let model = explode(&structured(0.1, 0.1, 50, 50));
+        let ifs = &model.interfaces;
+        let stage = SpringStage::new(ifs, model.nodes.len());
+        // The first range acting on each node, found afresh.
+        let mut first = vec![usize::MAX; model.nodes.len()];
+        for i in 0..ifs.len() {
+            for n in ifs.a[i].iter().chain(&ifs.b[i]) {
+                first[*n as usize] = first[*n as usize].min(i / RANGE);
+            }
+        }
+        let mut owned = 0;
+        for (blk, &flag) in stage.owned_block.iter().enumerate() {
+            let nodes = || (4 * blk..4 * blk + 4).flat_map(|i| ifs.a[i].into_iter().chain(ifs.b[i]));
+            let all_own = nodes().all(|n| first[n as usize] == 4 * blk / RANGE);
+            assert_eq!(flag, all_own, "block {blk}");
+            owned += flag as usize;
+        }
+        let share = owned as f64 / stage.owned_block.len() as f64;
+        assert!(share > 0.8, "owned blocks: {share}");
     }
 }

@@ -164,12 +164,19 @@ pub(super) unsafe fn run<S: Sink>(
                 _mm256_storeu_pd(f[k][1].as_mut_ptr(), fy);
             }
         }
+        let owned = sink.owns_block(rows.first + i);
         for l in 0..4 {
             for k in 0..2 {
                 if live[k] & (1 << l) != 0 {
                     let end = [f[k][0][l], f[k][1][l]];
-                    sink.add(a[l][k] as usize, end);
-                    sink.sub(b[l][k] as usize, end);
+                    let (na, nb) = (a[l][k] as usize, b[l][k] as usize);
+                    if owned {
+                        sink.add_owned(na, end);
+                        sink.sub_owned(nb, end);
+                    } else {
+                        sink.add(na, end);
+                        sink.sub(nb, end);
+                    }
                 }
             }
         }
