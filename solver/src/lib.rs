@@ -46,6 +46,9 @@ pub mod scene;
 pub mod simd;
 pub mod timing;
 
+#[cfg(test)]
+mod testing;
+
 pub use error::{CheckpointError, MeshError, SceneError, SolverError};
 pub use pipeline::Simulation;
 pub use scene::Scene;

@@ -232,13 +232,7 @@ mod tests {
     fn grid_matches_all_pairs() {
         let mesh = structured(1.0, 0.6, 20, 12);
         let mut pos = Vec::new();
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rnd = crate::testing::uniform(0x9e37_79b9_7f4a_7c15u64);
         for t in &mesh.triangles {
             // Each element shifted and turned a little, as fragments would be.
             let (dx, dy, a) = (0.02 * rnd(), 0.02 * rnd(), 0.2 * rnd());

@@ -378,13 +378,7 @@ mod tests {
     /// degenerate edges.
     #[test]
     fn shortcuts_find_the_same_contacts() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rnd = crate::testing::uniform(0x2545_f491_4f6c_dd1du64);
         let (mut found, mut close_calls) = (0usize, 0usize);
         for case in 0..1_000_000u32 {
             // Element 0 near the origin, element 1 overlapping it.

@@ -366,13 +366,7 @@ mod tests {
             if !std::arch::is_x86_feature_detected!("avx2") {
                 return;
             }
-            let mut state = 0x9e37_79b9_7f4a_7c15u64;
-            let mut rnd = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            };
+            let mut rnd = crate::testing::uniform(0x9e37_79b9_7f4a_7c15u64);
             for n in [1usize, 2, 7, 2048, 2047] {
                 let frame = DampingFrame { x0: 1e-4, xx: -2e-3, y0: -3e-4, yy: 5e-3 };
                 let pos0: Vec<[f64; 2]> = (0..n).map(|_| [rnd(), rnd()]).collect();

@@ -224,13 +224,7 @@ mod tests {
             if !std::arch::is_x86_feature_detected!("avx2") {
                 return;
             }
-            let mut state = 0x2545_f491_4f6c_dd1du64;
-            let mut rnd = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            };
+            let mut rnd = crate::testing::uniform(0x2545_f491_4f6c_dd1du64);
             for n in [1usize, 4, 5, 11, 256] {
                 let (mut pos, mut grad, mut area) = (Vec::new(), Vec::new(), Vec::new());
                 for e in 0..n {

@@ -256,13 +256,14 @@ fn run_rows<S: Sink>(
         unsafe { super::spring_avx2::run(rows, pos, kn, ks, fracture, sink, breaks) };
         return;
     }
-    run_rows_from(0, rows, pos, kn, ks, fracture, sink, breaks);
+    let all = 0..rows.len();
+    run_rows_range(all, rows, pos, kn, ks, fracture, sink, breaks);
 }
 
-/// Rows `from..` of `rows`, one interface at a time (the reference loop).
+/// Rows `range` of `rows`, one interface at a time (the reference loop).
 #[allow(clippy::too_many_arguments)]
-pub(super) fn run_rows_from<S: Sink>(
-    from: usize,
+pub(super) fn run_rows_range<S: Sink>(
+    range: std::ops::Range<usize>,
     rows: &mut Rows,
     pos: &[[f64; 2]],
     kn: f64,
@@ -271,7 +272,7 @@ pub(super) fn run_rows_from<S: Sink>(
     sink: &mut S,
     breaks: &mut Vec<Break>,
 ) {
-    for j in from..rows.len() {
+    for j in range {
         one_interface(j, rows, pos, kn, ks, fracture, sink, breaks);
     }
 }
@@ -553,13 +554,7 @@ mod tests {
     #[test]
     fn parallel_stage_matches_the_serial_loop() {
         let model = explode(&structured(0.1, 0.1, 50, 50));
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rnd = crate::testing::uniform(0x2545_f491_4f6c_dd1du64);
         let pos: Vec<[f64; 2]> = model.nodes.pos0.iter().map(|p| [p[0] + 5e-8 * rnd(), p[1] + 5e-8 * rnd()]).collect();
         let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1 };
         let (mut s_ifs, mut p_ifs) = (model.interfaces.clone(), model.interfaces.clone());
@@ -597,13 +592,7 @@ mod tests {
                 return;
             }
             let model = explode(&structured(0.1, 0.1, 21, 17));
-            let mut state = 0x9e37_79b9_7f4a_7c15u64;
-            let mut rnd = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            };
+            let mut rnd = crate::testing::uniform(0x9e37_79b9_7f4a_7c15u64);
             let pos: Vec<[f64; 2]> =
                 model.nodes.pos0.iter().map(|p| [p[0] + 8e-11 * rnd(), p[1] + 8e-11 * rnd()]).collect();
             let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1 };
@@ -625,7 +614,8 @@ mod tests {
                 let (mut s_force, mut v_force) = (vec![[0.5, -0.25]; n], vec![[0.5, -0.25]; n]);
                 let (mut s_breaks, mut v_breaks) = (Vec::new(), Vec::new());
                 let mut sink = Direct(&mut s_force);
-                run_rows_from(0, &mut Rows::all(&mut s_ifs), &pos, 1e11, 1e11, fracture, &mut sink, &mut s_breaks);
+                let mut rows = Rows::all(&mut s_ifs);
+                run_rows_range(0..rows.len(), &mut rows, &pos, 1e11, 1e11, fracture, &mut sink, &mut s_breaks);
                 let (mut rows, mut sink) = (Rows::all(&mut v_ifs), Direct(&mut v_force));
                 // SAFETY: AVX2 is present (checked above).
                 unsafe {

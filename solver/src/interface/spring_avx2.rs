@@ -10,7 +10,7 @@
 use std::arch::x86_64::*;
 
 use super::Break;
-use super::spring::{Fracture, Rows, Sink, one_interface, run_rows_from};
+use super::spring::{Fracture, Rows, Sink, run_rows_range};
 use crate::simd::LANE_MASKS as LANES;
 
 /// Positions of the nodes `idx` as lane vectors `(x, y)`.
@@ -99,7 +99,7 @@ pub(super) unsafe fn run<S: Sink>(
         }
         let in_bounds = a.iter().chain(b).all(|e| (e[0] as usize) < nodes && (e[1] as usize) < nodes);
         if !in_bounds {
-            run_block(i, rows, pos, kn, ks, fracture, sink, breaks);
+            run_rows_range(i..i + 4, rows, pos, kn, ks, fracture, sink, breaks);
             i += 4;
             continue;
         }
@@ -140,7 +140,7 @@ pub(super) unsafe fn run<S: Sink>(
                 breaks_here = _mm256_or_pd(breaks_here, _mm256_and_pd(out, mask[k]));
             }
             if _mm256_movemask_pd(breaks_here) != 0 {
-                run_block(i, rows, pos, kn, ks, fracture, sink, breaks);
+                run_rows_range(i..i + 4, rows, pos, kn, ks, fracture, sink, breaks);
                 i += 4;
                 continue;
             }
@@ -182,22 +182,5 @@ pub(super) unsafe fn run<S: Sink>(
         }
         i += 4;
     }
-    run_rows_from(i, rows, pos, kn, ks, fracture, sink, breaks);
-}
-
-/// Rows `i..i + 4` through the scalar loop.
-#[allow(clippy::too_many_arguments)]
-fn run_block<S: Sink>(
-    i: usize,
-    rows: &mut Rows,
-    pos: &[[f64; 2]],
-    kn: f64,
-    ks: f64,
-    fracture: Option<&Fracture>,
-    sink: &mut S,
-    breaks: &mut Vec<Break>,
-) {
-    for j in i..i + 4 {
-        one_interface(j, rows, pos, kn, ks, fracture, sink, breaks);
-    }
+    run_rows_range(i..n, rows, pos, kn, ks, fracture, sink, breaks);
 }
