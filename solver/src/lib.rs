@@ -40,6 +40,7 @@ pub mod interface;
 pub mod mesh;
 pub mod model;
 pub mod output;
+mod ownership;
 pub mod pipeline;
 pub mod run;
 pub mod scene;

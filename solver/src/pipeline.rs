@@ -21,7 +21,7 @@ use rayon::prelude::*;
 
 use crate::contact::broad_phase::Neighbours;
 use crate::contact::semi_spring::{self, ContactParams};
-use crate::contact::{Contacts, edge_of};
+use crate::contact::{ContactStage, Contacts, edge_of};
 use crate::dynamics::damping::DampingFrame;
 use crate::dynamics::integrate::{Partial, integrate};
 use crate::dynamics::timestep::{nodal_limits, stable_step};
@@ -180,6 +180,8 @@ pub struct Simulation {
     pub stage_times: StageTimes,
     /// The parallel spring stage's buffers and node-to-interface rows.
     pub(crate) springs: SpringStage,
+    /// The parallel contact stage's ownership and buffers.
+    pub(crate) contact_stage: ContactStage,
     /// Per chunk of nodes: kinetic energy and whether a node diverged.
     pub(crate) partials: Vec<Partial>,
 }
@@ -373,6 +375,7 @@ impl Simulation {
             initial_energy: 0.0,
             stage_times: StageTimes::default(),
             springs: spring_stage,
+            contact_stage: ContactStage::default(),
             partials: vec![Partial::default(); nodes.div_ceil(crate::dynamics::integrate::CHUNK)],
         }
     }
@@ -549,17 +552,7 @@ impl Simulation {
             self.stage_times.contact_detection += lap.lap();
             let cp =
                 ContactParams { kn: p.kn, ks: p.ks, friction: p.friction, flaw_friction: p.flaw_friction, dt: p.dt };
-            self.friction_work += semi_spring::detect_and_apply(
-                &m.nodes.pos,
-                &m.nodes.vel,
-                &c.active,
-                &c.pairs,
-                &mut c.pair_shear,
-                &cp,
-                &c.flaw_edge,
-                &mut m.nodes.force,
-                &mut c.list,
-            );
+            self.friction_work += self.contact_stage.run(c, &m.nodes.pos, &m.nodes.vel, &cp, &mut m.nodes.force);
         }
         if first_new < self.breaks.len()
             && let Some(g) = self.platen

@@ -20,9 +20,11 @@
 //! forces.
 
 pub mod broad_phase;
+pub mod parallel;
 pub mod semi_spring;
 
 pub use broad_phase::Method;
+pub use parallel::ContactStage;
 pub use semi_spring::Contact;
 
 /// The contact state of a simulation, with its scratch buffers (kept from

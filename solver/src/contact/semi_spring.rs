@@ -114,66 +114,108 @@ fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[0] + a[1] * b[1]
 }
 
-/// Semi-springs of `src` penetrating `tgt`, appended to `out`.
+/// An edge's length, unit tangent and outward normal (outward from its
+/// element: the tangent turned clockwise), from its direction `d`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Frame {
+    l: f64,
+    t: [f64; 2],
+    n: [f64; 2],
+}
+
+impl Frame {
+    #[inline(always)]
+    fn of(d: [f64; 2], l: f64) -> Frame {
+        let t = [d[0] / l, d[1] / l];
+        Frame { l, t, n: [t[1], -t[0]] }
+    }
+}
+
+/// The semi-springs of both edges of a candidate pair in contact: those of
+/// `e1` on target `e2`, then those of `e2` on `e1`, appended to `out`.
+/// Returns how many of them are `e1`'s and the two edges' frames
+/// (`[e1, e2]`), for the forces.
 ///
-/// Two shortcuts that change no decision and no value: whether the faces
-/// face each other is first read off the sign of `d_s . d` (the facing
-/// test `n_s . n < 0` is that sign, scaled by `1 / (L_s L)` with a few
-/// roundings), and decided that way wherever the sign is beyond any
-/// rounding, so most pairs that do not face each other cost no square
-/// root; and the normals of the target's other two edges are computed only
-/// when a semi-spring is behind the target edge and within its span.
-#[inline]
-fn test_pair(pos: &[[f64; 2]], src: u32, tgt: u32, out: &mut Vec<Contact>) {
-    let (a, b) = edge_nodes(tgt);
-    let (xa, xb) = (pos[a as usize], pos[b as usize]);
-    let d = sub(xb, xa);
-    let (i, j) = edge_nodes(src);
-    let (xi, xj) = (pos[i as usize], pos[j as usize]);
-    let ds = sub(xj, xi);
-    // n_s . n = (d_s . d) / (L_s L) up to a relative error of a few units
-    // in the last place in each of its two terms; with |d_s . d| above
-    // 1e-12 of the terms' magnitudes no rounding can change its sign.
-    let (p0, p1) = (ds[0] * d[0], ds[1] * d[1]);
+/// Whether the faces face each other, `n_1 . n_2 < 0`, is the same test
+/// both ways round (its products commute), so it is made once; it is
+/// first read off the sign of `d_1 . d_2` (the facing test is that sign,
+/// scaled by `1 / (L_1 L_2)` with a few roundings), and decided that way
+/// wherever the sign is beyond any rounding, so most pairs that do not face
+/// each other cost no square root. The normals of a target's other two
+/// edges are computed only when a semi-spring is behind the target edge
+/// and within its span. Each value is computed by the same operations as
+/// in testing each direction on its own (`test_pair_reference` in the
+/// tests), so the contacts are the same bits.
+#[inline(always)]
+fn test_both(pos: &[[f64; 2]], e1: u32, e2: u32, out: &mut Vec<Contact>) -> Option<(usize, [Frame; 2])> {
+    let (a1, b1) = edge_nodes(e1);
+    let (a2, b2) = edge_nodes(e2);
+    let (x1, x2) = (pos[a1 as usize], pos[a2 as usize]);
+    let d1 = sub(pos[b1 as usize], x1);
+    let d2 = sub(pos[b2 as usize], x2);
+    // n_1 . n_2 = (d_1 . d_2) / (L_1 L_2) up to a relative error of a few
+    // units in the last place in each of its two terms; with |d_1 . d_2|
+    // above 1e-12 of the terms' magnitudes no rounding can change its sign.
+    let (p0, p1) = (d1[0] * d2[0], d1[1] * d2[1]);
     let q = p0 + p1;
     let margin = 1e-12 * (p0.abs() + p1.abs());
     if q > margin {
-        // Facing away, or the same way (n_s . n >= 0): no contact.
-        return;
+        // Facing away, or the same way (n_1 . n_2 >= 0): no contact.
+        return None;
     }
-    let l = dot(d, d).sqrt();
-    let ls = dot(ds, ds).sqrt();
-    if !(l > 0.0 && ls > 0.0) {
-        return;
+    let l2 = dot(d2, d2).sqrt();
+    let l1 = dot(d1, d1).sqrt();
+    if !(l2 > 0.0 && l1 > 0.0) {
+        return None;
     }
-    let t = [d[0] / l, d[1] / l];
-    let n = [t[1], -t[0]];
-    if q >= -margin {
-        // Too close to call by the shortcut: the exact test.
-        let ns = [ds[1] / ls, -ds[0] / ls];
-        if dot(ns, n) >= 0.0 {
-            return;
-        }
+    let (f1, f2) = (Frame::of(d1, l1), Frame::of(d2, l2));
+    if q >= -margin && dot(f1.n, f2.n) >= 0.0 {
+        // Too close to call by the shortcut, and the exact test says no.
+        return None;
     }
-    // The target's third node and its other two edges' outward normals.
-    let c = 3 * (tgt / 3) + (tgt % 3 + 2) % 3;
-    let xc = pos[c as usize];
+    let start = out.len();
+    semi_springs_into(pos, e1, x1, d1, e2, x2, pos[b2 as usize], &f2, out);
+    let first = out.len() - start;
+    semi_springs_into(pos, e2, x2, d2, e1, x1, pos[b1 as usize], &f1, out);
+    Some((first, [f1, f2]))
+}
+
+/// The semi-springs of edge `src` (first node at `xi`, direction `ds`) that
+/// have entered target edge `tgt` (nodes at `xa`, `xb`, frame `f`),
+/// appended to `out`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn semi_springs_into(
+    pos: &[[f64; 2]],
+    src: u32,
+    xi: [f64; 2],
+    ds: [f64; 2],
+    tgt: u32,
+    xa: [f64; 2],
+    xb: [f64; 2],
+    f: &Frame,
+    out: &mut Vec<Contact>,
+) {
     let out_normal = |p0: [f64; 2], p1: [f64; 2]| {
         let e = sub(p1, p0);
         let le = dot(e, e).sqrt();
         [e[1] / le, -e[0] / le]
     };
-    let mut others: Option<([f64; 2], [f64; 2])> = None;
+    let mut others: Option<([f64; 2], [f64; 2], [f64; 2])> = None;
     for end in 0..2u32 {
         let x = if end == 0 { INDENT } else { 1.0 - INDENT };
         let p = [xi[0] + x * ds[0], xi[1] + x * ds[1]];
         let r = sub(p, xa);
-        let g = dot(r, n);
-        let s = dot(r, t) / l;
+        let g = dot(r, f.n);
+        let s = dot(r, f.t) / f.l;
         if !(g < 0.0 && (0.0..=1.0).contains(&s)) {
             continue;
         }
-        let (n_bc, n_ca) = *others.get_or_insert_with(|| (out_normal(xb, xc), out_normal(xc, xa)));
+        // The target's third node and its other two edges' outward normals.
+        let (xc, n_bc, n_ca) = *others.get_or_insert_with(|| {
+            let xc = pos[(3 * (tgt / 3) + (tgt % 3 + 2) % 3) as usize];
+            (xc, out_normal(xb, xc), out_normal(xc, xa))
+        });
         // Signed distances to the other edges (negative inside).
         let g_bc = dot(sub(p, xb), n_bc);
         let g_ca = dot(sub(p, xc), n_ca);
@@ -192,34 +234,45 @@ pub fn detect(pos: &[[f64; 2]], active: &[u32], pairs: &[[u32; 2]], out: &mut Ve
         if e1 / 3 == e2 / 3 {
             continue;
         }
-        test_pair(pos, e1, e2, out);
-        test_pair(pos, e2, e1, out);
+        test_both(pos, e1, e2, out);
     }
     out.sort_unstable_by_key(|c| c.key());
 }
 
-/// The force of one contact `c` (gap and foot point from [`detect`]) for
-/// the elastic shear `before` it carried last step, added to `force`;
-/// fills `c.normal` and `c.shear` and returns the energy dissipated by
-/// sliding this step, J.
+/// Where contact forces go: node `n` takes `f`.
+pub(crate) trait ForceSink {
+    fn add(&mut self, n: usize, f: [f64; 2]);
+}
+
+/// Straight into the force array.
+impl ForceSink for [[f64; 2]] {
+    #[inline(always)]
+    fn add(&mut self, n: usize, f: [f64; 2]) {
+        let x = &mut self[n];
+        x[0] += f[0];
+        x[1] += f[1];
+    }
+}
+
+/// The force of one contact `c` (gap and foot point from [`detect`], `f`
+/// its target edge's frame) for the elastic shear `before` it carried last
+/// step, added through `sink`; fills `c.normal` and `c.shear` and returns
+/// the energy dissipated by sliding this step, J.
 #[inline]
-fn contact_force(
-    pos: &[[f64; 2]],
+#[allow(clippy::too_many_arguments)]
+fn contact_force<S: ForceSink + ?Sized>(
     vel: &[[f64; 2]],
     c: &mut Contact,
     before: f64,
     p: &ContactParams,
     flaw_edge: &[bool],
-    force: &mut [[f64; 2]],
+    f: &Frame,
+    sink: &mut S,
 ) -> f64 {
     let (a, b) = edge_nodes(c.target);
     let (i, j) = edge_nodes(c.spring / 2);
     let x = if c.spring.is_multiple_of(2) { INDENT } else { 1.0 - INDENT };
-    let (xa, xb) = (pos[a as usize], pos[b as usize]);
-    let d = sub(xb, xa);
-    let l = dot(d, d).sqrt();
-    let t = [d[0] / l, d[1] / l];
-    let n = [t[1], -t[0]];
+    let (l, t, n) = (f.l, f.t, f.n);
     let fnor = p.kn * (-c.gap);
     let (vi, vj, va, vb) = (vel[i as usize], vel[j as usize], vel[a as usize], vel[b as usize]);
     let vp = [(1.0 - x) * vi[0] + x * vj[0], (1.0 - x) * vi[1] + x * vj[1]];
@@ -249,8 +302,7 @@ fn contact_force(
     // sum to one and are not clamped, which would bring the couple back.
     let s_act = if fnor > 0.0 { c.s - c.gap * fs / (fnor * l) } else { c.s };
     for (node, share) in [(i, 1.0 - x), (j, x), (a, -(1.0 - s_act)), (b, -s_act)] {
-        force[node as usize][0] += share * f[0];
-        force[node as usize][1] += share * f[1];
+        sink.add(node as usize, [share * f[0], share * f[1]]);
     }
     dissipated
 }
@@ -273,7 +325,10 @@ pub fn apply(
             Ok(k) => prev[k].shear,
             Err(_) => 0.0,
         };
-        dissipated += contact_force(pos, vel, c, before, p, flaw_edge, force);
+        let (a, b) = edge_nodes(c.target);
+        let d = sub(pos[b as usize], pos[a as usize]);
+        let f = Frame::of(d, dot(d, d).sqrt());
+        dissipated += contact_force(vel, c, before, p, flaw_edge, &f, force);
     }
     dissipated
 }
@@ -298,23 +353,45 @@ pub fn detect_and_apply(
 ) -> f64 {
     list.clear();
     let mut dissipated = 0.0;
+    pair_forces(pos, vel, active, pairs, shear, p, flaw_edge, force, list, |d| dissipated += d);
+    dissipated
+}
+
+/// The body of [`detect_and_apply`] for a run of consecutive pairs (with
+/// their carried shear): contacts appended to `list`, forces through
+/// `sink`, and the energy each contact dissipates handed to `dissipated`,
+/// in order.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pair_forces<S: ForceSink + ?Sized>(
+    pos: &[[f64; 2]],
+    vel: &[[f64; 2]],
+    active: &[u32],
+    pairs: &[[u32; 2]],
+    shear: &mut [[f64; 4]],
+    p: &ContactParams,
+    flaw_edge: &[bool],
+    sink: &mut S,
+    list: &mut Vec<Contact>,
+    mut dissipated: impl FnMut(f64),
+) {
     for (k, &[i, j]) in pairs.iter().enumerate() {
         let (e1, e2) = (active[i as usize], active[j as usize]);
         let mut carried = [0.0; 4];
-        if e1 / 3 != e2 / 3 {
-            for (half, (src, tgt)) in [(e1, e2), (e2, e1)].into_iter().enumerate() {
-                let start = list.len();
-                test_pair(pos, src, tgt, list);
-                for c in &mut list[start..] {
-                    let slot = 2 * half + (c.spring % 2) as usize;
-                    dissipated += contact_force(pos, vel, c, shear[k][slot], p, flaw_edge, force);
-                    carried[slot] = c.shear;
-                }
+        let start = list.len();
+        if e1 / 3 != e2 / 3
+            && let Some((first, frames)) = test_both(pos, e1, e2, list)
+        {
+            for (m, c) in list[start..].iter_mut().enumerate() {
+                // e1's semi-springs on e2 first, then e2's on e1.
+                let half = usize::from(m >= first);
+                let slot = 2 * half + (c.spring % 2) as usize;
+                dissipated(contact_force(vel, c, shear[k][slot], p, flaw_edge, &frames[1 - half], sink));
+                carried[slot] = c.shear;
             }
         }
         shear[k] = carried;
     }
-    dissipated
 }
 
 #[cfg(test)]
@@ -371,7 +448,7 @@ mod tests {
         }
     }
 
-    /// The shortcuts of [`test_pair`] change nothing: the same contacts,
+    /// The shortcuts of [`test_both`] change nothing: the same contacts,
     /// bit for bit, over a million random pairs of triangles, a share of
     /// them with faces at right angles to within a few units in the last
     /// place (where the sign shortcut must give way to the exact test), and
@@ -397,9 +474,16 @@ mod tests {
                 _ => {}
             }
             let (mut a, mut b) = (Vec::new(), Vec::new());
-            for (src, tgt) in [(3, 0), (0, 3), (4, 1), (5, 2), (3, 2)] {
-                test_pair(&pos, src, tgt, &mut a);
-                test_pair_reference(&pos, src, tgt, &mut b);
+            for (e1, e2) in [(3, 0), (0, 3), (4, 1), (5, 2), (3, 2)] {
+                let start = a.len();
+                let first = test_both(&pos, e1, e2, &mut a).map(|f| f.0);
+                assert!(
+                    first.is_some() || a.len() == start,
+                    "case {case}: contacts of pair ({e1}, {e2}) without frames"
+                );
+                test_pair_reference(&pos, e1, e2, &mut b);
+                assert_eq!(first.unwrap_or(0), b.len() - start, "case {case}: pair ({e1}, {e2}): first half");
+                test_pair_reference(&pos, e2, e1, &mut b);
             }
             let key = |c: &Contact| (c.spring, c.target, c.gap.to_bits(), c.s.to_bits());
             assert!(a.iter().map(key).eq(b.iter().map(key)), "case {case}: {a:?} against {b:?}");

@@ -33,6 +33,7 @@
 use super::Break;
 use super::mohr_coulomb::{Envelope, Outcome, check};
 use crate::model::{Interfaces, SpringState};
+use crate::ownership::{NONE, SharedForce};
 
 /// Strengths for breaking: tensile strength and cohesion in Pa, friction
 /// coefficient, thickness in m.
@@ -335,7 +336,7 @@ struct Deferred {
 /// range's boundary with earlier ones.
 #[derive(Debug, Clone, Default)]
 pub struct SpringStage {
-    /// Per node: the first range whose interfaces act on it (`u32::MAX`:
+    /// Per node: the first range whose interfaces act on it ([`NONE`]:
     /// none).
     owner: Vec<u32>,
     /// Per range: this step's end forces on nodes of earlier ranges, in
@@ -347,22 +348,6 @@ pub struct SpringStage {
     /// owns every node the block acts on, so that it may write them
     /// without looking each one up.
     owned_block: Vec<bool>,
-}
-
-/// The force array, written by the ranges of [`SpringStage::run`] at the
-/// nodes each owns.
-#[derive(Clone, Copy)]
-struct Shared(*mut [f64; 2]);
-
-// SAFETY: the ranges write disjoint nodes (each only those it owns), and
-// nothing reads the array during the parallel pass.
-unsafe impl Send for Shared {}
-unsafe impl Sync for Shared {}
-
-impl Shared {
-    fn get(self) -> *mut [f64; 2] {
-        self.0
-    }
 }
 
 /// A range's sink: straight into its own nodes, kept for the others.
@@ -434,14 +419,14 @@ impl SpringStage {
     /// For the interfaces of a model with `nodes` exploded nodes.
     pub fn new(ifs: &Interfaces, nodes: usize) -> SpringStage {
         let ranges = ifs.len().div_ceil(RANGE);
-        let mut owner = vec![u32::MAX; nodes];
+        let mut owner = vec![NONE; nodes];
         let mut kept = vec![0usize; ranges];
         for i in 0..ifs.len() {
             let r = (i / RANGE) as u32;
             for k in 0..2 {
                 for n in [ifs.a[i][k], ifs.b[i][k]] {
                     let o = &mut owner[n as usize];
-                    if *o == u32::MAX {
+                    if *o == NONE {
                         *o = r;
                     }
                     if *o != r {
@@ -492,7 +477,7 @@ impl SpringStage {
         }
         assert_eq!(self.owner.len(), force.len(), "the stage was made for this model");
         assert_eq!(self.deferred.len(), ifs.len().div_ceil(RANGE), "the stage was made for these interfaces");
-        let shared = Shared(force.as_mut_ptr());
+        let shared = SharedForce::new(force);
         let (owner, owned_block) = (&self.owner, &self.owned_block);
         (
             ifs.a.par_chunks(RANGE),
