@@ -42,3 +42,19 @@ pub(crate) const LANE_MASKS: [[u64; 4]; 16] = {
     }
     m
 };
+
+/// Positions of the nodes `idx` as lane vectors `(x, y)`.
+///
+/// # Safety
+/// Every index must be below `pos.len()` (as [f64; 2] rows at `pp`).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn gather(pp: *const f64, idx: [u32; 4]) -> (std::arch::x86_64::__m256d, std::arch::x86_64::__m256d) {
+    use std::arch::x86_64::*;
+    // SAFETY: the caller's bounds.
+    let p: [__m128d; 4] = std::array::from_fn(|l| unsafe { _mm_loadu_pd(pp.add(2 * idx[l] as usize)) });
+    let v02 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p[0]), p[2]);
+    let v13 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p[1]), p[3]);
+    (_mm256_unpacklo_pd(v02, v13), _mm256_unpackhi_pd(v02, v13))
+}

@@ -22,6 +22,8 @@
 pub mod broad_phase;
 pub mod parallel;
 pub mod semi_spring;
+#[cfg(target_arch = "x86_64")]
+mod semi_spring_avx2;
 
 pub use broad_phase::Method;
 pub use parallel::ContactStage;

@@ -105,7 +105,7 @@ pub struct ContactParams {
 }
 
 #[inline]
-fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+pub(super) fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
 }
 
@@ -117,15 +117,15 @@ fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// An edge's length, unit tangent and outward normal (outward from its
 /// element: the tangent turned clockwise), from its direction `d`.
 #[derive(Debug, Clone, Copy, Default)]
-struct Frame {
-    l: f64,
-    t: [f64; 2],
-    n: [f64; 2],
+pub(super) struct Frame {
+    pub l: f64,
+    pub t: [f64; 2],
+    pub n: [f64; 2],
 }
 
 impl Frame {
     #[inline(always)]
-    fn of(d: [f64; 2], l: f64) -> Frame {
+    pub(super) fn of(d: [f64; 2], l: f64) -> Frame {
         let t = [d[0] / l, d[1] / l];
         Frame { l, t, n: [t[1], -t[0]] }
     }
@@ -196,32 +196,61 @@ fn semi_springs_into(
     f: &Frame,
     out: &mut Vec<Contact>,
 ) {
+    let mut others = None;
+    for end in 0..2u32 {
+        let p = semi_spring_point(xi, ds, end);
+        let r = sub(p, xa);
+        let g = dot(r, f.n);
+        let s = dot(r, f.t) / f.l;
+        if g < 0.0 && (0.0..=1.0).contains(&s) {
+            enters(pos, 2 * src + end, p, tgt, xa, xb, g, s, &mut others, out);
+        }
+    }
+}
+
+/// Semi-spring `end` of an edge from `xi` along `ds`.
+#[inline(always)]
+pub(super) fn semi_spring_point(xi: [f64; 2], ds: [f64; 2], end: u32) -> [f64; 2] {
+    let x = if end == 0 { INDENT } else { 1.0 - INDENT };
+    [xi[0] + x * ds[0], xi[1] + x * ds[1]]
+}
+
+/// The target's third node and its other two edges' outward normals.
+pub(super) type Others = Option<([f64; 2], [f64; 2], [f64; 2])>;
+
+/// Semi-spring `spring` at `p`, behind target edge `tgt` (nodes at `xa`,
+/// `xb`) by `-g` and within its span at `s`: a contact, appended to `out`,
+/// if it is inside the target element and came in through that edge
+/// (nearer to it than to the other two). `others` holds the target's other
+/// edges once computed, for the edge's other semi-spring.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn enters(
+    pos: &[[f64; 2]],
+    spring: u32,
+    p: [f64; 2],
+    tgt: u32,
+    xa: [f64; 2],
+    xb: [f64; 2],
+    g: f64,
+    s: f64,
+    others: &mut Others,
+    out: &mut Vec<Contact>,
+) {
     let out_normal = |p0: [f64; 2], p1: [f64; 2]| {
         let e = sub(p1, p0);
         let le = dot(e, e).sqrt();
         [e[1] / le, -e[0] / le]
     };
-    let mut others: Option<([f64; 2], [f64; 2], [f64; 2])> = None;
-    for end in 0..2u32 {
-        let x = if end == 0 { INDENT } else { 1.0 - INDENT };
-        let p = [xi[0] + x * ds[0], xi[1] + x * ds[1]];
-        let r = sub(p, xa);
-        let g = dot(r, f.n);
-        let s = dot(r, f.t) / f.l;
-        if !(g < 0.0 && (0.0..=1.0).contains(&s)) {
-            continue;
-        }
-        // The target's third node and its other two edges' outward normals.
-        let (xc, n_bc, n_ca) = *others.get_or_insert_with(|| {
-            let xc = pos[(3 * (tgt / 3) + (tgt % 3 + 2) % 3) as usize];
-            (xc, out_normal(xb, xc), out_normal(xc, xa))
-        });
-        // Signed distances to the other edges (negative inside).
-        let g_bc = dot(sub(p, xb), n_bc);
-        let g_ca = dot(sub(p, xc), n_ca);
-        if g_bc < 0.0 && g_ca < 0.0 && -g <= -g_bc && -g <= -g_ca {
-            out.push(Contact { spring: 2 * src + end, target: tgt, gap: g, s, weight: 0.5, normal: 0.0, shear: 0.0 });
-        }
+    let (xc, n_bc, n_ca) = *others.get_or_insert_with(|| {
+        let xc = pos[(3 * (tgt / 3) + (tgt % 3 + 2) % 3) as usize];
+        (xc, out_normal(xb, xc), out_normal(xc, xa))
+    });
+    // Signed distances to the other edges (negative inside).
+    let g_bc = dot(sub(p, xb), n_bc);
+    let g_ca = dot(sub(p, xc), n_ca);
+    if g_bc < 0.0 && g_ca < 0.0 && -g <= -g_bc && -g <= -g_ca {
+        out.push(Contact { spring, target: tgt, gap: g, s, weight: 0.5, normal: 0.0, shear: 0.0 });
     }
 }
 
@@ -360,7 +389,8 @@ pub fn detect_and_apply(
 /// The body of [`detect_and_apply`] for a run of consecutive pairs (with
 /// their carried shear): contacts appended to `list`, forces through
 /// `sink`, and the energy each contact dissipates handed to `dissipated`,
-/// in order.
+/// in order. Four pairs at a time with AVX2 where the processor has it
+/// (the same bits).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn pair_forces<S: ForceSink + ?Sized>(
@@ -375,23 +405,81 @@ pub(crate) fn pair_forces<S: ForceSink + ?Sized>(
     list: &mut Vec<Contact>,
     mut dissipated: impl FnMut(f64),
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::avx2() {
+        // SAFETY: the processor has AVX2.
+        unsafe {
+            super::semi_spring_avx2::pair_forces(
+                pos,
+                vel,
+                active,
+                pairs,
+                shear,
+                p,
+                flaw_edge,
+                sink,
+                list,
+                &mut dissipated,
+            )
+        };
+        return;
+    }
+    pair_forces_scalar(pos, vel, active, pairs, shear, p, flaw_edge, sink, list, &mut dissipated);
+}
+
+/// [`pair_forces`] one pair at a time (the reference loop).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn pair_forces_scalar<S: ForceSink + ?Sized>(
+    pos: &[[f64; 2]],
+    vel: &[[f64; 2]],
+    active: &[u32],
+    pairs: &[[u32; 2]],
+    shear: &mut [[f64; 4]],
+    p: &ContactParams,
+    flaw_edge: &[bool],
+    sink: &mut S,
+    list: &mut Vec<Contact>,
+    dissipated: &mut impl FnMut(f64),
+) {
     for (k, &[i, j]) in pairs.iter().enumerate() {
         let (e1, e2) = (active[i as usize], active[j as usize]);
-        let mut carried = [0.0; 4];
         let start = list.len();
-        if e1 / 3 != e2 / 3
-            && let Some((first, frames)) = test_both(pos, e1, e2, list)
-        {
-            for (m, c) in list[start..].iter_mut().enumerate() {
-                // e1's semi-springs on e2 first, then e2's on e1.
-                let half = usize::from(m >= first);
-                let slot = 2 * half + (c.spring % 2) as usize;
-                dissipated(contact_force(vel, c, shear[k][slot], p, flaw_edge, &frames[1 - half], sink));
-                carried[slot] = c.shear;
+        let frames = if e1 / 3 != e2 / 3 { test_both(pos, e1, e2, list) } else { None };
+        shear[k] = match frames {
+            Some((first, frames)) => {
+                pair_contact_forces(vel, &mut list[start..], first, &frames, shear[k], p, flaw_edge, sink, dissipated)
             }
-        }
-        shear[k] = carried;
+            None => [0.0; 4],
+        };
     }
+}
+
+/// The forces of one pair's contacts `found` (the first `first` of them the
+/// first edge's semi-springs on the second, then the second's on the
+/// first; `frames` the two edges'), for the elastic shear `before` of its
+/// four slots; returns the shear the slots carry into the next step.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn pair_contact_forces<S: ForceSink + ?Sized>(
+    vel: &[[f64; 2]],
+    found: &mut [Contact],
+    first: usize,
+    frames: &[Frame; 2],
+    before: [f64; 4],
+    p: &ContactParams,
+    flaw_edge: &[bool],
+    sink: &mut S,
+    dissipated: &mut impl FnMut(f64),
+) -> [f64; 4] {
+    let mut carried = [0.0; 4];
+    for (m, c) in found.iter_mut().enumerate() {
+        let half = usize::from(m >= first);
+        let slot = 2 * half + (c.spring % 2) as usize;
+        dissipated(contact_force(vel, c, before[slot], p, flaw_edge, &frames[1 - half], sink));
+        carried[slot] = c.shear;
+    }
+    carried
 }
 
 #[cfg(test)]

@@ -12,20 +12,7 @@ use std::arch::x86_64::*;
 use super::Break;
 use super::spring::{Fracture, Rows, Sink, run_rows_range};
 use crate::simd::LANE_MASKS as LANES;
-
-/// Positions of the nodes `idx` as lane vectors `(x, y)`.
-///
-/// # Safety
-/// Every index must be below `pos.len()` (as [f64; 2] rows at `pp`).
-#[inline]
-#[target_feature(enable = "avx2")]
-unsafe fn gather(pp: *const f64, idx: [u32; 4]) -> (__m256d, __m256d) {
-    // SAFETY: the caller's bounds.
-    let p: [__m128d; 4] = std::array::from_fn(|l| unsafe { _mm_loadu_pd(pp.add(2 * idx[l] as usize)) });
-    let v02 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p[0]), p[2]);
-    let v13 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p[1]), p[3]);
-    (_mm256_unpacklo_pd(v02, v13), _mm256_unpackhi_pd(v02, v13))
-}
+use crate::simd::gather;
 
 /// Lane vectors `(k0, k1)` of four interfaces as their `[f64; 2]` rows
 /// (8 doubles at `out`).
