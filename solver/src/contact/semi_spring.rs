@@ -117,15 +117,15 @@ fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// An edge's length, unit tangent and outward normal (outward from its
 /// element: the tangent turned clockwise), from its direction `d`.
 #[derive(Debug, Clone, Copy, Default)]
-pub(super) struct Frame {
-    pub l: f64,
-    pub t: [f64; 2],
-    pub n: [f64; 2],
+struct Frame {
+    l: f64,
+    t: [f64; 2],
+    n: [f64; 2],
 }
 
 impl Frame {
     #[inline(always)]
-    pub(super) fn of(d: [f64; 2], l: f64) -> Frame {
+    fn of(d: [f64; 2], l: f64) -> Frame {
         let t = [d[0] / l, d[1] / l];
         Frame { l, t, n: [t[1], -t[0]] }
     }
@@ -210,13 +210,13 @@ fn semi_springs_into(
 
 /// Semi-spring `end` of an edge from `xi` along `ds`.
 #[inline(always)]
-pub(super) fn semi_spring_point(xi: [f64; 2], ds: [f64; 2], end: u32) -> [f64; 2] {
+fn semi_spring_point(xi: [f64; 2], ds: [f64; 2], end: u32) -> [f64; 2] {
     let x = if end == 0 { INDENT } else { 1.0 - INDENT };
     [xi[0] + x * ds[0], xi[1] + x * ds[1]]
 }
 
 /// The target's third node and its other two edges' outward normals.
-pub(super) type Others = Option<([f64; 2], [f64; 2], [f64; 2])>;
+type Others = Option<([f64; 2], [f64; 2], [f64; 2])>;
 
 /// Semi-spring `spring` at `p`, behind target edge `tgt` (nodes at `xa`,
 /// `xb`) by `-g` and within its span at `s`: a contact, appended to `out`,
@@ -225,7 +225,7 @@ pub(super) type Others = Option<([f64; 2], [f64; 2], [f64; 2])>;
 /// edges once computed, for the edge's other semi-spring.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn enters(
+fn enters(
     pos: &[[f64; 2]],
     spring: u32,
     p: [f64; 2],
@@ -444,14 +444,34 @@ pub(super) fn pair_forces_scalar<S: ForceSink + ?Sized>(
 ) {
     for (k, &[i, j]) in pairs.iter().enumerate() {
         let (e1, e2) = (active[i as usize], active[j as usize]);
-        let start = list.len();
-        let frames = if e1 / 3 != e2 / 3 { test_both(pos, e1, e2, list) } else { None };
-        shear[k] = match frames {
-            Some((first, frames)) => {
-                pair_contact_forces(vel, &mut list[start..], first, &frames, shear[k], p, flaw_edge, sink, dissipated)
-            }
-            None => [0.0; 4],
-        };
+        shear[k] = one_pair(pos, vel, e1, e2, shear[k], p, flaw_edge, sink, list, dissipated);
+    }
+}
+
+/// One candidate pair of edges `e1`, `e2` (whose four slots carried the
+/// elastic shear `before`): its contacts appended to `list`, their forces
+/// through `sink`; returns the shear the slots carry into the next step.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn one_pair<S: ForceSink + ?Sized>(
+    pos: &[[f64; 2]],
+    vel: &[[f64; 2]],
+    e1: u32,
+    e2: u32,
+    before: [f64; 4],
+    p: &ContactParams,
+    flaw_edge: &[bool],
+    sink: &mut S,
+    list: &mut Vec<Contact>,
+    dissipated: &mut impl FnMut(f64),
+) -> [f64; 4] {
+    let start = list.len();
+    let frames = if e1 / 3 != e2 / 3 { test_both(pos, e1, e2, list) } else { None };
+    match frames {
+        Some((first, frames)) => {
+            pair_contact_forces(vel, &mut list[start..], first, &frames, before, p, flaw_edge, sink, dissipated)
+        }
+        None => [0.0; 4],
     }
 }
 
@@ -461,7 +481,7 @@ pub(super) fn pair_forces_scalar<S: ForceSink + ?Sized>(
 /// four slots; returns the shear the slots carry into the next step.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn pair_contact_forces<S: ForceSink + ?Sized>(
+fn pair_contact_forces<S: ForceSink + ?Sized>(
     vel: &[[f64; 2]],
     found: &mut [Contact],
     first: usize,

@@ -1,25 +1,48 @@
 //! The narrow phase of [`super::semi_spring`] four candidate pairs at a
 //! time with AVX2: lane l holds pair `k + l`.
 //!
-//! The vector part is what every pair pays: the facing test, both edges'
-//! frames, and for each of the four semi-springs (the first edge's two on
-//! the second, then the second's two on the first) its gap `g` and foot
-//! point `s`, with the first test, `g < 0` and `0 <= s <= 1`. It does the
-//! scalar loop's IEEE operations in its order (no fused multiply-add, no
-//! reassociation; square roots and divisions are correctly rounded in both).
-//! The few semi-springs that pass (about one in seven in a crushed
-//! specimen) then go through the scalar loop's second test
-//! ([`super::semi_spring::enters`]) and forces lane by lane, pair by pair,
-//! in the scalar loop's order. So the contacts, forces and carried shear
-//! are the same bits. A tail of fewer than four pairs runs the scalar loop.
+//! The vector part is a filter that every pair pays and that changes no
+//! decision: it rejects only semi-springs that the exact test certainly
+//! rejects, by signs that need no square root and no division. The pairs
+//! with a semi-spring left (a small share of them in a crushed specimen) then
+//! go through the scalar loop's own code, [`super::semi_spring::one_pair`],
+//! lane by lane in pair order; the rest have no contact and carry no shear.
+//! So the contacts, forces and carried shear are the scalar loop's, bit for
+//! bit. A tail of fewer than four pairs runs the scalar loop.
+//!
+//! The filter, for a semi-spring at `p` of one edge and the target edge
+//! `a -> b` (direction `d`) of a triangle `a b c`:
+//!
+//! ```text
+//! d_1 . d_2 > 0            facing away or the same way (the exact test's
+//!                          own first step, with its margin)
+//! (p - a) x d > 0          in front of the target edge     (g > 0)
+//! (p - b) x (c - b) > 0    outside edge b c
+//! (p - c) x (a - c) > 0    outside edge c a
+//! ```
+//!
+//! (The exact test's span condition, `0 <= s <= 1`, is left to it: as a
+//! filter it cost more than it saved.)
+//!
+//! Each sign is that of the exact test's quantity (the same differences,
+//! divided by lengths) up to a relative error of a few units in the last
+//! place in each of its terms. So a quantity counts only if it passes its
+//! threshold by more than 1e-12 of its terms' magnitudes, and those
+//! magnitudes are above 1e-290, far from underflow.
 
 use std::arch::x86_64::*;
 
-use super::semi_spring::{
-    Contact, ContactParams, ForceSink, Frame, INDENT, Others, edge_nodes, enters, pair_contact_forces,
-    pair_forces_scalar, semi_spring_point, sub,
-};
+use super::semi_spring::{Contact, ContactParams, ForceSink, INDENT, edge_nodes, one_pair, pair_forces_scalar};
 use crate::simd::gather;
+
+/// `a - b` beyond `1e-12 (|a| + |b|) > 1e-290`, lane by lane: `a > b`
+/// whatever the rounding of a few units in the last place in each.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn beyond(a: __m256d, b: __m256d, abs: __m256d, tiny: __m256d, floor: __m256d) -> __m256d {
+    let margin = _mm256_mul_pd(tiny, _mm256_add_pd(_mm256_and_pd(a, abs), _mm256_and_pd(b, abs)));
+    _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(_mm256_sub_pd(a, b), margin), _mm256_cmp_pd::<_CMP_GT_OQ>(margin, floor))
+}
 
 /// # Safety
 /// The processor must have AVX2.
@@ -41,140 +64,91 @@ pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
     assert_eq!(shear.len(), n, "a carried shear per pair");
     let nodes = pos.len();
     let pp = pos.as_ptr() as *const f64;
-    let zero = _mm256_setzero_pd();
-    let one = _mm256_set1_pd(1.0);
     let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
-    let sign_bit = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MIN));
     let tiny = _mm256_set1_pd(1e-12);
+    let floor = _mm256_set1_pd(1e-290);
     let ends = [_mm256_set1_pd(INDENT), _mm256_set1_pd(1.0 - INDENT)];
-    let blocks = n / 4;
-    for blk in 0..blocks {
+    let third = |e: u32| 3 * (e / 3) + (e % 3 + 2) % 3;
+    for blk in 0..n / 4 {
         let k0 = 4 * blk;
         let e1: [u32; 4] = std::array::from_fn(|l| active[pairs[k0 + l][0] as usize]);
         let e2: [u32; 4] = std::array::from_fn(|l| active[pairs[k0 + l][1] as usize]);
-        let (a1, b1, a2, b2) = (
-            e1.map(|e| edge_nodes(e).0),
-            e1.map(|e| edge_nodes(e).1),
-            e2.map(|e| edge_nodes(e).0),
-            e2.map(|e| edge_nodes(e).1),
-        );
-        let top = [a1, b1, a2, b2].iter().flatten().copied().max().unwrap_or(0);
-        assert!((top as usize) < nodes, "edge nodes of the model");
+        let (a1, b1, c1) = (e1.map(|e| edge_nodes(e).0), e1.map(|e| edge_nodes(e).1), e1.map(third));
+        let (a2, b2, c2) = (e2.map(|e| edge_nodes(e).0), e2.map(|e| edge_nodes(e).1), e2.map(third));
+        // Every node of an edge's element is below 3 (e / 3) + 3.
+        let mut top = 0;
+        for l in 0..4 {
+            top = top.max(e1[l] / 3).max(e2[l] / 3);
+        }
+        assert!(3 * (top as usize) + 2 < nodes, "element nodes of the model");
         // SAFETY: every index is below pos.len() (asserted).
-        let ((x1x, x1y), (y1x, y1y), (x2x, x2y), (y2x, y2y)) =
-            unsafe { (gather(pp, a1), gather(pp, b1), gather(pp, a2), gather(pp, b2)) };
+        let ((x1x, x1y), (y1x, y1y)) = unsafe { (gather(pp, a1), gather(pp, b1)) };
+        // SAFETY: as above.
+        let ((x2x, x2y), (y2x, y2y)) = unsafe { (gather(pp, a2), gather(pp, b2)) };
         let (d1x, d1y) = (_mm256_sub_pd(y1x, x1x), _mm256_sub_pd(y1y, x1y));
         let (d2x, d2y) = (_mm256_sub_pd(y2x, x2x), _mm256_sub_pd(y2y, x2y));
-        // The facing test as test_both makes it.
+        // The exact test's first step: n_1 . n_2 >= 0 by the sign of
+        // d_1 . d_2 with its margin (semi_spring::test_both).
         let (p0, p1) = (_mm256_mul_pd(d1x, d2x), _mm256_mul_pd(d1y, d2y));
         let q = _mm256_add_pd(p0, p1);
         let margin = _mm256_mul_pd(tiny, _mm256_add_pd(_mm256_and_pd(p0, abs), _mm256_and_pd(p1, abs)));
-        let l2 = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(d2x, d2x), _mm256_mul_pd(d2y, d2y)));
-        let l1 = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(d1x, d1x), _mm256_mul_pd(d1y, d1y)));
-        let (t1x, t1y) = (_mm256_div_pd(d1x, l1), _mm256_div_pd(d1y, l1));
-        let (t2x, t2y) = (_mm256_div_pd(d2x, l2), _mm256_div_pd(d2y, l2));
-        // n = (t_y, -t_x).
-        let (n1x, n1y) = (t1y, _mm256_xor_pd(t1x, sign_bit));
-        let (n2x, n2y) = (t2y, _mm256_xor_pd(t2x, sign_bit));
-        let nn = _mm256_add_pd(_mm256_mul_pd(n1x, n2x), _mm256_mul_pd(n1y, n2y));
-        let away = _mm256_cmp_pd::<_CMP_GT_OQ>(q, margin);
-        let degenerate = _mm256_or_pd(_mm256_cmp_pd::<_CMP_NGT_UQ>(l2, zero), _mm256_cmp_pd::<_CMP_NGT_UQ>(l1, zero));
-        let close_no = _mm256_and_pd(
-            _mm256_cmp_pd::<_CMP_GE_OQ>(q, _mm256_xor_pd(margin, sign_bit)),
-            _mm256_cmp_pd::<_CMP_GE_OQ>(nn, zero),
-        );
-        let rejected = _mm256_or_pd(_mm256_or_pd(away, degenerate), close_no);
-        let mut faces = !_mm256_movemask_pd(rejected) & 0xf;
+        let mut faces = !_mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(q, margin)) & 0xf;
         for l in 0..4 {
             if e1[l] / 3 == e2[l] / 3 {
                 faces &= !(1 << l);
             }
         }
-        // Gap and foot point of the four semi-springs: (source, target)
-        // = (1, 2) then (2, 1), each at its two ends.
-        let mut g = [zero; 4];
-        let mut s = [zero; 4];
-        let mut pass = [0i32; 4];
+        let mut left = 0;
         if faces != 0 {
+            // SAFETY: as above.
+            let ((c1x, c1y), (c2x, c2y)) = unsafe { (gather(pp, c1), gather(pp, c2)) };
             let halves = [
-                ((x1x, x1y), (d1x, d1y), (x2x, x2y), (t2x, t2y), (n2x, n2y), l2),
-                ((x2x, x2y), (d2x, d2y), (x1x, x1y), (t1x, t1y), (n1x, n1y), l1),
+                ((x1x, x1y), (d1x, d1y), ((x2x, x2y), (y2x, y2y), (c2x, c2y)), (d2x, d2y)),
+                ((x2x, x2y), (d2x, d2y), ((x1x, x1y), (y1x, y1y), (c1x, c1y)), (d1x, d1y)),
             ];
-            for (h, &((xix, xiy), (dsx, dsy), (xax, xay), (tx, ty), (nx, ny), l)) in halves.iter().enumerate() {
-                for (end, &x) in ends.iter().enumerate() {
-                    let m = 2 * h + end;
+            for &((xix, xiy), (dsx, dsy), tri, (dx, dy)) in &halves {
+                let ((xax, xay), (xbx, xby), (xcx, xcy)) = tri;
+                for &x in &ends {
                     let px = _mm256_add_pd(xix, _mm256_mul_pd(x, dsx));
                     let py = _mm256_add_pd(xiy, _mm256_mul_pd(x, dsy));
                     let (rx, ry) = (_mm256_sub_pd(px, xax), _mm256_sub_pd(py, xay));
-                    g[m] = _mm256_add_pd(_mm256_mul_pd(rx, nx), _mm256_mul_pd(ry, ny));
-                    s[m] = _mm256_div_pd(_mm256_add_pd(_mm256_mul_pd(rx, tx), _mm256_mul_pd(ry, ty)), l);
-                    let ok = _mm256_and_pd(
-                        _mm256_cmp_pd::<_CMP_LT_OQ>(g[m], zero),
-                        _mm256_and_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(s[m], zero), _mm256_cmp_pd::<_CMP_LE_OQ>(s[m], one)),
-                    );
-                    pass[m] = _mm256_movemask_pd(ok) & faces;
+                    // g > 0: (p - a) x d = r_x d_y - r_y d_x.
+                    let front = beyond(_mm256_mul_pd(rx, dy), _mm256_mul_pd(ry, dx), abs, tiny, floor);
+                    let cross = |(ox, oy): (__m256d, __m256d), (qx, qy): (__m256d, __m256d)| {
+                        let (ex, ey) = (_mm256_sub_pd(qx, ox), _mm256_sub_pd(qy, oy));
+                        let (wx, wy) = (_mm256_sub_pd(px, ox), _mm256_sub_pd(py, oy));
+                        beyond(_mm256_mul_pd(wx, ey), _mm256_mul_pd(wy, ex), abs, tiny, floor)
+                    };
+                    let out =
+                        _mm256_or_pd(front, _mm256_or_pd(cross((xbx, xby), (xcx, xcy)), cross((xcx, xcy), (xax, xay))));
+                    left |= !_mm256_movemask_pd(out) & faces;
                 }
             }
         }
-        let any = pass[0] | pass[1] | pass[2] | pass[3];
-        if any == 0 {
-            shear[k0..k0 + 4].fill([0.0; 4]);
-            continue;
-        }
-        let lanes = |v: __m256d| {
-            let mut a = [0.0; 4];
-            // SAFETY: four writable doubles.
-            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) };
-            a
-        };
-        let (g, s) = (g.map(lanes), s.map(lanes));
-        let (l1, t1x, t1y, l2, t2x, t2y) = (lanes(l1), lanes(t1x), lanes(t1y), lanes(l2), lanes(t2x), lanes(t2y));
         for l in 0..4 {
             let k = k0 + l;
-            if any & (1 << l) == 0 {
-                shear[k] = [0.0; 4];
-                continue;
-            }
-            let start = list.len();
-            let mut first = 0;
-            for h in 0..2 {
-                let (src, tgt) = if h == 0 { (e1[l], e2[l]) } else { (e2[l], e1[l]) };
-                let (i, j) = edge_nodes(src);
-                let (a, b) = edge_nodes(tgt);
-                let (xi, xa, xb) = (pos[i as usize], pos[a as usize], pos[b as usize]);
-                let ds = sub(pos[j as usize], xi);
-                let mut others: Others = None;
-                for end in 0..2u32 {
-                    let m = 2 * h + end as usize;
-                    if pass[m] & (1 << l) != 0 {
-                        let pt = semi_spring_point(xi, ds, end);
-                        enters(pos, 2 * src + end, pt, tgt, xa, xb, g[m][l], s[m][l], &mut others, list);
-                    }
-                }
-                if h == 0 {
-                    first = list.len() - start;
-                }
-            }
-            let frame = |len: f64, tx: f64, ty: f64| Frame { l: len, t: [tx, ty], n: [ty, -tx] };
-            let frames = [frame(l1[l], t1x[l], t1y[l]), frame(l2[l], t2x[l], t2y[l])];
-            shear[k] =
-                pair_contact_forces(vel, &mut list[start..], first, &frames, shear[k], p, flaw_edge, sink, dissipated);
+            shear[k] = if left & (1 << l) != 0 {
+                one_pair(pos, vel, e1[l], e2[l], shear[k], p, flaw_edge, sink, list, dissipated)
+            } else {
+                [0.0; 4]
+            };
         }
     }
-    let rest = 4 * blocks..n;
+    let rest = 4 * (n / 4)..n;
     pair_forces_scalar(pos, vel, active, &pairs[rest.clone()], &mut shear[rest], p, flaw_edge, sink, list, dissipated);
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::semi_spring::pair_forces_scalar;
+    use super::super::semi_spring::{pair_forces_scalar, sub};
     use super::*;
 
     /// The AVX2 loop gives the scalar loop's contacts, forces, carried
     /// shear and dissipated energies bit for bit, on the 600,006 candidate
     /// pairs of 100,001 random pairs of
     /// overlapping triangles (as in the narrow phase's own test): faces at
-    /// right angles to within a few units in the last place, degenerate
+    /// right angles to within a few units in the last place, faces on each
+    /// other to within a few units in the last place, degenerate
     /// edges, pairs of edges of one element, a carried shear on every slot,
     /// some flaw faces, and a tail of two pairs.
     #[test]
@@ -195,6 +169,14 @@ mod tests {
                     x[4] = [x[3][0] - d[1] * k, x[3][1] + d[0]];
                 }
                 2 if case % 64 == 2 => x[4] = x[3],
+                // Edge 3 (3 -> 4) on edge 0 (0 -> 1) reversed, to within a
+                // few units in the last place: a closed crack, semi-springs
+                // on the target edge's line.
+                3 => {
+                    let mut jitter = |v: f64| v * (1.0 + 4e-16 * rnd());
+                    x[3] = x[1].map(&mut jitter);
+                    x[4] = x[0].map(&mut jitter);
+                }
                 _ => {}
             }
             pos.extend(x);
