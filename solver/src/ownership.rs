@@ -13,21 +13,38 @@
 /// Node `n`'s owner when no range acts on it.
 pub(crate) const NONE: u32 = u32::MAX;
 
+/// An array that the tasks of a parallel pass write at disjoint places
+/// (the force array at the nodes each range owns; a list at the offsets
+/// each range was given).
+pub(crate) struct Shared<T>(*mut T);
+
 /// The force array during a parallel pass.
-#[derive(Clone, Copy)]
-pub(crate) struct SharedForce(*mut [f64; 2]);
+pub(crate) type SharedForce = Shared<[f64; 2]>;
 
-// SAFETY: the ranges write disjoint nodes (each only those it owns), and
-// nothing reads the array during the parallel pass.
-unsafe impl Send for SharedForce {}
-unsafe impl Sync for SharedForce {}
+impl<T> Clone for Shared<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
 
-impl SharedForce {
-    pub(crate) fn new(force: &mut [[f64; 2]]) -> SharedForce {
-        SharedForce(force.as_mut_ptr())
+impl<T> Copy for Shared<T> {}
+
+// SAFETY: the tasks write disjoint elements, and nothing reads them during
+// the parallel pass.
+unsafe impl<T> Send for Shared<T> {}
+unsafe impl<T> Sync for Shared<T> {}
+
+impl<T> Shared<T> {
+    pub(crate) fn new(array: &mut [T]) -> Shared<T> {
+        Shared(array.as_mut_ptr())
     }
 
-    pub(crate) fn get(self) -> *mut [f64; 2] {
+    /// From a pointer to at least as many elements as the tasks write.
+    pub(crate) fn from_ptr(ptr: *mut T) -> Shared<T> {
+        Shared(ptr)
+    }
+
+    pub(crate) fn get(self) -> *mut T {
         self.0
     }
 }

@@ -68,6 +68,9 @@ pub struct Contacts {
     pub builds: u64,
 }
 
+/// Active edges per parallel task of the Verlet-list check.
+const MOVED_CHUNK: usize = 8192;
+
 /// Steps after which edges that became active are entered into a fresh
 /// candidate list (their own interface partner is paired at once).
 pub const REBUILD_AFTER_BREAKS: u64 = 50;
@@ -114,14 +117,25 @@ impl Contacts {
     pub fn update_candidates(&mut self, pos: &[[f64; 2]], margin: f64, separation: impl FnOnce() -> bool) {
         self.since_build += 1;
         let moved_far = || {
+            use rayon::prelude::*;
             let lim2 = (0.25 * margin).powi(2);
-            self.active.iter().zip(&self.built_at).any(|(&e, old)| {
+            let far = |(&e, old): (&u32, &[[f64; 2]; 2])| {
                 let (a, b) = semi_spring::edge_nodes(e);
                 [a, b].iter().zip(old).any(|(&n, o)| {
                     let p = pos[n as usize];
                     (p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) > lim2
                 })
-            })
+            };
+            // A yes or no: the same answer on any number of threads.
+            let built = &self.built_at[..self.built_at.len().min(self.active.len())];
+            if built.len() < 2 * MOVED_CHUNK {
+                self.active.iter().zip(built).any(far)
+            } else {
+                self.active[..built.len()]
+                    .par_chunks(MOVED_CHUNK)
+                    .zip(built.par_chunks(MOVED_CHUNK))
+                    .any(|(edges, old)| edges.iter().zip(old).any(far))
+            }
         };
         let rebuild =
             self.built_at.is_empty() || (self.stale && self.since_build >= REBUILD_AFTER_BREAKS) || moved_far();

@@ -21,7 +21,7 @@
 
 use super::Contacts;
 use super::semi_spring::{self, ContactParams, ForceSink, edge_nodes};
-use crate::ownership::{NONE, SharedForce};
+use crate::ownership::{NONE, Shared, SharedForce};
 
 /// Candidate pairs per range. Fixed, not derived from the thread count,
 /// so that which range owns a node, and with it every sum, is the same on
@@ -43,6 +43,8 @@ pub struct ContactStage {
     /// Per range: this step's contacts, and the energy each dissipated.
     lists: Vec<Vec<semi_spring::Contact>>,
     dissipated: Vec<Vec<f64>>,
+    /// Per range: where its contacts start in the joined list.
+    offsets: Vec<usize>,
 }
 
 /// A range's sink: straight into its own nodes, kept for the others.
@@ -122,11 +124,27 @@ impl ContactStage {
                 force.add(n as usize, f);
             }
         }
+        // The ranges' contacts joined in order, copied in parallel.
+        self.offsets.clear();
+        let mut total = 0;
+        for l in &self.lists[..ranges] {
+            self.offsets.push(total);
+            total += l.len();
+        }
         c.list.clear();
+        c.list.reserve(total);
+        let out = Shared::from_ptr(c.list.as_mut_ptr());
+        (self.lists[..ranges].par_iter(), self.offsets.par_iter()).into_par_iter().for_each(|(l, &at)| {
+            // SAFETY: the list has room for `total` contacts, and the
+            // ranges' slots `at..at + l.len()` are disjoint and within it.
+            unsafe { std::ptr::copy_nonoverlapping(l.as_ptr(), out.get().add(at), l.len()) }
+        });
+        // SAFETY: the first `total` slots were written above (Contact is
+        // Copy: plain data).
+        unsafe { c.list.set_len(total) };
         let mut work = 0.0;
-        for r in 0..ranges {
-            c.list.extend_from_slice(&self.lists[r]);
-            for &d in &self.dissipated[r] {
+        for d in &self.dissipated[..ranges] {
+            for &d in d {
                 work += d;
             }
         }
