@@ -11,7 +11,9 @@
 //!    Mohr-Coulomb with a tension cut-off ([`crate::interface::spring`]);
 //!    a break activates both faces of its interface for contact;
 //! 4. contact forces of the active faces, semi-spring model
-//!    ([`crate::contact`]; a scene with no active face costs nothing here);
+//!    ([`crate::contact`], in parallel by node ownership as the springs,
+//!    [`crate::contact::parallel`]; a scene with no active face costs
+//!    nothing here);
 //! 5. local damping and central-difference integration with the boundary
 //!    conditions ([`crate::dynamics`]), which also checks for divergence.
 //!
