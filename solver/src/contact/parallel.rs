@@ -101,6 +101,7 @@ impl ContactStage {
         assert_eq!(self.owner.len(), force.len(), "ownership for this model's nodes");
         let shared = SharedForce::new(force);
         let owner = &self.owner;
+        let inp = semi_spring::PairInputs { pos, vel, active, flaw_edge, p };
         (
             pairs.par_chunks(RANGE),
             c.pair_shear.par_chunks_mut(RANGE),
@@ -115,9 +116,7 @@ impl ContactStage {
                 deferred.clear();
                 dissipated.clear();
                 let mut sink = RangeSink { force: shared.get(), owner, range: r as u32, deferred };
-                semi_spring::pair_forces(pos, vel, active, pairs, shear, p, flaw_edge, &mut sink, list, |d| {
-                    dissipated.push(d)
-                });
+                semi_spring::pair_forces(&inp, pairs, shear, &mut sink, list, |d| dissipated.push(d));
             });
         for d in &self.deferred[..ranges] {
             for &(n, f) in d {

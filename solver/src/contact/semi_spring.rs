@@ -104,6 +104,18 @@ pub struct ContactParams {
     pub dt: f64,
 }
 
+/// What the narrow phase and the contact forces of a step read: positions
+/// and velocities of the nodes, the active edges (candidate pairs index
+/// them), which edges are flaw faces, and the contact constants.
+#[derive(Clone, Copy)]
+pub(crate) struct PairInputs<'a> {
+    pub pos: &'a [[f64; 2]],
+    pub vel: &'a [[f64; 2]],
+    pub active: &'a [u32],
+    pub flaw_edge: &'a [bool],
+    pub p: &'a ContactParams,
+}
+
 #[inline]
 pub(super) fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
@@ -288,16 +300,14 @@ impl ForceSink for [[f64; 2]] {
 /// step, added through `sink`; fills `c.normal` and `c.shear` and returns
 /// the energy dissipated by sliding this step, J.
 #[inline]
-#[allow(clippy::too_many_arguments)]
 fn contact_force<S: ForceSink + ?Sized>(
-    vel: &[[f64; 2]],
+    inp: &PairInputs,
     c: &mut Contact,
     before: f64,
-    p: &ContactParams,
-    flaw_edge: &[bool],
     f: &Frame,
     sink: &mut S,
 ) -> f64 {
+    let (vel, p, flaw_edge) = (inp.vel, inp.p, inp.flaw_edge);
     let (a, b) = edge_nodes(c.target);
     let (i, j) = edge_nodes(c.spring / 2);
     let x = if c.spring.is_multiple_of(2) { INDENT } else { 1.0 - INDENT };
@@ -357,7 +367,8 @@ pub fn apply(
         let (a, b) = edge_nodes(c.target);
         let d = sub(pos[b as usize], pos[a as usize]);
         let f = Frame::of(d, dot(d, d).sqrt());
-        dissipated += contact_force(vel, c, before, p, flaw_edge, &f, force);
+        let inp = PairInputs { pos, vel, active: &[], flaw_edge, p };
+        dissipated += contact_force(&inp, c, before, &f, force);
     }
     dissipated
 }
@@ -382,7 +393,8 @@ pub fn detect_and_apply(
 ) -> f64 {
     list.clear();
     let mut dissipated = 0.0;
-    pair_forces(pos, vel, active, pairs, shear, p, flaw_edge, force, list, |d| dissipated += d);
+    let inp = PairInputs { pos, vel, active, flaw_edge, p };
+    pair_forces(&inp, pairs, shear, force, list, |d| dissipated += d);
     dissipated
 }
 
@@ -392,15 +404,10 @@ pub fn detect_and_apply(
 /// in order. Four pairs at a time with AVX2 where the processor has it
 /// (the same bits).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn pair_forces<S: ForceSink + ?Sized>(
-    pos: &[[f64; 2]],
-    vel: &[[f64; 2]],
-    active: &[u32],
+    inp: &PairInputs,
     pairs: &[[u32; 2]],
     shear: &mut [[f64; 4]],
-    p: &ContactParams,
-    flaw_edge: &[bool],
     sink: &mut S,
     list: &mut Vec<Contact>,
     mut dissipated: impl FnMut(f64),
@@ -408,43 +415,25 @@ pub(crate) fn pair_forces<S: ForceSink + ?Sized>(
     #[cfg(target_arch = "x86_64")]
     if crate::simd::avx2() {
         // SAFETY: the processor has AVX2.
-        unsafe {
-            super::semi_spring_avx2::pair_forces(
-                pos,
-                vel,
-                active,
-                pairs,
-                shear,
-                p,
-                flaw_edge,
-                sink,
-                list,
-                &mut dissipated,
-            )
-        };
+        unsafe { super::semi_spring_avx2::pair_forces(inp, pairs, shear, sink, list, &mut dissipated) };
         return;
     }
-    pair_forces_scalar(pos, vel, active, pairs, shear, p, flaw_edge, sink, list, &mut dissipated);
+    pair_forces_scalar(inp, pairs, shear, sink, list, &mut dissipated);
 }
 
 /// [`pair_forces`] one pair at a time (the reference loop).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub(super) fn pair_forces_scalar<S: ForceSink + ?Sized>(
-    pos: &[[f64; 2]],
-    vel: &[[f64; 2]],
-    active: &[u32],
+    inp: &PairInputs,
     pairs: &[[u32; 2]],
     shear: &mut [[f64; 4]],
-    p: &ContactParams,
-    flaw_edge: &[bool],
     sink: &mut S,
     list: &mut Vec<Contact>,
     dissipated: &mut impl FnMut(f64),
 ) {
     for (k, &[i, j]) in pairs.iter().enumerate() {
-        let (e1, e2) = (active[i as usize], active[j as usize]);
-        shear[k] = one_pair(pos, vel, e1, e2, shear[k], p, flaw_edge, sink, list, dissipated);
+        let (e1, e2) = (inp.active[i as usize], inp.active[j as usize]);
+        shear[k] = one_pair(inp, e1, e2, shear[k], sink, list, dissipated);
     }
 }
 
@@ -452,25 +441,19 @@ pub(super) fn pair_forces_scalar<S: ForceSink + ?Sized>(
 /// elastic shear `before`): its contacts appended to `list`, their forces
 /// through `sink`; returns the shear the slots carry into the next step.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub(super) fn one_pair<S: ForceSink + ?Sized>(
-    pos: &[[f64; 2]],
-    vel: &[[f64; 2]],
+    inp: &PairInputs,
     e1: u32,
     e2: u32,
     before: [f64; 4],
-    p: &ContactParams,
-    flaw_edge: &[bool],
     sink: &mut S,
     list: &mut Vec<Contact>,
     dissipated: &mut impl FnMut(f64),
 ) -> [f64; 4] {
     let start = list.len();
-    let frames = if e1 / 3 != e2 / 3 { test_both(pos, e1, e2, list) } else { None };
+    let frames = if e1 / 3 != e2 / 3 { test_both(inp.pos, e1, e2, list) } else { None };
     match frames {
-        Some((first, frames)) => {
-            pair_contact_forces(vel, &mut list[start..], first, &frames, before, p, flaw_edge, sink, dissipated)
-        }
+        Some((first, frames)) => pair_contact_forces(inp, &mut list[start..], first, &frames, before, sink, dissipated),
         None => [0.0; 4],
     }
 }
@@ -480,15 +463,12 @@ pub(super) fn one_pair<S: ForceSink + ?Sized>(
 /// first; `frames` the two edges'), for the elastic shear `before` of its
 /// four slots; returns the shear the slots carry into the next step.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn pair_contact_forces<S: ForceSink + ?Sized>(
-    vel: &[[f64; 2]],
+    inp: &PairInputs,
     found: &mut [Contact],
     first: usize,
     frames: &[Frame; 2],
     before: [f64; 4],
-    p: &ContactParams,
-    flaw_edge: &[bool],
     sink: &mut S,
     dissipated: &mut impl FnMut(f64),
 ) -> [f64; 4] {
@@ -496,7 +476,7 @@ fn pair_contact_forces<S: ForceSink + ?Sized>(
     for (m, c) in found.iter_mut().enumerate() {
         let half = usize::from(m >= first);
         let slot = 2 * half + (c.spring % 2) as usize;
-        dissipated(contact_force(vel, c, before[slot], p, flaw_edge, &frames[1 - half], sink));
+        dissipated(contact_force(inp, c, before[slot], &frames[1 - half], sink));
         carried[slot] = c.shear;
     }
     carried

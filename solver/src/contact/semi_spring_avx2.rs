@@ -32,7 +32,7 @@
 
 use std::arch::x86_64::*;
 
-use super::semi_spring::{Contact, ContactParams, ForceSink, INDENT, edge_nodes, one_pair, pair_forces_scalar};
+use super::semi_spring::{Contact, ForceSink, INDENT, PairInputs, edge_nodes, one_pair, pair_forces_scalar};
 use crate::simd::gather;
 
 /// `a - b` beyond `1e-12 (|a| + |b|) > 1e-290`, lane by lane: `a > b`
@@ -47,19 +47,15 @@ fn beyond(a: __m256d, b: __m256d, abs: __m256d, tiny: __m256d, floor: __m256d) -
 /// # Safety
 /// The processor must have AVX2.
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
 pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
-    pos: &[[f64; 2]],
-    vel: &[[f64; 2]],
-    active: &[u32],
+    inp: &PairInputs,
     pairs: &[[u32; 2]],
     shear: &mut [[f64; 4]],
-    p: &ContactParams,
-    flaw_edge: &[bool],
     sink: &mut S,
     list: &mut Vec<Contact>,
     dissipated: &mut impl FnMut(f64),
 ) {
+    let (pos, active) = (inp.pos, inp.active);
     let n = pairs.len();
     assert_eq!(shear.len(), n, "a carried shear per pair");
     let nodes = pos.len();
@@ -128,19 +124,19 @@ pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
         for l in 0..4 {
             let k = k0 + l;
             shear[k] = if left & (1 << l) != 0 {
-                one_pair(pos, vel, e1[l], e2[l], shear[k], p, flaw_edge, sink, list, dissipated)
+                one_pair(inp, e1[l], e2[l], shear[k], sink, list, dissipated)
             } else {
                 [0.0; 4]
             };
         }
     }
     let rest = 4 * (n / 4)..n;
-    pair_forces_scalar(pos, vel, active, &pairs[rest.clone()], &mut shear[rest], p, flaw_edge, sink, list, dissipated);
+    pair_forces_scalar(inp, &pairs[rest.clone()], &mut shear[rest], sink, list, dissipated);
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::semi_spring::{pair_forces_scalar, sub};
+    use super::super::semi_spring::{ContactParams, pair_forces_scalar, sub};
     use super::*;
 
     /// The AVX2 loop gives the scalar loop's contacts, forces, carried
@@ -194,35 +190,12 @@ mod tests {
             let mut shear = before.clone();
             let (mut list, mut work) = (Vec::new(), Vec::new());
             let mut sink = |d: f64| work.push(d.to_bits());
+            let inp = PairInputs { pos: &pos, vel: &vel, active: &active, flaw_edge: &flaw_edge, p: &p };
             if vector {
                 // SAFETY: the processor has AVX2 (checked above).
-                unsafe {
-                    pair_forces(
-                        &pos,
-                        &vel,
-                        &active,
-                        &pairs,
-                        &mut shear,
-                        &p,
-                        &flaw_edge,
-                        &mut force[..],
-                        &mut list,
-                        &mut sink,
-                    )
-                };
+                unsafe { pair_forces(&inp, &pairs, &mut shear, &mut force[..], &mut list, &mut sink) };
             } else {
-                pair_forces_scalar(
-                    &pos,
-                    &vel,
-                    &active,
-                    &pairs,
-                    &mut shear,
-                    &p,
-                    &flaw_edge,
-                    &mut force[..],
-                    &mut list,
-                    &mut sink,
-                );
+                pair_forces_scalar(&inp, &pairs, &mut shear, &mut force[..], &mut list, &mut sink);
             }
             let key = |c: &Contact| (c.spring, c.target, [c.gap, c.s, c.weight, c.normal, c.shear].map(f64::to_bits));
             let force: Vec<[u64; 2]> = force.iter().map(|f| f.map(f64::to_bits)).collect();
