@@ -15,7 +15,9 @@
 //! Measured (session 4, 2 threads, loaded machine, the `fdem` program):
 //! the peak, 1,176 N, comes at step 149,000; at step 380,000 the load is
 //! still 62% of it and levelling off (friction on the broken faces), so
-//! a run ends at the step cap, not at half the peak.
+//! a run ends at the step cap, not at half the peak. Session 5, this
+//! bench, 2 threads: the same peak at the same step after 89.4 s, the
+//! 400,000 steps in 338 s.
 
 use std::time::Instant;
 
