@@ -49,6 +49,15 @@ pub enum MeshError {
     Empty,
     #[error("meshing failed: {0}")]
     Generate(String),
+    /// Refinement ended with a triangle below the minimum angle asked for
+    /// (it aims for the angle but cannot promise it above about 20.7
+    /// degrees, or where features are closer than an element size).
+    #[error(
+        "meshing failed: the smallest angle reached is {reached:.2} degrees, below geometry.min_angle = {asked} \
+         degrees (flaws or boundaries closer than about an element size leave no room for better triangles); \
+         lower geometry.min_angle or geometry.element_size"
+    )]
+    AngleNotReached { reached: f64, asked: f64 },
 }
 
 /// An error while stepping a simulation.

@@ -119,11 +119,29 @@ pub fn specimen(s: &Specimen) -> Result<ConformingMesh, MeshError> {
         }
         triangles.push(t);
     }
+    // The refinement aims for the angle but does not promise it (spade:
+    // above about 20.7 degrees Ruppert refinement may not terminate, and
+    // features closer than an element size pin some triangles), so check.
+    let worst = triangles.iter().map(|t| smallest_angle(t.map(|v| points[v as usize]))).fold(180.0, f64::min);
+    if worst < s.min_angle - 1e-9 {
+        return Err(MeshError::AngleNotReached { reached: worst, asked: s.min_angle });
+    }
     let eps = 1e-9 * w.max(ht);
     let mut mesh = ConformingMesh { points, triangles, groups: Vec::new(), flaw_edges: Vec::new() };
     classify_edges(&mut mesh, eps, &outlines, Some((w, ht)));
     mesh.check()?;
     Ok(mesh)
+}
+
+/// The smallest inner angle of a triangle, degrees.
+fn smallest_angle(p: [[f64; 2]; 3]) -> f64 {
+    (0..3)
+        .map(|k| {
+            let (a, b, c) = (p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
+            let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+            (u[0] * v[1] - u[1] * v[0]).abs().atan2(u[0] * v[0] + u[1] * v[1]).to_degrees()
+        })
+        .fold(180.0, f64::min)
 }
 
 /// Interleave the bits of two 16-bit coordinates.

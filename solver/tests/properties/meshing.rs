@@ -2,7 +2,10 @@
 //! file, passes validation and meshes ([`fdem::mesh::generate`]) into
 //! counter-clockwise triangles that keep the minimum angle asked for,
 //! cover the specimen less its slots, and whose flaw edges are exactly the
-//! mesh edges on the slits.
+//! mesh edges on the slits. Above 20.7 degrees, where refinement cannot
+//! promise the angle, the mesher may instead report the angle it reached
+//! (a case in `meshing.proptest-regressions` does: 25.07 degrees against
+//! 28.5, two slits 0.3 element sizes from the specimen's edges).
 //!
 //! Specimens are valid by construction: up to three flaws, each in its own
 //! column of the specimen (at least four element sizes wide), inside it by
@@ -14,6 +17,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use fdem::MeshError;
 use fdem::geometry::point_segment_distance;
 use fdem::mesh::explode::explode;
 use fdem::mesh::generate::specimen;
@@ -149,14 +153,29 @@ fn edges(mesh: &ConformingMesh) -> HashMap<[u32; 2], usize> {
     map
 }
 
-fn mesh_of(spec: &SpecimenSpec) -> Result<ConformingMesh, TestCaseError> {
+/// Ruppert refinement provably reaches minimum angles up to about 20.7
+/// degrees (with no small input angles, which these specimens have not);
+/// above that the mesher may end short of the angle and says so.
+const GUARANTEED_ANGLE: f64 = 20.7;
+
+/// The mesh of a valid specimen; `None` when the mesher reports that it did
+/// not reach a minimum angle above [`GUARANTEED_ANGLE`] (checked to be a
+/// true report: the angle it names is below the one asked).
+fn mesh_of(spec: &SpecimenSpec) -> Result<Option<ConformingMesh>, TestCaseError> {
     let scene = Scene::from_toml(&spec.toml(), "generated", Path::new("."))
         .map_err(|e| TestCaseError::fail(format!("a valid specimen was refused: {e}\n{}", spec.toml())))?;
     let MeshSource::Generated(s) = &scene.mesh else {
         return Err(TestCaseError::fail("not a generated mesh"));
     };
     prop_assert_eq!(s.flaws.len(), spec.flaws.len());
-    specimen(s).map_err(|e| TestCaseError::fail(format!("meshing failed: {e}")))
+    match specimen(s) {
+        Ok(mesh) => Ok(Some(mesh)),
+        Err(MeshError::AngleNotReached { reached, asked }) if spec.min_angle > GUARANTEED_ANGLE => {
+            prop_assert!(reached < asked && asked == spec.min_angle, "{} against {}", reached, asked);
+            Ok(None)
+        }
+        Err(e) => Err(TestCaseError::fail(format!("meshing failed: {e}"))),
+    }
 }
 
 proptest! {
@@ -169,7 +188,7 @@ proptest! {
     /// the four sides carry groups of their full lengths.
     #[test]
     fn every_valid_specimen_meshes_into_good_triangles(spec in specimen_spec()) {
-        let mesh = mesh_of(&spec)?;
+        let Some(mesh) = mesh_of(&spec)? else { return Ok(()) };
         let mut area = 0.0;
         let mut worst = 180.0f64;
         for t in &mesh.triangles {
@@ -205,7 +224,7 @@ proptest! {
     /// slot's perimeter, and no triangle lies inside it.
     #[test]
     fn flaw_edges_are_exactly_the_constrained_ones(spec in specimen_spec()) {
-        let mesh = mesh_of(&spec)?;
+        let Some(mesh) = mesh_of(&spec)? else { return Ok(()) };
         let near = 1e-9 * spec.width.max(spec.height);
         let on = |p: [f64; 2], a: [f64; 2], b: [f64; 2]| point_segment_distance(p, a, b) <= near;
         let all = edges(&mesh);
