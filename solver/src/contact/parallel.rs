@@ -90,6 +90,7 @@ impl ContactStage {
         if pairs.len() < 2 * RANGE || rayon::current_num_threads() == 1 {
             return semi_spring::detect_and_apply(pos, vel, active, pairs, pair_shear, p, flaw_edge, force, list);
         }
+        assert_eq!(c.pair_shear.len(), c.pairs.len(), "a carried shear per candidate pair");
         self.own(c.builds, &c.active, &c.pairs, force.len());
         let (active, flaw_edge, pairs) = (&c.active, &c.flaw_edge, &c.pairs);
         let ranges = pairs.len().div_ceil(RANGE);

@@ -451,7 +451,8 @@ impl SpringStage {
     }
 
     /// The share of end forces kept for after the parallel pass.
-    pub fn kept_share(&self) -> f64 {
+    #[cfg(test)]
+    fn kept_share(&self) -> f64 {
         let kept: usize = self.deferred.iter().map(|d| d.capacity()).sum();
         kept as f64 / (4 * RANGE * self.deferred.len()).max(1) as f64
     }
