@@ -21,7 +21,7 @@
 
 use super::Contacts;
 use super::semi_spring::{self, ContactParams, ForceSink, edge_nodes};
-use crate::ownership::{NONE, Shared, SharedForce};
+use crate::ownership::{Kept, NONE, RangeWriter, Shared, SharedForce, add_kept, claim};
 
 /// Candidate pairs per range. Fixed, not derived from the thread count,
 /// so that which range owns a node, and with it every sum, is the same on
@@ -39,7 +39,7 @@ pub struct ContactStage {
     made_for: Option<u64>,
     covered: usize,
     /// Per range: this step's forces on nodes of earlier ranges, in order.
-    deferred: Vec<Vec<(u32, [f64; 2])>>,
+    deferred: Vec<Vec<Kept>>,
     /// Per range: this step's contacts, and the energy each dissipated.
     lists: Vec<Vec<semi_spring::Contact>>,
     dissipated: Vec<Vec<f64>>,
@@ -47,27 +47,10 @@ pub struct ContactStage {
     offsets: Vec<usize>,
 }
 
-/// A range's sink: straight into its own nodes, kept for the others.
-struct RangeSink<'a> {
-    force: *mut [f64; 2],
-    owner: &'a [u32],
-    range: u32,
-    deferred: &'a mut Vec<(u32, [f64; 2])>,
-}
-
-impl ForceSink for RangeSink<'_> {
+impl ForceSink for RangeWriter<'_> {
     #[inline(always)]
     fn add(&mut self, n: usize, f: [f64; 2]) {
-        if self.owner[n] == self.range {
-            // SAFETY: n < owner.len() = the force array's length (checked
-            // by the caller), and only this range writes node n during the
-            // parallel pass.
-            let x = unsafe { &mut *self.force.add(n) };
-            x[0] += f[0];
-            x[1] += f[1];
-        } else {
-            self.deferred.push((n as u32, f));
-        }
+        RangeWriter::add(self, n, f);
     }
 }
 
@@ -116,14 +99,10 @@ impl ContactStage {
                 list.clear();
                 deferred.clear();
                 dissipated.clear();
-                let mut sink = RangeSink { force: shared.get(), owner, range: r as u32, deferred };
+                let mut sink = RangeWriter { force: shared, owner, range: r as u32, kept: deferred };
                 semi_spring::pair_forces(&inp, pairs, shear, &mut sink, list, |d| dissipated.push(d));
             });
-        for d in &self.deferred[..ranges] {
-            for &(n, f) in d {
-                force.add(n as usize, f);
-            }
-        }
+        add_kept(force, &self.deferred[..ranges]);
         // The ranges' contacts joined in order, copied in parallel.
         self.offsets.clear();
         let mut total = 0;
@@ -165,10 +144,7 @@ impl ContactStage {
             for &e in pair {
                 let (a, b) = edge_nodes(active[e as usize]);
                 for n in [a, b] {
-                    let o = &mut self.owner[n as usize];
-                    if *o == NONE {
-                        *o = r;
-                    }
+                    claim(&mut self.owner, n, r);
                 }
             }
         }

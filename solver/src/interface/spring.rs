@@ -33,7 +33,7 @@
 use super::Break;
 use super::mohr_coulomb::{Envelope, Outcome, check};
 use crate::model::{Interfaces, SpringState};
-use crate::ownership::{NONE, SharedForce};
+use crate::ownership::{Kept, NONE, RangeWriter, SharedForce, add_kept, claim};
 
 /// Strengths for breaking: tensile strength and cohesion in Pa, friction
 /// coefficient, thickness in m.
@@ -311,16 +311,6 @@ pub(super) fn one_interface<S: Sink>(
 /// is the same on any number of threads.
 const RANGE: usize = 2048;
 
-/// An end force on a node that an earlier range owns, kept until the
-/// parallel pass is over.
-#[derive(Debug, Clone, Copy)]
-struct Deferred {
-    node: u32,
-    /// The side-b node: it takes `-f`.
-    minus: bool,
-    f: [f64; 2],
-}
-
 /// The spring stage of a step, in parallel and bit-identical to
 /// [`add_spring_forces`] for any number of threads.
 ///
@@ -341,7 +331,7 @@ pub struct SpringStage {
     owner: Vec<u32>,
     /// Per range: this step's end forces on nodes of earlier ranges, in
     /// order (capacity for all of them, so a step does not allocate).
-    deferred: Vec<Vec<Deferred>>,
+    deferred: Vec<Vec<Kept>>,
     /// Per range: this step's breaks.
     breaks: Vec<Vec<Break>>,
     /// Per block of four interfaces (`4 b..4 b + 4`): whether its range
@@ -350,44 +340,22 @@ pub struct SpringStage {
     owned_block: Vec<bool>,
 }
 
-/// A range's sink: straight into its own nodes, kept for the others.
+/// A range's sink: straight into its own nodes, kept for the others; the
+/// blocks it owns whole without looking their nodes up.
 struct Owned<'a> {
-    force: *mut [f64; 2],
-    owner: &'a [u32],
+    w: RangeWriter<'a>,
     owned_block: &'a [bool],
-    range: u32,
-    deferred: &'a mut Vec<Deferred>,
-}
-
-impl Owned<'_> {
-    #[inline(always)]
-    fn put(&mut self, n: usize, f: [f64; 2], minus: bool) {
-        if self.owner[n] == self.range {
-            // SAFETY: n < owner.len() = the force array's length, and only
-            // this range writes node n during the parallel pass.
-            let x = unsafe { &mut *self.force.add(n) };
-            if minus {
-                x[0] -= f[0];
-                x[1] -= f[1];
-            } else {
-                x[0] += f[0];
-                x[1] += f[1];
-            }
-        } else {
-            self.deferred.push(Deferred { node: n as u32, minus, f });
-        }
-    }
 }
 
 impl Sink for Owned<'_> {
     #[inline(always)]
     fn add(&mut self, n: usize, f: [f64; 2]) {
-        self.put(n, f, false);
+        self.w.add(n, f);
     }
 
     #[inline(always)]
     fn sub(&mut self, n: usize, f: [f64; 2]) {
-        self.put(n, f, true);
+        self.w.sub(n, f);
     }
 
     #[inline(always)]
@@ -397,21 +365,12 @@ impl Sink for Owned<'_> {
 
     #[inline(always)]
     fn add_owned(&mut self, n: usize, f: [f64; 2]) {
-        assert!(n < self.owner.len(), "a node of the model");
-        // SAFETY: n is in the array (asserted), and this range owns it
-        // (the caller's block is owned): only this range writes it now.
-        let x = unsafe { &mut *self.force.add(n) };
-        x[0] += f[0];
-        x[1] += f[1];
+        self.w.add_owned(n, f);
     }
 
     #[inline(always)]
     fn sub_owned(&mut self, n: usize, f: [f64; 2]) {
-        assert!(n < self.owner.len(), "a node of the model");
-        // SAFETY: as for add_owned.
-        let x = unsafe { &mut *self.force.add(n) };
-        x[0] -= f[0];
-        x[1] -= f[1];
+        self.w.sub_owned(n, f);
     }
 }
 
@@ -425,11 +384,7 @@ impl SpringStage {
             let r = (i / RANGE) as u32;
             for k in 0..2 {
                 for n in [ifs.a[i][k], ifs.b[i][k]] {
-                    let o = &mut owner[n as usize];
-                    if *o == NONE {
-                        *o = r;
-                    }
-                    if *o != r {
+                    if claim(&mut owner, n, r) != r {
                         kept[r as usize] += 1;
                     }
                 }
@@ -496,19 +451,11 @@ impl SpringStage {
                 deferred.clear();
                 brk.clear();
                 let mut rows = Rows { first: r * RANGE, a, b, length, state, normal, shear };
-                let mut sink = Owned { force: shared.get(), owner, owned_block, range: r as u32, deferred };
+                let w = RangeWriter { force: shared, owner, range: r as u32, kept: deferred };
+                let mut sink = Owned { w, owned_block };
                 run_rows(&mut rows, pos, kn, ks, fracture, &mut sink, brk);
             });
-        let mut direct = Direct(force);
-        for d in &self.deferred {
-            for e in d {
-                if e.minus {
-                    direct.sub(e.node as usize, e.f);
-                } else {
-                    direct.add(e.node as usize, e.f);
-                }
-            }
-        }
+        add_kept(force, &self.deferred);
         for b in &self.breaks {
             breaks.extend_from_slice(b);
         }
@@ -536,36 +483,45 @@ mod tests {
 
     /// The parallel stage gives the serial loop's forces, states, stored
     /// forces and break records bit for bit, on a jumbled mesh where many
-    /// springs break in both modes.
+    /// springs break in both modes; and again with every interface's two
+    /// sides swapped, so that the forces kept for after the parallel pass
+    /// are on the other side's nodes (those that take `-f`).
     #[test]
     fn parallel_stage_matches_the_serial_loop() {
         let model = explode(&structured(0.1, 0.1, 50, 50));
         let mut rnd = crate::testing::uniform(0x2545_f491_4f6c_dd1du64);
         let pos: Vec<[f64; 2]> = model.nodes.pos0.iter().map(|p| [p[0] + 5e-8 * rnd(), p[1] + 5e-8 * rnd()]).collect();
         let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1 };
-        let (mut s_ifs, mut p_ifs) = (model.interfaces.clone(), model.interfaces.clone());
-        let n = model.nodes.len();
-        let (mut s_force, mut p_force) = (vec![[0.5, -0.25]; n], vec![[0.5, -0.25]; n]);
-        let (mut s_breaks, mut p_breaks) = (Vec::new(), Vec::new());
-        let mut stage = SpringStage::new(&model.interfaces, n);
-        assert!(model.interfaces.len() >= 2 * RANGE, "the parallel path runs");
-        let share = stage.kept_share();
-        assert!(share > 0.0 && share < 0.2, "kept for after the parallel pass: {share}");
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");
-        for _ in 0..2 {
-            add_spring_forces(&mut s_ifs, &pos, 1e11, 1e11, Some(&fr), &mut s_force, &mut s_breaks);
-            pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut p_force, &mut p_breaks));
+        for swapped in [false, true] {
+            let mut ifs = model.interfaces.clone();
+            if swapped {
+                std::mem::swap(&mut ifs.a, &mut ifs.b);
+            }
+            let (mut s_ifs, mut p_ifs) = (ifs.clone(), ifs.clone());
+            let n = model.nodes.len();
+            let (mut s_force, mut p_force) = (vec![[0.5, -0.25]; n], vec![[0.5, -0.25]; n]);
+            let (mut s_breaks, mut p_breaks) = (Vec::new(), Vec::new());
+            let mut stage = SpringStage::new(&ifs, n);
+            assert!(ifs.len() >= 2 * RANGE, "the parallel path runs");
+            let share = stage.kept_share();
+            assert!(share > 0.0 && share < 0.2, "kept for after the parallel pass: {share}");
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");
+            for _ in 0..2 {
+                add_spring_forces(&mut s_ifs, &pos, 1e11, 1e11, Some(&fr), &mut s_force, &mut s_breaks);
+                pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut p_force, &mut p_breaks));
+            }
+            let tension = s_breaks.iter().filter(|b| b.mode == SpringState::Tension).count();
+            assert!(tension > 10 && s_breaks.len() - tension > 10, "both modes: {tension} of {}", s_breaks.len());
+            let bits = |v: &[[f64; 2]]| v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
+            assert!(bits(&s_force) == bits(&p_force), "swapped {swapped}: forces differ");
+            assert!(bits(&s_ifs.normal) == bits(&p_ifs.normal) && bits(&s_ifs.shear) == bits(&p_ifs.shear));
+            assert_eq!(s_ifs.state, p_ifs.state);
+            // (Not `==` on the records: their platen load is NaN here.)
+            let key = |b: &Break| (b.interface, b.end, b.mode, b.normal.to_bits(), b.shear.to_bits());
+            assert!(s_breaks.iter().map(key).eq(p_breaks.iter().map(key)), "break records differ");
         }
-        let tension = s_breaks.iter().filter(|b| b.mode == SpringState::Tension).count();
-        assert!(tension > 10 && s_breaks.len() - tension > 10, "both modes: {tension} of {}", s_breaks.len());
-        let bits = |v: &[[f64; 2]]| v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
-        assert!(bits(&s_force) == bits(&p_force), "forces differ");
-        assert!(bits(&s_ifs.normal) == bits(&p_ifs.normal) && bits(&s_ifs.shear) == bits(&p_ifs.shear));
-        assert_eq!(s_ifs.state, p_ifs.state);
-        // (Not `==` on the records: their platen load is NaN here.)
-        let key = |b: &Break| (b.interface, b.end, b.mode, b.normal.to_bits(), b.shear.to_bits());
-        assert!(s_breaks.iter().map(key).eq(p_breaks.iter().map(key)), "break records differ");
     }
+
     /// The AVX2 loop gives the scalar loop's forces, stored forces, states
     /// and break records bit for bit: intact blocks, blocks with broken
     /// ends, a few breaks, with and without fracture, and an interface
