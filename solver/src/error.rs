@@ -47,6 +47,10 @@ pub enum MeshError {
     StrayBoundaryEdge { group: String, a: usize, b: usize },
     #[error("the mesh has no triangles")]
     Empty,
+    /// An edge shared by more than two triangles: the interfaces of an
+    /// FDEM mesh join two elements at a time.
+    #[error("edge {a}-{b} is shared by {triangles} triangles; a mesh of a 2D body shares an edge between at most two")]
+    NonManifoldEdge { a: usize, b: usize, triangles: usize },
     #[error("meshing failed: {0}")]
     Generate(String),
     /// Refinement ended with a triangle below the minimum angle asked for

@@ -638,6 +638,11 @@ fn restate_in_gmsh_tags(
         MeshError::Duplicate { element: i, other } => {
             format!("{} duplicates {} (the same three nodes)", element(i), element(other))
         }
+        MeshError::NonManifoldEdge { a, b, triangles } => format!(
+            "the edge between nodes {} and {} is shared by {triangles} triangles; a mesh of a 2D body shares an \
+             edge between at most two",
+            used[a].0, used[b].0
+        ),
         other => other.to_string(),
     })
 }
@@ -983,6 +988,22 @@ $EndElements
         assert_eq!(
             reason,
             "triangle element 7 (nodes 2 3 1) duplicates triangle element 5 (nodes 1 2 3) (the same three nodes)"
+        );
+    }
+
+    #[test]
+    fn edge_of_three_triangles_is_refused() {
+        // Node 5 at (2, -1) and triangle 7 on edge 1-3, which triangles 5
+        // and 6 share already.
+        let s = variant("1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n", "1 5 1 5\n2 1 0 5\n1\n2\n3\n4\n5\n")
+            .replacen("0 1 0\n$EndNodes", "0 1 0\n2 -1 0\n$EndNodes", 1)
+            .replacen("5 6 1 6", "5 7 1 7", 1)
+            .replacen("2 1 2 2\n5 1 2 3\n6 1 3 4\n", "2 1 2 3\n5 1 2 3\n6 1 3 4\n7 1 5 3\n", 1);
+        let reason = read_reason(parse_str(&s));
+        assert_eq!(
+            reason,
+            "the edge between nodes 1 and 3 is shared by 3 triangles; a mesh of a 2D body shares an edge between \
+             at most two"
         );
     }
 

@@ -86,6 +86,9 @@ impl ConformingMesh {
             seen.insert(key, e);
         }
         let edges = self.edge_map();
+        if let Some((&[a, b], on)) = edges.iter().filter(|(_, on)| on.len() > 2).min_by_key(|(k, _)| **k) {
+            return Err(MeshError::NonManifoldEdge { a: a as usize, b: b as usize, triangles: on.len() });
+        }
         for g in &self.groups {
             for &[a, b] in &g.edges {
                 if !edges.contains_key(&edge_key(a, b)) {
