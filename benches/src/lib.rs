@@ -5,13 +5,14 @@
 //! springs 100 GN/m, local damping 0.8) on a structured mesh of `n x 2n`
 //! square cells of a 0.1 m x 0.2 m specimen, two triangles per cell, so
 //! `4 n^2` elements: n = 16, 50, 158 and 500 give 1,024, 10,000, 99,856 and
-//! 1,000,000. The top edge is a platen moving down, the bottom is on
-//! rollers.
+//! 1,000,000, numbered in the Morton order of the solver's own mesher
+//! ([`fdem::mesh::generate::morton_ordered`]). The top edge is a platen
+//! moving down, the bottom is on rollers.
 
 use fdem::Simulation;
 use fdem::contact::edge_of;
 use fdem::mesh::explode::explode;
-use fdem::mesh::generate::structured;
+use fdem::mesh::generate::{morton_ordered, structured};
 use fdem::model::SpringState;
 use fdem::scene::{Material, Plane, Springs};
 
@@ -42,7 +43,7 @@ const PLATEN: f64 = -1e-5;
 /// The intact specimen with `4 n^2` elements, breaking off (an intact
 /// mesh stays intact).
 pub fn intact(n: usize) -> Simulation {
-    let mesh = structured(0.1, 0.2, n, 2 * n);
+    let mesh = morton_ordered(&structured(0.1, 0.2, n, 2 * n));
     let mat =
         Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
     let springs =

@@ -144,6 +144,56 @@ fn smallest_angle(p: [[f64; 2]; 3]) -> f64 {
         .fold(180.0, f64::min)
 }
 
+/// `mesh` with its triangles in Morton (Z-curve) order of their centroids
+/// on a 65,536-cell grid over its bounding box, and its nodes in order of
+/// first use, the order [`generate`] gives its meshes (neighbours in space
+/// are then neighbours in memory, which the interface and contact loops and
+/// their parallel ranges depend on). The triangles keep their vertex order;
+/// groups and flaw edges follow the new node numbers.
+pub fn morton_ordered(mesh: &ConformingMesh) -> ConformingMesh {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &mesh.points {
+        for c in 0..2 {
+            lo[c] = lo[c].min(p[c]);
+            hi[c] = hi[c].max(p[c]);
+        }
+    }
+    let scale = 65535.0 / (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
+    let mut order: Vec<(u64, usize)> = (0..mesh.triangles.len())
+        .map(|e| {
+            let p = mesh.triangles[e].map(|v| mesh.points[v as usize]);
+            let c = |k: usize| ((p[0][k] + p[1][k] + p[2][k]) / 3.0 - lo[k]) * scale;
+            (morton(c(0) as u32, c(1) as u32), e)
+        })
+        .collect();
+    order.sort_unstable();
+    let mut index = vec![u32::MAX; mesh.points.len()];
+    let mut points = Vec::with_capacity(mesh.points.len());
+    let triangles = order
+        .iter()
+        .map(|&(_, e)| {
+            mesh.triangles[e].map(|v| {
+                if index[v as usize] == u32::MAX {
+                    index[v as usize] = points.len() as u32;
+                    points.push(mesh.points[v as usize]);
+                }
+                index[v as usize]
+            })
+        })
+        .collect();
+    let renumber = |[a, b]: [u32; 2]| [index[a as usize], index[b as usize]];
+    ConformingMesh {
+        points,
+        triangles,
+        groups: mesh
+            .groups
+            .iter()
+            .map(|g| EdgeGroup { name: g.name.clone(), edges: g.edges.iter().map(|&e| renumber(e)).collect() })
+            .collect(),
+        flaw_edges: mesh.flaw_edges.iter().map(|&(e, f)| (renumber(e), f)).collect(),
+    }
+}
+
 /// Interleave the bits of two 16-bit coordinates.
 fn morton(x: u32, y: u32) -> u64 {
     let spread = |v: u32| {
@@ -244,4 +294,48 @@ pub fn structured(width: f64, height: f64, nx: usize, ny: usize) -> ConformingMe
         EdgeGroup { name: "left".into(), edges: (0..ny).map(|j| [id(0, j + 1), id(0, j)]).collect() },
     ];
     ConformingMesh { points, triangles, groups, flaw_edges: Vec::new() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A row-by-row mesh reordered: a valid mesh of the same triangles and
+    /// groups (as point sets), and one in which runs of 1,000 consecutive
+    /// triangles are compact patches: fewer than half as many edges join
+    /// two runs as in the row-by-row order (whose runs span whole rows).
+    #[test]
+    fn morton_order_keeps_the_mesh_and_makes_runs_compact() {
+        let rows = structured(1.0, 1.0, 60, 60);
+        let z = morton_ordered(&rows);
+        z.check().expect("a valid mesh");
+        assert_eq!((z.points.len(), z.triangles.len()), (rows.points.len(), rows.triangles.len()));
+        let key = |m: &ConformingMesh, t: [u32; 3]| {
+            let mut p = t.map(|v| m.points[v as usize].map(f64::to_bits));
+            p.sort_unstable();
+            p
+        };
+        let set = |m: &ConformingMesh| {
+            let mut v: Vec<_> = m.triangles.iter().map(|&t| key(m, t)).collect();
+            v.sort_unstable();
+            v
+        };
+        assert_eq!(set(&z), set(&rows), "the same triangles");
+        for (g, h) in z.groups.iter().zip(&rows.groups) {
+            let pts = |m: &ConformingMesh, e: &[[u32; 2]]| {
+                e.iter().map(|&[a, b]| [m.points[a as usize], m.points[b as usize]]).collect::<Vec<_>>()
+            };
+            assert_eq!((g.name.as_str(), pts(&z, &g.edges)), (h.name.as_str(), pts(&rows, &h.edges)));
+        }
+        assert!((0..z.triangles.len()).all(|e| z.area(e) > 0.0), "counter-clockwise as before");
+        // Edges between triangles of different runs of 1,000: what the
+        // parallel ranges share.
+        let cut = |m: &ConformingMesh| {
+            m.edge_map().values().filter(|on| on.len() == 2 && on[0].0 / 1000 != on[1].0 / 1000).count()
+        };
+        let wide = structured(1.0, 1.0, 150, 150);
+        let (zc, rc) = (cut(&morton_ordered(&wide)), cut(&wide));
+        println!("edges between runs: {zc} in the Morton order, {rc} row by row");
+        assert!(zc < rc / 2, "edges between runs: {zc} in the Morton order, {rc} row by row");
+    }
 }
