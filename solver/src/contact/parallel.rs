@@ -8,10 +8,11 @@
 //! finds its contacts into a list of its own, updates the carried shear of
 //! its own pairs, adds forces straight into the nodes it owns and keeps
 //! those on nodes of earlier ranges. Afterwards the kept forces are added
-//! range by range, the lists are joined in order, and the energies the
-//! contacts dissipate are summed in contact order. Every node therefore
-//! sums its contact forces in pair order and the friction work is the same
-//! sum, as in the serial loop.
+//! range by range, the lists are joined in order, and the ranges' sums of
+//! the energy their contacts dissipate are added in order. Every node
+//! therefore sums its contact forces in pair order, and the friction work
+//! is the same sum as in the serial loop, which adds it up range by range
+//! of [`RANGE`] pairs too ([`semi_spring::detect_and_apply`]).
 //!
 //! Ownership follows the candidate list. It is made again when the broad
 //! phase remakes the list ([`Contacts::builds`] changes), and extended
@@ -40,9 +41,10 @@ pub struct ContactStage {
     covered: usize,
     /// Per range: this step's forces on nodes of earlier ranges, in order.
     deferred: Vec<Vec<Kept>>,
-    /// Per range: this step's contacts, and the energy each dissipated.
+    /// Per range: this step's contacts, and the energy they dissipated
+    /// (summed in contact order), J.
     lists: Vec<Vec<semi_spring::Contact>>,
-    dissipated: Vec<Vec<f64>>,
+    work: Vec<f64>,
     /// Per range: where its contacts start in the joined list.
     offsets: Vec<usize>,
 }
@@ -80,7 +82,7 @@ impl ContactStage {
         if self.lists.len() < ranges {
             self.lists.resize_with(ranges, Vec::new);
             self.deferred.resize_with(ranges, Vec::new);
-            self.dissipated.resize_with(ranges, Vec::new);
+            self.work.resize(ranges, 0.0);
         }
         assert_eq!(self.owner.len(), force.len(), "ownership for this model's nodes");
         let shared = SharedForce::new(force);
@@ -91,16 +93,17 @@ impl ContactStage {
             c.pair_shear.par_chunks_mut(RANGE),
             self.lists[..ranges].par_iter_mut(),
             self.deferred[..ranges].par_iter_mut(),
-            self.dissipated[..ranges].par_iter_mut(),
+            self.work[..ranges].par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(r, (pairs, shear, list, deferred, dissipated))| {
+            .for_each(|(r, (pairs, shear, list, deferred, work))| {
                 list.clear();
                 deferred.clear();
-                dissipated.clear();
                 let mut sink = RangeWriter { force: shared, owner, range: r as u32, kept: deferred };
-                semi_spring::pair_forces(&inp, pairs, shear, &mut sink, list, |d| dissipated.push(d));
+                let mut part = 0.0;
+                semi_spring::pair_forces(&inp, pairs, shear, &mut sink, list, |d| part += d);
+                *work = part;
             });
         add_kept(force, &self.deferred[..ranges]);
         // The ranges' contacts joined in order, copied in parallel.
@@ -121,13 +124,8 @@ impl ContactStage {
         // SAFETY: the first `total` slots were written above (Contact is
         // Copy: plain data).
         unsafe { c.list.set_len(total) };
-        let mut work = 0.0;
-        for d in &self.dissipated[..ranges] {
-            for &d in d {
-                work += d;
-            }
-        }
-        work
+        // The ranges' sums in order, as the serial loop adds them.
+        self.work[..ranges].iter().fold(0.0, |w, &part| w + part)
     }
 
     /// Bring the ownership up to date for the candidate list `pairs` (of

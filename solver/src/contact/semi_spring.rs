@@ -378,7 +378,8 @@ pub fn apply(
 /// semi-springs of the first edge on the second, then those of the second
 /// on the first) lives in `shear`, beside the pair, so nothing is sorted or
 /// searched. The same contacts and forces as `detect` then `apply`, found
-/// in the pairs' order; `list` receives them. Returns the friction work, J.
+/// in the pairs' order; `list` receives them. Returns the friction work, J,
+/// summed range by range of [`super::parallel::RANGE`] pairs.
 #[allow(clippy::too_many_arguments)]
 pub fn detect_and_apply(
     pos: &[[f64; 2]],
@@ -392,10 +393,17 @@ pub fn detect_and_apply(
     list: &mut Vec<Contact>,
 ) -> f64 {
     list.clear();
-    let mut dissipated = 0.0;
     let inp = PairInputs { pos, vel, active, flaw_edge, p };
-    pair_forces(&inp, pairs, shear, force, list, |d| dissipated += d);
-    dissipated
+    let mut work = 0.0;
+    // Summed per run of the parallel stage's ranges of pairs, then the runs
+    // in order: the parallel stage's sum, bit for bit.
+    let range = super::parallel::RANGE;
+    for (pairs, shear) in pairs.chunks(range).zip(shear.chunks_mut(range)) {
+        let mut part = 0.0;
+        pair_forces(&inp, pairs, shear, force, list, |d| part += d);
+        work += part;
+    }
+    work
 }
 
 /// The body of [`detect_and_apply`] for a run of consecutive pairs (with
