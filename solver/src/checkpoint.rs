@@ -294,8 +294,8 @@ pub fn encode(sim: &Simulation, fp: &Fingerprint, run: &RunState) -> Vec<u8> {
             w.f64(v);
         }
     }
-    w.u64(c.list.len() as u64);
-    for k in &c.list {
+    w.u64(c.contact_count() as u64);
+    for k in c.list() {
         w.u32(k.spring);
         w.u32(k.target);
         for v in [k.gap, k.s, k.weight, k.normal, k.shear] {
@@ -583,7 +583,7 @@ pub fn decode(bytes: &[u8], file: &Path, scene: &Scene, sim: &mut Simulation) ->
     c.separated = separated;
     c.pairs = pairs;
     c.pair_shear = pair_shear;
-    c.list = list;
+    c.lists = vec![list];
     c.built_at = built_at;
     c.since_build = since_build;
     c.stale = stale;
@@ -753,6 +753,8 @@ mod tests {
         s.partials.iter_mut().for_each(|p| *p = Partial::default());
         s.contacts.scratch = Default::default();
         s.contacts.carried.clear();
+        // The contact list in one run (a restored list is one).
+        s.contacts.lists = vec![s.contacts.list().copied().collect()];
         format!("{s:?}")
     }
 
@@ -780,7 +782,7 @@ mod tests {
     fn restore_gives_back_every_field() {
         let scene = scene();
         let (_, mut sim) = crate::run::build(&scene).unwrap();
-        while sim.breaks.len() < 2 || sim.contacts.list.is_empty() {
+        while sim.breaks.len() < 2 || sim.contacts.contact_count() == 0 {
             sim.step().unwrap();
             assert!(sim.step < 20_000, "no break and contact by step 20,000");
         }

@@ -90,8 +90,7 @@ pub(crate) fn add_kept(force: &mut [[f64; 2]], kept: &[Vec<Kept>]) {
 }
 
 /// An array that the tasks of a parallel pass write at disjoint places
-/// (the force array at the nodes each range owns; a list at the offsets
-/// each range was given).
+/// (the force array at the nodes each range owns).
 pub(crate) struct Shared<T>(*mut T);
 
 /// The force array during a parallel pass.
@@ -113,11 +112,6 @@ unsafe impl<T> Sync for Shared<T> {}
 impl<T> Shared<T> {
     pub(crate) fn new(array: &mut [T]) -> Shared<T> {
         Shared(array.as_mut_ptr())
-    }
-
-    /// From a pointer to at least as many elements as the tasks write.
-    pub(crate) fn from_ptr(ptr: *mut T) -> Shared<T> {
-        Shared(ptr)
     }
 
     pub(crate) fn get(self) -> *mut T {

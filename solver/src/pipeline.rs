@@ -632,8 +632,7 @@ impl Simulation {
         };
         let contact = self
             .contacts
-            .list
-            .iter()
+            .list()
             .map(|c| 0.5 * c.weight * (c.normal * c.normal / p.kn + c.shear * c.shear / p.ks))
             .sum();
         Energies {

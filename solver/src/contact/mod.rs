@@ -47,8 +47,11 @@ pub struct Contacts {
     pub active_index: Vec<u32>,
     /// Elements sharing a mesh node, for the neighbour-list broad phase.
     pub neighbours: broad_phase::Neighbours,
-    /// Contacts of the current step, in the order of `pairs`.
-    pub list: Vec<Contact>,
+    /// Contacts of the current step, in the order of `pairs`, in runs
+    /// ([`Contacts::list`] joins them): one per range of the parallel
+    /// contact stage ([`ContactStage`]), which so need not be copied into
+    /// one list each step; one when the stage runs serially.
+    pub(crate) lists: Vec<Vec<Contact>>,
     /// Broad-phase scratch.
     pub scratch: broad_phase::Scratch,
     /// Candidate edge pairs (indices into `active`) of the last broad
@@ -68,6 +71,18 @@ pub struct Contacts {
     pub builds: u64,
 }
 
+/// The runs of a contact list ([`Contacts::lists`]) emptied, the first
+/// `runs` of them there to be written (their room kept from step to step).
+pub(crate) fn clear_runs(lists: &mut Vec<Vec<Contact>>, runs: usize) -> &mut [Vec<Contact>] {
+    if lists.len() < runs {
+        lists.resize_with(runs, Vec::new);
+    }
+    for l in lists.iter_mut() {
+        l.clear();
+    }
+    &mut lists[..runs]
+}
+
 /// Active edges per parallel task of the Verlet-list check.
 const MOVED_CHUNK: usize = 8192;
 
@@ -84,6 +99,16 @@ impl Contacts {
             active_index: vec![u32::MAX; 3 * elements],
             ..Default::default()
         }
+    }
+
+    /// The contacts of the current step, in the order of `pairs`.
+    pub fn list(&self) -> impl Iterator<Item = &Contact> + '_ {
+        self.lists.iter().flatten()
+    }
+
+    /// How many contacts the current step has.
+    pub fn contact_count(&self) -> usize {
+        self.lists.iter().map(Vec::len).sum()
     }
 
     /// Make an element edge take part in contact (idempotent); its index

@@ -8,7 +8,8 @@
 //! finds its contacts into a list of its own, updates the carried shear of
 //! its own pairs, adds forces straight into the nodes it owns and keeps
 //! those on nodes of earlier ranges. Afterwards the kept forces are added
-//! range by range, the lists are joined in order, and the ranges' sums of
+//! range by range (the ranges' lists, in order, are the step's contact
+//! list: nothing is copied), and the ranges' sums of
 //! the energy their contacts dissipate are added in order. Every node
 //! therefore sums its contact forces in pair order, and the friction work
 //! is the same sum as in the serial loop, which adds it up range by range
@@ -20,9 +21,9 @@
 //! an appended pair cannot change which range first acts on a node that
 //! already has an owner.
 
-use super::Contacts;
 use super::semi_spring::{self, ContactParams, ForceSink, edge_nodes};
-use crate::ownership::{Kept, NONE, RangeWriter, Shared, SharedForce, add_kept, claim};
+use super::{Contacts, clear_runs};
+use crate::ownership::{Kept, NONE, RangeWriter, SharedForce, add_kept, claim};
 
 /// Candidate pairs per range. Fixed, not derived from the thread count,
 /// so that which range owns a node, and with it every sum, is the same on
@@ -41,12 +42,9 @@ pub struct ContactStage {
     covered: usize,
     /// Per range: this step's forces on nodes of earlier ranges, in order.
     deferred: Vec<Vec<Kept>>,
-    /// Per range: this step's contacts, and the energy they dissipated
-    /// (summed in contact order), J.
-    lists: Vec<Vec<semi_spring::Contact>>,
+    /// Per range: the energy its contacts dissipated this step (summed in
+    /// contact order), J.
     work: Vec<f64>,
-    /// Per range: where its contacts start in the joined list.
-    offsets: Vec<usize>,
 }
 
 impl ForceSink for RangeWriter<'_> {
@@ -58,8 +56,8 @@ impl ForceSink for RangeWriter<'_> {
 
 impl ContactStage {
     /// The contacts and forces of the candidate pairs of `c` for positions
-    /// `pos` and velocities `vel`, added to `force`; `c.list` and
-    /// `c.pair_shear` updated. Returns the friction work, J. The same bits
+    /// `pos` and velocities `vel`, added to `force`; the contact list (one
+    /// run per range, [`Contacts::list`]) and `c.pair_shear` updated. Returns the friction work, J. The same bits
     /// as [`semi_spring::detect_and_apply`], which it runs itself for fewer
     /// than two ranges of pairs or on one thread.
     pub fn run(
@@ -71,34 +69,34 @@ impl ContactStage {
         force: &mut [[f64; 2]],
     ) -> f64 {
         use rayon::prelude::*;
-        let Contacts { active, flaw_edge, pairs, pair_shear, list, .. } = c;
-        if pairs.len() < 2 * RANGE || rayon::current_num_threads() == 1 {
+        if c.pairs.len() < 2 * RANGE || rayon::current_num_threads() == 1 {
+            let Contacts { active, flaw_edge, pairs, pair_shear, lists, .. } = c;
+            let list = &mut clear_runs(lists, 1)[0];
             return semi_spring::detect_and_apply(pos, vel, active, pairs, pair_shear, p, flaw_edge, force, list);
         }
         assert_eq!(c.pair_shear.len(), c.pairs.len(), "a carried shear per candidate pair");
         self.own(c.builds, &c.active, &c.pairs, force.len());
-        let (active, flaw_edge, pairs) = (&c.active, &c.flaw_edge, &c.pairs);
-        let ranges = pairs.len().div_ceil(RANGE);
-        if self.lists.len() < ranges {
-            self.lists.resize_with(ranges, Vec::new);
+        let ranges = c.pairs.len().div_ceil(RANGE);
+        if self.deferred.len() < ranges {
             self.deferred.resize_with(ranges, Vec::new);
             self.work.resize(ranges, 0.0);
         }
+        let Contacts { active, flaw_edge, pairs, pair_shear, lists, .. } = c;
+        let lists = clear_runs(lists, ranges);
         assert_eq!(self.owner.len(), force.len(), "ownership for this model's nodes");
         let shared = SharedForce::new(force);
         let owner = &self.owner;
         let inp = semi_spring::PairInputs { pos, vel, active, flaw_edge, p };
         (
             pairs.par_chunks(RANGE),
-            c.pair_shear.par_chunks_mut(RANGE),
-            self.lists[..ranges].par_iter_mut(),
+            pair_shear.par_chunks_mut(RANGE),
+            lists.par_iter_mut(),
             self.deferred[..ranges].par_iter_mut(),
             self.work[..ranges].par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
             .for_each(|(r, (pairs, shear, list, deferred, work))| {
-                list.clear();
                 deferred.clear();
                 let mut sink = RangeWriter { force: shared, owner, range: r as u32, kept: deferred };
                 let mut part = 0.0;
@@ -106,24 +104,6 @@ impl ContactStage {
                 *work = part;
             });
         add_kept(force, &self.deferred[..ranges]);
-        // The ranges' contacts joined in order, copied in parallel.
-        self.offsets.clear();
-        let mut total = 0;
-        for l in &self.lists[..ranges] {
-            self.offsets.push(total);
-            total += l.len();
-        }
-        c.list.clear();
-        c.list.reserve(total);
-        let out = Shared::from_ptr(c.list.as_mut_ptr());
-        (self.lists[..ranges].par_iter(), self.offsets.par_iter()).into_par_iter().for_each(|(l, &at)| {
-            // SAFETY: the list has room for `total` contacts, and the
-            // ranges' slots `at..at + l.len()` are disjoint and within it.
-            unsafe { std::ptr::copy_nonoverlapping(l.as_ptr(), out.get().add(at), l.len()) }
-        });
-        // SAFETY: the first `total` slots were written above (Contact is
-        // Copy: plain data).
-        unsafe { c.list.set_len(total) };
         // The ranges' sums in order, as the serial loop adds them.
         self.work[..ranges].iter().fold(0.0, |w, &part| w + part)
     }
@@ -230,7 +210,8 @@ mod tests {
                         c.builds += 1;
                     }
                 }
-                let Contacts { active, pairs, pair_shear, flaw_edge, list, .. } = &mut serial;
+                let Contacts { active, pairs, pair_shear, flaw_edge, lists, .. } = &mut serial;
+                let list = &mut clear_runs(lists, 1)[0];
                 let s_work = semi_spring::detect_and_apply(
                     &pos,
                     &vel,
@@ -248,10 +229,12 @@ mod tests {
                 let what = format!("{threads} threads, step {step}");
                 assert!(bits(&s_force) == bits(&p_force), "{what}: forces differ");
                 assert_eq!(s_work.to_bits(), p_work.to_bits(), "{what}: friction work");
-                assert_eq!(serial.list, parallel.list, "{what}: contacts");
+                assert!(serial.list().eq(parallel.list()), "{what}: contacts");
+                assert!(parallel.lists.iter().filter(|l| !l.is_empty()).count() > 1, "{what}: one run per range");
                 let shear = |c: &Contacts| c.pair_shear.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
                 assert!(shear(&serial) == shear(&parallel), "{what}: carried shear");
-                assert!(serial.list.len() > 1000 && s_work > 0.0, "{what}: {} contacts", serial.list.len());
+                let count = serial.contact_count();
+                assert!(count > 1000 && s_work > 0.0, "{what}: {count} contacts");
             }
         }
         assert!(kept > 0, "some forces are kept for after the parallel pass");

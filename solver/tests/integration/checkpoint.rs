@@ -74,7 +74,8 @@ fn assert_same_state(a: &Simulation, b: &Simulation) {
     assert_eq!(ca.active, cb.active);
     assert_eq!(ca.pairs, cb.pairs);
     assert_eq!(format!("{:?}", ca.pair_shear), format!("{:?}", cb.pair_shear));
-    assert_eq!(format!("{:?}", ca.list), format!("{:?}", cb.list), "contacts differ");
+    let list = |c: &fdem::contact::Contacts| format!("{:?}", c.list().collect::<Vec<_>>());
+    assert_eq!(list(ca), list(cb), "contacts differ");
     assert_eq!(
         (ca.builds, ca.since_build, ca.stale, ca.separated),
         (cb.builds, cb.since_build, cb.stale, cb.separated)
@@ -177,7 +178,7 @@ fn resumed_run_is_bit_identical_to_a_straight_run() {
         before.len(),
         after.len()
     );
-    assert!(!part.contacts.list.is_empty(), "no contact at the checkpoint");
+    assert!(part.contacts.contact_count() > 0, "no contact at the checkpoint");
     let history = std::fs::read_to_string(resumed_dir.join("history.csv")).unwrap();
     let last = history.lines().last().unwrap();
     assert!(last.starts_with("# stop: Interrupted at step 2000: interrupted; resume with"), "{last}");

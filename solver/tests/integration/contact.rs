@@ -73,7 +73,7 @@ fn incline(psi_deg: f64, mu: f64) -> (f64, f64) {
     let mut worst_normal = f64::NEG_INFINITY;
     while sim.time < t_end {
         sim.step().unwrap();
-        for c in &sim.contacts.list {
+        for c in sim.contacts.list() {
             worst_normal = worst_normal.max(c.normal);
         }
     }
@@ -137,7 +137,7 @@ fn head_on_impacts_conserve_energy() {
     let (mut impacts, mut last_touch, mut worst, mut tensile) = (0, -1.0, 0.0f64, f64::NEG_INFINITY);
     while impacts < 10 {
         sim.step().unwrap();
-        if !sim.contacts.list.is_empty() {
+        if sim.contacts.contact_count() > 0 {
             if sim.time - last_touch > 2e-3 {
                 impacts += 1;
             }
@@ -145,7 +145,7 @@ fn head_on_impacts_conserve_energy() {
         }
         let e = sim.energies();
         worst = worst.max((e.total() / e0 - 1.0).abs());
-        for c in &sim.contacts.list {
+        for c in sim.contacts.list() {
             tensile = tensile.max(c.normal);
         }
         assert!(sim.time < 2.0, "only {impacts} impacts in 2 s");

@@ -671,7 +671,7 @@ fn assemblies_break_and_touch() {
         let mut contact = false;
         for _ in 0..20 {
             sim.step().unwrap();
-            contact |= !sim.contacts.list.is_empty();
+            contact |= sim.contacts.contact_count() > 0;
         }
         broke += usize::from(!sim.breaks.is_empty());
         touched += usize::from(contact);

@@ -292,7 +292,7 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         counted = sim.breaks.len();
         if sim.step.is_multiple_of(HISTORY_EVERY) || sim.step == steps {
             history.push(record(&sim, nt, ns));
-            max_contacts = max_contacts.max(sim.contacts.list.len());
+            max_contacts = max_contacts.max(sim.contacts.contact_count());
         }
         if snap_steps.binary_search(&sim.step).is_ok() {
             snapshots.push(Snapshot {
@@ -444,7 +444,7 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
     let contact = (!c.active.is_empty()).then_some(ContactStats {
         active_faces: c.active.len(),
         candidate_pairs: c.pairs.len(),
-        contacts_last_step: c.list.len(),
+        contacts_last_step: c.contact_count(),
         max_contacts,
         broad_phase_builds: c.builds,
         friction_work_joules: sim.friction_work,
