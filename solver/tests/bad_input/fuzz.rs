@@ -354,6 +354,7 @@ fn config(cases: u32) -> Config {
         // The inputs are cheap and independent: no need to give up early on
         // rejections (there are none) or to shrink for ever.
         max_shrink_iters: 4096,
+        rng_seed: crate::seed::rng_seed(),
         ..Config::default()
     }
 }

@@ -24,6 +24,8 @@ mod errors;
 mod fuzz;
 mod mesh_files;
 mod scene_files;
+#[path = "../common/seed.rs"]
+mod seed;
 mod truncated;
 
 use std::path::{Path, PathBuf};

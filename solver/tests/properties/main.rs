@@ -19,11 +19,15 @@
 //! A failing case is written next to its module, as
 //! `<module>.proptest-regressions`, and replayed first on every later run:
 //! commit those files. `PROPTEST_CASES` overrides every property's case
-//! count.
+//! count. The cases are drawn from a fixed seed unless `PROPTEST_RNG_SEED`
+//! says otherwise (`random` for new cases each run: [`seed`]).
 
 // Numerical checks index several arrays with one loop variable (as the
 // library does).
 #![allow(clippy::needless_range_loop)]
+
+#[path = "../common/seed.rs"]
+mod seed;
 
 mod contact;
 mod element;
@@ -42,6 +46,7 @@ pub fn config(cases: u32) -> Config {
     Config {
         cases,
         failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("proptest-regressions"))),
+        rng_seed: seed::rng_seed(),
         ..base
     }
 }
