@@ -4,7 +4,7 @@
 //! The candidate pairs are cut into fixed ranges of [`RANGE`], and each
 //! node is owned by the first range with the node on one of its pairs'
 //! edges (a contact's force acts only on the four nodes of its pair's two
-//! edges). The ranges run in parallel ([`crate::ownership`]). Each one
+//! edges). The ranges run in parallel (the crate's `ownership` module). Each one
 //! finds its contacts into a list of its own, updates the carried shear of
 //! its own pairs, adds forces straight into the nodes it owns and keeps
 //! those on nodes of earlier ranges. Afterwards the kept forces are added

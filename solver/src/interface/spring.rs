@@ -314,7 +314,7 @@ const RANGE: usize = 2048;
 /// The spring stage of a step, in parallel and bit-identical to
 /// [`add_spring_forces`] for any number of threads.
 ///
-/// The interfaces are cut into fixed ranges of [`RANGE`], and each node is
+/// The interfaces are cut into fixed ranges of 2,048, and each node is
 /// owned by the first range whose interfaces act on it. Ranges run in
 /// parallel; each adds its end forces straight into the nodes it owns (no
 /// other range writes them then) and keeps those on nodes owned by an

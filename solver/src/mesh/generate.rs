@@ -146,7 +146,7 @@ fn smallest_angle(p: [[f64; 2]; 3]) -> f64 {
 
 /// `mesh` with its triangles in Morton (Z-curve) order of their centroids
 /// on a 65,536-cell grid over its bounding box, and its nodes in order of
-/// first use, the order [`generate`] gives its meshes (neighbours in space
+/// first use, the order [`specimen`] gives its meshes (neighbours in space
 /// are then neighbours in memory, which the interface and contact loops and
 /// their parallel ranges depend on). The triangles keep their vertex order;
 /// groups and flaw edges follow the new node numbers.

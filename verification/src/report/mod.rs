@@ -8,7 +8,7 @@
 //! * [`scenes`]: the paper's two crack cases, stepped by hand with
 //!   snapshots of the crack pattern and the displacement field;
 //! * [`stability`]: the stiff and extreme cases of issue 8, where present;
-//! * [`bench`]: the latest criterion results, where present;
+//! * [`bench`](mod@bench): the latest criterion results, where present;
 //! * [`plots`] and [`fields`] draw the figures (plotters, text from the
 //!   font bundled in `verification/assets/`, so nothing depends on the
 //!   machine's fonts); [`html`] writes the page, [`json`] the numbers.

@@ -3,7 +3,7 @@
 //! energy drift, outcome.
 //!
 //! The cases themselves live in [`crate::stability`] (issue 8);
-//! [`rows`] is the one place that calls them. The full report runs their
+//! `rows` is the one place that calls them. The full report runs their
 //! quick subset (`cases(true)`, the tests' small meshes and short runs,
 //! about a minute on two cores; the larger set takes several minutes); the
 //! report's own quick mode runs none.
