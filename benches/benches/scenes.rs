@@ -17,7 +17,9 @@
 //! still 62% of it and levelling off (friction on the broken faces), so
 //! a run ends at the step cap, not at half the peak. Session 5, this
 //! bench, 2 threads: the same peak at the same step after 89.4 s, the
-//! 400,000 steps in 338 s.
+//! 400,000 steps in 338 s. Session 6, another machine (an AMD EPYC VM),
+//! 2 threads: the peak after 48.0 s, the 400,000 steps in 210.8 s, the
+//! load then 705 N (60% of the peak).
 
 use std::time::Instant;
 
