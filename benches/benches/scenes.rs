@@ -49,21 +49,25 @@ fn run(scene: &Scene, max_steps: u64) -> Outcome {
     let (mut peak, mut last) = (0.0f64, 0.0f64);
     let mut post_peak = false;
     let (mut peak_step, mut seconds_to_peak) = (0, 0.0);
-    while sim.step < max_steps {
-        sim.step().expect("stable");
-        if sim.step.is_multiple_of(100) {
-            last = sim.group_load(platen).0[1].abs();
-            if last > peak {
-                peak = last;
-                peak_step = sim.step;
-                seconds_to_peak = start.elapsed().as_secs_f64();
-            }
-            if last < 0.5 * peak {
-                post_peak = true;
-                break;
+    // On a worker of the thread pool, as the `fdem` program runs its loop:
+    // the step's parallel stages then start from inside the pool.
+    rayon::scope(|_| {
+        while sim.step < max_steps {
+            sim.step().expect("stable");
+            if sim.step.is_multiple_of(100) {
+                last = sim.group_load(platen).0[1].abs();
+                if last > peak {
+                    peak = last;
+                    peak_step = sim.step;
+                    seconds_to_peak = start.elapsed().as_secs_f64();
+                }
+                if last < 0.5 * peak {
+                    post_peak = true;
+                    break;
+                }
             }
         }
-    }
+    });
     Outcome {
         seconds: start.elapsed().as_secs_f64(),
         steps: sim.step,

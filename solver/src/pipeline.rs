@@ -469,7 +469,23 @@ impl Simulation {
     }
 
     /// One time step; the stage order is the module's list.
+    ///
+    /// Called from outside the thread pool (on two threads or more), the
+    /// step hands itself to a worker of the pool and waits, so that its
+    /// parallel stages start from inside the pool: a stage started from
+    /// outside costs a hand-over and a wake-up of about 10 us on a VM
+    /// (0.2 us from inside), and a step has three to six of them. A caller
+    /// that steps in a loop does better still to run the loop inside the
+    /// pool (`rayon::scope`), as `run` does: then no step pays a hand-over.
     pub fn step(&mut self) -> Result<(), SolverError> {
+        if rayon::current_thread_index().is_none() && rayon::current_num_threads() > 1 {
+            return rayon::scope(|_| self.step_in_pool());
+        }
+        self.step_in_pool()
+    }
+
+    /// [`Simulation::step`] on the calling thread.
+    fn step_in_pool(&mut self) -> Result<(), SolverError> {
         let p = self.params;
         let mut lap = Lap::start();
         let m = &mut self.model;
