@@ -18,8 +18,8 @@
 //! a run ends at the step cap, not at half the peak. Session 5, this
 //! bench, 2 threads: the same peak at the same step after 89.4 s, the
 //! 400,000 steps in 338 s. Session 6, another machine (an AMD EPYC VM),
-//! 2 threads: the peak after 48.0 s, the 400,000 steps in 210.8 s, the
-//! load then 705 N (60% of the peak).
+//! 2 threads, the loop inside the thread pool: the peak after 44.4 s, the
+//! 400,000 steps in 180.4 s, the load then 705 N (60% of the peak).
 
 use std::time::Instant;
 
