@@ -19,17 +19,11 @@ fn main() {
         _ => panic!("{usage}"),
     };
     let start = std::time::Instant::now();
-    if std::env::var_os("FDEM_OUTSIDE").is_some() {
+    rayon::scope(|_| {
         for _ in 0..steps {
             sim.step().expect("stable");
         }
-    } else {
-        rayon::scope(|_| {
-            for _ in 0..steps {
-                sim.step().expect("stable");
-            }
-        });
-    }
+    });
     let wall = start.elapsed().as_secs_f64();
     let per = |s: f64| 1e9 * s / (steps as f64 * sim.model.elements.len() as f64);
     let t = sim.stage_times;
