@@ -4,13 +4,13 @@
 //! The candidate pairs are cut into fixed ranges of [`RANGE`], and each
 //! node is owned by the first range with the node on one of its pairs'
 //! edges (a contact's force acts only on the four nodes of its pair's two
-//! edges). The ranges run in parallel (the crate's `ownership` module). Each one
-//! finds its contacts into a list of its own, updates the carried shear of
-//! its own pairs, adds forces straight into the nodes it owns and keeps
-//! those on nodes of earlier ranges. Afterwards the kept forces are added
-//! range by range (the ranges' lists, in order, are the step's contact
-//! list: nothing is copied), and the ranges' sums of
-//! the energy their contacts dissipate are added in order. Every node
+//! edges). The ranges run in parallel (the crate's `ownership` module).
+//! Each one finds its contacts into a list of its own, updates the carried
+//! shear of its own pairs, adds forces straight into the nodes it owns and
+//! keeps those on nodes of earlier ranges. Afterwards the kept forces are
+//! added range by range (the ranges' lists, in order, are the step's
+//! contact list: nothing is copied), and the ranges' sums of the energy
+//! their contacts dissipate are added in order. Every node
 //! therefore sums its contact forces in pair order, and the friction work
 //! is the same sum as in the serial loop, which adds it up range by range
 //! of [`RANGE`] pairs too ([`semi_spring::detect_and_apply`]).
@@ -57,8 +57,9 @@ impl ForceSink for RangeWriter<'_> {
 impl ContactStage {
     /// The contacts and forces of the candidate pairs of `c` for positions
     /// `pos` and velocities `vel`, added to `force`; the contact list (one
-    /// run per range, [`Contacts::list`]) and `c.pair_shear` updated. Returns the friction work, J. The same bits
-    /// as [`semi_spring::detect_and_apply`], which it runs itself for fewer
+    /// run per range, [`Contacts::list`]) and `c.pair_shear` updated.
+    /// Returns the friction work, J. The same bits as
+    /// [`semi_spring::detect_and_apply`], which it runs itself for fewer
     /// than two ranges of pairs or on one thread.
     pub fn run(
         &mut self,
