@@ -176,16 +176,24 @@ pub(super) trait Sink {
     fn add(&mut self, n: usize, f: [f64; 2]);
     fn sub(&mut self, n: usize, f: [f64; 2]);
 
-    /// Whether every node that interfaces `first..first + 4` (global
+    /// Which of the nodes that interfaces `first..first + 4` (global
     /// indices, `first` a multiple of 4) act on may be written straight
-    /// away, with [`Sink::add_owned`] and [`Sink::sub_owned`].
-    fn owns_block(&self, first: usize) -> bool;
+    /// away, with [`Sink::add_owned`] and [`Sink::sub_owned`]: bit
+    /// `4 l + 2 k` for the side-a node of end k of interface `first + l`,
+    /// the next bit for its side-b node ([`ALL_OWNED`]: every one).
+    fn block_owned(&self, first: usize) -> u16;
 
-    /// [`Sink::add`] for a node of a block that [`Sink::owns_block`]
-    /// said is owned.
+    /// [`Sink::add`] for a node that [`Sink::block_owned`] said is owned.
     fn add_owned(&mut self, n: usize, f: [f64; 2]);
     fn sub_owned(&mut self, n: usize, f: [f64; 2]);
+
+    /// [`Sink::add`] for a node that [`Sink::block_owned`] said is not
+    /// owned: kept for after the pass.
+    fn keep(&mut self, n: usize, f: [f64; 2]);
 }
+
+/// [`Sink::block_owned`] of a block whose nodes are all owned.
+pub(super) const ALL_OWNED: u16 = u16::MAX;
 
 /// Straight into the force array.
 struct Direct<'a>(&'a mut [[f64; 2]]);
@@ -206,8 +214,13 @@ impl Sink for Direct<'_> {
     }
 
     #[inline(always)]
-    fn owns_block(&self, _first: usize) -> bool {
-        true
+    fn block_owned(&self, _first: usize) -> u16 {
+        ALL_OWNED
+    }
+
+    #[inline(always)]
+    fn keep(&mut self, n: usize, f: [f64; 2]) {
+        self.add(n, f);
     }
 
     #[inline(always)]
@@ -334,17 +347,18 @@ pub struct SpringStage {
     deferred: Vec<Vec<Kept>>,
     /// Per range: this step's breaks.
     breaks: Vec<Vec<Break>>,
-    /// Per block of four interfaces (`4 b..4 b + 4`): whether its range
-    /// owns every node the block acts on, so that it may write them
-    /// without looking each one up.
-    owned_block: Vec<bool>,
+    /// Per block of four interfaces (`4 b..4 b + 4`): which of the nodes
+    /// it acts on its range owns ([`Sink::block_owned`]), so that it may
+    /// write them without looking each one up.
+    owned_block: Vec<u16>,
 }
 
-/// A range's sink: straight into its own nodes, kept for the others; the
-/// blocks it owns whole without looking their nodes up.
+/// A range's sink: straight into its own nodes, kept for the others; in
+/// the blocks of four, which is which read off the block's mask rather
+/// than looked up node by node.
 struct Owned<'a> {
     w: RangeWriter<'a>,
-    owned_block: &'a [bool],
+    owned_block: &'a [u16],
 }
 
 impl Sink for Owned<'_> {
@@ -359,8 +373,13 @@ impl Sink for Owned<'_> {
     }
 
     #[inline(always)]
-    fn owns_block(&self, first: usize) -> bool {
-        self.owned_block.get(first / 4).copied().unwrap_or(false)
+    fn block_owned(&self, first: usize) -> u16 {
+        self.owned_block.get(first / 4).copied().unwrap_or(0)
+    }
+
+    #[inline(always)]
+    fn keep(&mut self, n: usize, f: [f64; 2]) {
+        self.w.kept.push((n as u32, f));
     }
 
     #[inline(always)]
@@ -393,8 +412,16 @@ impl SpringStage {
         let owned_block = (0..ifs.len() / 4)
             .map(|blk| {
                 let r = (4 * blk / RANGE) as u32;
-                (4 * blk..4 * blk + 4)
-                    .all(|i| (0..2).all(|k| owner[ifs.a[i][k] as usize] == r && owner[ifs.b[i][k] as usize] == r))
+                let mut mask = 0u16;
+                for l in 0..4 {
+                    let i = 4 * blk + l;
+                    for k in 0..2 {
+                        let bit = 4 * l + 2 * k;
+                        mask |= u16::from(owner[ifs.a[i][k] as usize] == r) << bit;
+                        mask |= u16::from(owner[ifs.b[i][k] as usize] == r) << (bit + 1);
+                    }
+                }
+                mask
             })
             .collect();
         SpringStage {
@@ -575,9 +602,9 @@ mod tests {
             }
         }
     }
-    /// A block written without looking its nodes up acts only on nodes no
-    /// earlier range acts on (what makes the unchecked writes race-free and
-    /// in order), and most blocks are such blocks.
+    /// A block writes without looking up exactly the nodes no earlier range
+    /// acts on (what makes the unchecked writes race-free and in order),
+    /// and most blocks write all their nodes so.
     #[test]
     fn owned_blocks_act_only_on_their_ranges_nodes() {
         let model = explode(&structured(0.1, 0.1, 50, 50));
@@ -591,11 +618,19 @@ mod tests {
             }
         }
         let mut owned = 0;
-        for (blk, &flag) in stage.owned_block.iter().enumerate() {
-            let nodes = || (4 * blk..4 * blk + 4).flat_map(|i| ifs.a[i].into_iter().chain(ifs.b[i]));
-            let all_own = nodes().all(|n| first[n as usize] == 4 * blk / RANGE);
-            assert_eq!(flag, all_own, "block {blk}");
-            owned += flag as usize;
+        for (blk, &mask) in stage.owned_block.iter().enumerate() {
+            let mut expected = 0u16;
+            for l in 0..4 {
+                let i = 4 * blk + l;
+                for k in 0..2 {
+                    for (side, n) in [ifs.a[i][k], ifs.b[i][k]].into_iter().enumerate() {
+                        let own = first[n as usize] == 4 * blk / RANGE;
+                        expected |= u16::from(own) << (4 * l + 2 * k + side);
+                    }
+                }
+            }
+            assert_eq!(mask, expected, "block {blk}");
+            owned += usize::from(mask == ALL_OWNED);
         }
         let share = owned as f64 / stage.owned_block.len() as f64;
         assert!(share > 0.8, "owned blocks: {share}");

@@ -10,7 +10,7 @@
 use std::arch::x86_64::*;
 
 use super::Break;
-use super::spring::{Fracture, Rows, Sink, run_rows_range};
+use super::spring::{ALL_OWNED, Fracture, Rows, Sink, run_rows_range};
 use crate::simd::LANE_MASKS as LANES;
 use crate::simd::gather;
 
@@ -151,18 +151,27 @@ pub(super) unsafe fn run<S: Sink>(
                 _mm256_storeu_pd(f[k][1].as_mut_ptr(), fy);
             }
         }
-        let owned = sink.owns_block(rows.first + i);
+        let owned = sink.block_owned(rows.first + i);
         for l in 0..4 {
             for k in 0..2 {
                 if live[k] & (1 << l) != 0 {
                     let end = [f[k][0][l], f[k][1][l]];
                     let (na, nb) = (a[l][k] as usize, b[l][k] as usize);
-                    if owned {
+                    if owned == ALL_OWNED {
                         sink.add_owned(na, end);
                         sink.sub_owned(nb, end);
                     } else {
-                        sink.add(na, end);
-                        sink.sub(nb, end);
+                        let bit = 4 * l + 2 * k;
+                        if owned & (1 << bit) != 0 {
+                            sink.add_owned(na, end);
+                        } else {
+                            sink.keep(na, end);
+                        }
+                        if owned & (2 << bit) != 0 {
+                            sink.sub_owned(nb, end);
+                        } else {
+                            sink.keep(nb, [-end[0], -end[1]]);
+                        }
                     }
                 }
             }
