@@ -14,19 +14,23 @@
 //!
 //! Measured (session 4, 2 threads, loaded machine, the `fdem` program):
 //! the peak, 1,176 N, comes at step 149,000; at step 380,000 the load is
-//! still 62% of it and levelling off (friction on the broken faces), so
-//! a run ends at the step cap, not at half the peak. Session 5, this
-//! bench, 2 threads: the same peak at the same step after 89.4 s, the
-//! 400,000 steps in 338 s. Session 6, another machine (an AMD EPYC VM),
-//! 2 threads, the loop inside the thread pool: the peak after 44.4 s, the
-//! 400,000 steps in 180.4 s, the load then 705 N (60% of the peak).
+//! still 62% of it, and a run then ended at its cap of 400,000 steps.
+//! Session 5, this bench, 2 threads: the same peak at the same step after
+//! 89.4 s, the 400,000 steps in 338 s. Session 6, another machine (an AMD
+//! EPYC VM), 2 threads, the loop inside the thread pool: the peak after
+//! 44.4 s, the 400,000 steps in 180.4 s, the load then 705 N (60% of the
+//! peak). Session 7, the same machine: the load goes on falling slowly
+//! after step 400,000 (broken faces sliding) and first reads under half
+//! the peak at step 750,800 (586 N; the `fdem` program's history, every
+//! 50 steps, has it at 750,750). So the cap is now 1,000,000 steps, and
+//! a run stops at half the peak: 443.1 s, the peak after 44.7 s (one run).
 
 use std::time::Instant;
 
 use fdem::run::build;
 use fdem::scene::{Scene, builtin};
 
-const MAX_STEPS: u64 = 400_000;
+const MAX_STEPS: u64 = 1_000_000;
 const SMOKE_STEPS: u64 = 200;
 const REPEATS: usize = 3;
 
