@@ -588,6 +588,11 @@ pub fn decode(bytes: &[u8], file: &Path, scene: &Scene, sim: &mut Simulation) ->
     c.since_build = since_build;
     c.stale = stale;
     c.builds = builds;
+    // Scratch that holds for the state it was made in, not this one: the
+    // contact stage's ownership and budgets, and the drift the budgets are
+    // measured against (not stored: the next step measures it again).
+    sim.contact_stage = Default::default();
+    sim.positions_changed();
     Ok(run)
 }
 
@@ -751,6 +756,8 @@ mod tests {
         }
         s.springs = SpringStage::new(&s.model.interfaces, s.model.nodes.len());
         s.partials.iter_mut().for_each(|p| *p = Partial::default());
+        s.contact_stage = Default::default();
+        s.drift = f64::INFINITY;
         s.contacts.scratch = Default::default();
         s.contacts.carried.clear();
         // The contact list in one run (a restored list is one).

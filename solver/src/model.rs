@@ -11,7 +11,8 @@
 /// `t - dt/2` between steps), forces in N, masses in kg.
 #[derive(Debug, Clone, Default)]
 pub struct Nodes {
-    /// Current position x(t).
+    /// Current position x(t). Moved by `Simulation::step`; code that moves
+    /// nodes itself between steps calls `Simulation::positions_changed`.
     pub pos: Vec<[f64; 2]>,
     /// Reference (initial) position X.
     pub pos0: Vec<[f64; 2]>,

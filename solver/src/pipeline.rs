@@ -184,6 +184,11 @@ pub struct Simulation {
     pub(crate) springs: SpringStage,
     /// The parallel contact stage's ownership and buffers.
     pub(crate) contact_stage: ContactStage,
+    /// `max_n |x_n - X_n|` over every node at the current positions, m, as
+    /// the last integration left them; infinite when not known. The
+    /// contact stage skips the candidate pairs that cannot touch within it
+    /// ([`Simulation::positions_changed`]).
+    pub(crate) drift: f64,
     /// Per chunk of nodes: kinetic energy and whether a node diverged.
     pub(crate) partials: Vec<Partial>,
 }
@@ -378,6 +383,7 @@ impl Simulation {
             stage_times: StageTimes::default(),
             springs: spring_stage,
             contact_stage: ContactStage::default(),
+            drift: f64::INFINITY,
             partials: vec![Partial::default(); nodes.div_ceil(crate::dynamics::integrate::CHUNK)],
         }
     }
@@ -466,6 +472,19 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+
+    /// Say that node positions were changed other than by [`step`]
+    /// (`model.nodes.pos` written directly between steps). The contact
+    /// stage skips candidate pairs that cannot touch before the nodes have
+    /// moved some way from their reference positions, and knows how far
+    /// they are from the last integration; after this call it tests every
+    /// pair again until the next step has measured it. Positions set before
+    /// the first step need no call.
+    ///
+    /// [`step`]: Simulation::step
+    pub fn positions_changed(&mut self) {
+        self.drift = f64::INFINITY;
     }
 
     /// One time step; the stage order is the module's list.
@@ -570,7 +589,8 @@ impl Simulation {
             self.stage_times.contact_detection += lap.lap();
             let cp =
                 ContactParams { kn: p.kn, ks: p.ks, friction: p.friction, flaw_friction: p.flaw_friction, dt: p.dt };
-            self.friction_work += self.contact_stage.run(c, &m.nodes.pos, &m.nodes.vel, &cp, &mut m.nodes.force);
+            let (pos, vel) = (&m.nodes.pos, &m.nodes.vel);
+            self.friction_work += self.contact_stage.run(c, pos, vel, &cp, self.drift, &mut m.nodes.force);
         }
         if first_new < self.breaks.len()
             && let Some(g) = self.platen
@@ -601,6 +621,7 @@ impl Simulation {
             }
         }
         self.kinetic = out.kinetic;
+        self.drift = out.drift;
         self.damping_work += out.damped;
         self.external_work += out.work_in;
         if let Some(node) = out.diverged {

@@ -17,7 +17,10 @@
 //! faces of a newly broken interface are paired at once. Each step
 //! [`semi_spring`] then finds the semi-springs of the listed pairs that
 //! have entered a target element and applies their normal and friction
-//! forces.
+//! forces, skipping the pairs whose semi-springs were too far from their
+//! targets' triangles, when last tested, to have entered one since (the
+//! nodes' largest displacement bounds how far they can have come; see
+//! `semi_spring::Budgets`): the same contacts, forces and bits.
 
 pub mod broad_phase;
 pub mod parallel;

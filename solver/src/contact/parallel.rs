@@ -45,6 +45,13 @@ pub struct ContactStage {
     /// Per range: the energy its contacts dissipated this step (summed in
     /// contact order), J.
     work: Vec<f64>,
+    /// Per candidate pair: how far the nodes may drift before it can touch
+    /// ([`semi_spring::Budgets`]), for the list of broad-phase build
+    /// `budgets_for`, its first `budgets.len()` pairs.
+    budgets: Vec<f64>,
+    budgets_for: Option<u64>,
+    /// Pairs skipped so far, for the tests and diagnostics.
+    pub(crate) skipped: u64,
 }
 
 impl ForceSink for RangeWriter<'_> {
@@ -61,19 +68,28 @@ impl ContactStage {
     /// Returns the friction work, J. The same bits as
     /// [`semi_spring::detect_and_apply`], which it runs itself for fewer
     /// than two ranges of pairs or on one thread.
+    ///
+    /// `drift` bounds how far any node of `pos` is from its reference
+    /// position (m; infinite if unknown): pairs that cannot touch within it
+    /// are skipped ([`semi_spring::Budgets`]), with the same result.
+    #[allow(clippy::too_many_arguments)]
     pub fn run(
         &mut self,
         c: &mut Contacts,
         pos: &[[f64; 2]],
         vel: &[[f64; 2]],
         p: &ContactParams,
+        drift: f64,
         force: &mut [[f64; 2]],
     ) -> f64 {
         use rayon::prelude::*;
+        self.budgets_for_list(c.builds, c.pairs.len());
         if c.pairs.len() < 2 * RANGE || rayon::current_num_threads() == 1 {
             let Contacts { active, flaw_edge, pairs, pair_shear, lists, .. } = c;
             let list = &mut clear_runs(lists, 1)[0];
-            return semi_spring::detect_and_apply(pos, vel, active, pairs, pair_shear, p, flaw_edge, force, list);
+            let inp = semi_spring::PairInputs { pos, vel, active, flaw_edge, p, drift };
+            self.skipped += self.countable(drift);
+            return semi_spring::detect_and_apply_skipping(&inp, pairs, pair_shear, &mut self.budgets, force, list);
         }
         assert_eq!(c.pair_shear.len(), c.pairs.len(), "a carried shear per candidate pair");
         self.own(c.builds, &c.active, &c.pairs, force.len());
@@ -87,26 +103,44 @@ impl ContactStage {
         assert_eq!(self.owner.len(), force.len(), "ownership for this model's nodes");
         let shared = SharedForce::new(force);
         let owner = &self.owner;
-        let inp = semi_spring::PairInputs { pos, vel, active, flaw_edge, p };
+        let inp = semi_spring::PairInputs { pos, vel, active, flaw_edge, p, drift };
+        self.skipped += self.countable(drift);
         (
             pairs.par_chunks(RANGE),
             pair_shear.par_chunks_mut(RANGE),
+            self.budgets.par_chunks_mut(RANGE),
             lists.par_iter_mut(),
             self.deferred[..ranges].par_iter_mut(),
             self.work[..ranges].par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(r, (pairs, shear, list, deferred, work))| {
+            .for_each(|(r, (pairs, shear, budget, list, deferred, work))| {
                 deferred.clear();
                 let mut sink = RangeWriter { force: shared, owner, range: r as u32, kept: deferred };
                 let mut part = 0.0;
-                semi_spring::pair_forces(&inp, pairs, shear, &mut sink, list, |d| part += d);
+                semi_spring::pair_forces(&inp, pairs, shear, budget, &mut sink, list, |d| part += d);
                 *work = part;
             });
         add_kept(force, &self.deferred[..ranges]);
         // The ranges' sums in order, as the serial loop adds them.
         self.work[..ranges].iter().fold(0.0, |w, &part| w + part)
+    }
+
+    /// Budgets for the `pairs` pairs of broad-phase build `builds`: all
+    /// fresh for a new list, fresh ones for pairs appended to it.
+    fn budgets_for_list(&mut self, builds: u64, pairs: usize) {
+        if self.budgets_for != Some(builds) || self.budgets.len() > pairs {
+            self.budgets.clear();
+            self.budgets_for = Some(builds);
+        }
+        self.budgets.resize(pairs, semi_spring::Budgets::FRESH);
+    }
+
+    /// The pairs a step at `drift` skips: those whose budget exceeds it
+    /// (counted in the crate's tests only).
+    fn countable(&self, drift: f64) -> u64 {
+        if cfg!(test) { self.budgets.iter().filter(|&&b| semi_spring::skips(b, drift)).count() as u64 } else { 0 }
     }
 
     /// Bring the ownership up to date for the candidate list `pairs` (of
@@ -166,7 +200,8 @@ mod tests {
     /// that carry shear over, after pairs are appended (ownership
     /// extended) and after the broad phase remakes the list (ownership
     /// made again; the list in another order makes that matter), with
-    /// forces kept for after the parallel pass.
+    /// forces kept for after the parallel pass, and skipping the pairs
+    /// that cannot touch (the serial loop skips none).
     #[test]
     fn parallel_stage_matches_the_serial_loop() {
         let (model, mut serial, mut pos, vel) = cracked();
@@ -224,7 +259,15 @@ mod tests {
                     &mut s_force,
                     list,
                 );
-                let p_work = pool.install(|| stage.run(&mut parallel, &pos, &vel, &p, &mut p_force));
+                // The exact drift from the reference positions: the stage
+                // skips pairs, and the serial loop, which skips none, checks
+                // that this changes nothing.
+                let drift = pos
+                    .iter()
+                    .zip(&model.nodes.pos0)
+                    .map(|(a, b)| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt())
+                    .fold(0.0, f64::max);
+                let p_work = pool.install(|| stage.run(&mut parallel, &pos, &vel, &p, drift, &mut p_force));
                 assert!(parallel.pairs.len() >= 2 * RANGE, "the parallel path runs");
                 kept += stage.deferred.iter().map(Vec::len).sum::<usize>();
                 let what = format!("{threads} threads, step {step}");
@@ -239,5 +282,85 @@ mod tests {
             }
         }
         assert!(kept > 0, "some forces are kept for after the parallel pass");
+        assert!(stage.skipped > 10_000, "pairs skipped: {}", stage.skipped);
+    }
+
+    /// Whole steps of a specimen under a moving platen with one interface in
+    /// four broken (faces pressing on each other from the first step),
+    /// fracture on: skipping the pairs that cannot touch changes no bit of
+    /// the state, on one thread (the serial loop) and on two (the parallel
+    /// stage), against the same run told before every step that the
+    /// positions changed (which skips nothing), and it skips most pairs.
+    #[test]
+    fn skipping_pairs_changes_nothing_in_a_run() {
+        use crate::pipeline::Simulation;
+        use crate::scene::{Material, Plane, Springs};
+        let mat = Material {
+            youngs_modulus: 20e9,
+            poisson_ratio: 0.25,
+            density: 2700.0,
+            thickness: 0.1,
+            plane: Plane::Strain,
+        };
+        let springs =
+            Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, flaw_friction: 0.2 };
+        let make = || {
+            let mut sim = Simulation::from_model(explode(&structured(0.1, 0.2, 24, 48)), &mat, &springs, 0.8, 1e6);
+            let top = sim.model.group("top").expect("a top edge").nodes.clone();
+            for i in top {
+                sim.model.nodes.fixed[i as usize] |= 0b10;
+                sim.model.nodes.vel_bc[i as usize][1] = -1e-2;
+            }
+            let bottom = sim.model.group("bottom").expect("a bottom edge").nodes.clone();
+            for i in bottom {
+                sim.model.nodes.fixed[i as usize] |= 0b10;
+            }
+            let mut rnd = crate::testing::uniform(0x2545_f491_4f6c_dd1du64);
+            for i in 0..sim.model.interfaces.len() {
+                if i % 4 == 1 {
+                    let ifs = &mut sim.model.interfaces;
+                    ifs.state[i] = [crate::model::SpringState::Tension; 2];
+                    let (a, b) = (ifs.a[i], ifs.b[i]);
+                    sim.contacts.activate_interface(edge_of(a[0], a[1]), edge_of(b[0], b[1]));
+                }
+            }
+            for p in sim.model.nodes.pos.iter_mut() {
+                p[0] += 1e-8 * rnd();
+                p[1] += 1e-8 * rnd();
+            }
+            sim
+        };
+        let state = |sim: &Simulation| {
+            let n = &sim.model.nodes;
+            let bits = |v: &[[f64; 2]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let c = &sim.contacts;
+            (
+                (bits(&n.pos), bits(&n.vel), bits(&n.force)),
+                c.list()
+                    .map(|k| (k.spring, k.target, [k.gap, k.s, k.normal, k.shear].map(f64::to_bits)))
+                    .collect::<Vec<_>>(),
+                c.pair_shear.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                [sim.friction_work, sim.damping_work, sim.external_work].map(f64::to_bits),
+                sim.breaks.len(),
+            )
+        };
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool");
+            let (mut skipping, mut testing_all) = (make(), make());
+            pool.install(|| {
+                for _ in 0..60 {
+                    skipping.step().expect("stable");
+                    testing_all.positions_changed();
+                    testing_all.step().expect("stable");
+                }
+            });
+            assert!(state(&skipping) == state(&testing_all), "{threads} threads: the runs differ");
+            let (pairs, contacts) = (skipping.contacts.pairs.len(), skipping.contacts.contact_count());
+            assert!(pairs >= 2 * RANGE && contacts > 1000, "{pairs} pairs, {contacts} contacts");
+            assert!(skipping.friction_work > 0.0, "friction works");
+            assert_eq!(testing_all.contact_stage.skipped, 0, "{threads} threads");
+            let per_step = skipping.contact_stage.skipped as f64 / 60.0;
+            assert!(per_step > 0.4 * pairs as f64, "{threads} threads: {per_step} of {pairs} pairs skipped a step");
+        }
     }
 }

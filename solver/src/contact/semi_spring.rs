@@ -106,7 +106,8 @@ pub struct ContactParams {
 
 /// What the narrow phase and the contact forces of a step read: positions
 /// and velocities of the nodes, the active edges (candidate pairs index
-/// them), which edges are flaw faces, and the contact constants.
+/// them), which edges are flaw faces, the contact constants, and a bound
+/// on how far any node is from its reference position ([`Budgets`]).
 #[derive(Clone, Copy)]
 pub(crate) struct PairInputs<'a> {
     pub pos: &'a [[f64; 2]],
@@ -114,6 +115,86 @@ pub(crate) struct PairInputs<'a> {
     pub active: &'a [u32],
     pub flaw_edge: &'a [bool],
     pub p: &'a ContactParams,
+    /// `max_n |x_n - X_n|` for the positions `pos`, m; infinite when
+    /// unknown (nothing is then skipped).
+    pub drift: f64,
+}
+
+/// Per candidate pair, how far every node may drift from its reference
+/// position before the pair can have a contact, so that the narrow phase
+/// may skip it until then.
+///
+/// A semi-spring is in contact only inside its target's triangle. Let
+/// `D` be a lower bound, at the step `t0` the pair was last tested, on the
+/// distance from each of the pair's four semi-springs to its target's
+/// triangle: for a counter-clockwise triangle, the largest of the point's
+/// three signed distances outside the lines of its edges (the triangle
+/// lies inside each of them). A semi-spring point is a convex combination
+/// of two nodes, and a triangle whose corners move at most `r` moves at
+/// most `r` (in Hausdorff distance), so while every node has moved less
+/// than `D / 2` since `t0` no semi-spring can have entered. With `delta(t)
+/// = max_n |x_n(t) - X_n|` (the reference positions X; `drift` above),
+/// `|x_n(t) - x_n(t0)| <= delta(t) + delta(t0)`, and the pair cannot touch
+/// while
+///
+/// ```text
+/// delta(t) < budget = D / 2 - delta(t0)        (m)
+/// ```
+///
+/// `D` is shrunk by `1e-9` of the coordinates' size first, far beyond the
+/// roundings of the exact test. A skipped pair has no contact, carries no
+/// shear and adds no force, as if tested: skipping changes no bit. The
+/// values: [`Budgets::FRESH`] (tested next step, then its budget worked
+/// out if it has no contact), [`Budgets::NEAR`] (tested every step, its
+/// budget not worked out again until the list is remade: it had a contact,
+/// or could not be skipped), or a budget in metres.
+pub(crate) struct Budgets;
+
+impl Budgets {
+    pub const FRESH: f64 = f64::NEG_INFINITY;
+    pub const NEAR: f64 = f64::MIN;
+}
+
+/// The budget of the pair of edges `e1`, `e2` ([`Budgets`]), for drift
+/// `drift` (finite) at the positions it was tested at, and no contact
+/// found: `NEAR` when it could not be skipped at once.
+pub(crate) fn budget(pos: &[[f64; 2]], e1: u32, e2: u32, drift: f64) -> f64 {
+    if e1 / 3 == e2 / 3 {
+        // Two edges of one element are never a contact.
+        return f64::INFINITY;
+    }
+    let mut d = f64::INFINITY;
+    let mut size = 0.0f64;
+    for (src, tgt) in [(e1, e2), (e2, e1)] {
+        let (i, j) = edge_nodes(src);
+        let (xi, xj) = (pos[i as usize], pos[j as usize]);
+        let t0 = 3 * (tgt / 3) as usize;
+        let tri = [pos[t0], pos[t0 + 1], pos[t0 + 2]];
+        for x in xi.iter().chain(&xj).chain(tri.iter().flatten()) {
+            size = size.max(x.abs());
+        }
+        let cross =
+            |u: [f64; 2], v: [f64; 2], q: [f64; 2]| (v[0] - u[0]) * (q[1] - u[1]) - (v[1] - u[1]) * (q[0] - u[0]);
+        let area2 = cross(tri[0], tri[1], tri[2]);
+        if area2.is_nan() || area2 <= 0.0 {
+            // Not counter-clockwise (or degenerate): no bound.
+            return Budgets::NEAR;
+        }
+        let ds = sub(xj, xi);
+        for end in 0..2 {
+            let q = semi_spring_point(xi, ds, end);
+            let mut outside = f64::NEG_INFINITY;
+            for k in 0..3 {
+                let (u, v) = (tri[k], tri[(k + 1) % 3]);
+                let e = sub(v, u);
+                outside = outside.max(-cross(u, v, q) / dot(e, e).sqrt());
+            }
+            d = d.min(outside);
+        }
+    }
+    let b = 0.5 * (d - 1e-9 * size) - drift;
+    // Not a number (a degenerate edge) fails the test: NEAR.
+    if b > drift { b } else { Budgets::NEAR }
 }
 
 #[inline]
@@ -367,7 +448,7 @@ pub fn apply(
         let (a, b) = edge_nodes(c.target);
         let d = sub(pos[b as usize], pos[a as usize]);
         let f = Frame::of(d, dot(d, d).sqrt());
-        let inp = PairInputs { pos, vel, active: &[], flaw_edge, p };
+        let inp = PairInputs { pos, vel, active: &[], flaw_edge, p, drift: f64::INFINITY };
         dissipated += contact_force(&inp, c, before, &f, force);
     }
     dissipated
@@ -392,15 +473,31 @@ pub fn detect_and_apply(
     force: &mut [[f64; 2]],
     list: &mut Vec<Contact>,
 ) -> f64 {
+    let inp = PairInputs { pos, vel, active, flaw_edge, p, drift: f64::INFINITY };
+    detect_and_apply_skipping(&inp, pairs, shear, &mut [], force, list)
+}
+
+/// [`detect_and_apply`] with a budget per pair (or none: `budget` empty),
+/// skipping the pairs within theirs at `inp.drift` ([`Budgets`]): the same
+/// bits.
+pub(crate) fn detect_and_apply_skipping(
+    inp: &PairInputs,
+    pairs: &[[u32; 2]],
+    shear: &mut [[f64; 4]],
+    budget: &mut [f64],
+    force: &mut [[f64; 2]],
+    list: &mut Vec<Contact>,
+) -> f64 {
     list.clear();
-    let inp = PairInputs { pos, vel, active, flaw_edge, p };
     let mut work = 0.0;
     // Summed per run of the parallel stage's ranges of pairs, then the runs
     // in order: the parallel stage's sum, bit for bit.
     let range = super::parallel::RANGE;
-    for (pairs, shear) in pairs.chunks(range).zip(shear.chunks_mut(range)) {
+    let budgets = !budget.is_empty();
+    for (r, (pairs, shear)) in pairs.chunks(range).zip(shear.chunks_mut(range)).enumerate() {
         let mut part = 0.0;
-        pair_forces(&inp, pairs, shear, force, list, |d| part += d);
+        let b = if budgets { &mut budget[r * range..r * range + pairs.len()] } else { &mut [] };
+        pair_forces(inp, pairs, shear, b, force, list, |d| part += d);
         work += part;
     }
     work
@@ -410,12 +507,17 @@ pub fn detect_and_apply(
 /// their carried shear): contacts appended to `list`, forces through
 /// `sink`, and the energy each contact dissipates handed to `dissipated`,
 /// in order. Four pairs at a time with AVX2 where the processor has it
-/// (the same bits).
+/// (the same bits). With a budget per pair (`budget` as long as `pairs`;
+/// empty for none), the pairs within theirs are skipped and the budgets
+/// of the pairs tested are brought up to date ([`Budgets`]); the same
+/// bits again.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn pair_forces<S: ForceSink + ?Sized>(
     inp: &PairInputs,
     pairs: &[[u32; 2]],
     shear: &mut [[f64; 4]],
+    budget: &mut [f64],
     sink: &mut S,
     list: &mut Vec<Contact>,
     mut dissipated: impl FnMut(f64),
@@ -423,10 +525,27 @@ pub(crate) fn pair_forces<S: ForceSink + ?Sized>(
     #[cfg(target_arch = "x86_64")]
     if crate::simd::avx2() {
         // SAFETY: the processor has AVX2.
-        unsafe { super::semi_spring_avx2::pair_forces(inp, pairs, shear, sink, list, &mut dissipated) };
+        unsafe { super::semi_spring_avx2::pair_forces(inp, pairs, shear, budget, sink, list, &mut dissipated) };
         return;
     }
-    pair_forces_scalar(inp, pairs, shear, sink, list, &mut dissipated);
+    pair_forces_scalar(inp, pairs, shear, budget, sink, list, &mut dissipated);
+}
+
+/// Whether the pair with budget `b` may be skipped at drift `drift`.
+#[inline(always)]
+pub(crate) fn skips(b: f64, drift: f64) -> bool {
+    b > drift
+}
+
+/// The pair `k` of edges `e1`, `e2` was tested and `found` contacts: its
+/// budget from now on ([`Budgets`]).
+#[inline(always)]
+pub(super) fn update_budget(inp: &PairInputs, b: &mut f64, e1: u32, e2: u32, found: bool) {
+    if found {
+        *b = Budgets::NEAR;
+    } else if *b != Budgets::NEAR && inp.drift.is_finite() {
+        *b = budget(inp.pos, e1, e2, inp.drift);
+    }
 }
 
 /// [`pair_forces`] one pair at a time (the reference loop).
@@ -435,13 +554,23 @@ pub(super) fn pair_forces_scalar<S: ForceSink + ?Sized>(
     inp: &PairInputs,
     pairs: &[[u32; 2]],
     shear: &mut [[f64; 4]],
+    budget: &mut [f64],
     sink: &mut S,
     list: &mut Vec<Contact>,
     dissipated: &mut impl FnMut(f64),
 ) {
+    let budgets = !budget.is_empty();
+    assert!(!budgets || budget.len() == pairs.len(), "a budget per pair, or none");
     for (k, &[i, j]) in pairs.iter().enumerate() {
+        if budgets && skips(budget[k], inp.drift) {
+            continue;
+        }
         let (e1, e2) = (inp.active[i as usize], inp.active[j as usize]);
+        let start = list.len();
         shear[k] = one_pair(inp, e1, e2, shear[k], sink, list, dissipated);
+        if budgets {
+            update_budget(inp, &mut budget[k], e1, e2, list.len() > start);
+        }
     }
 }
 

@@ -32,7 +32,9 @@
 
 use std::arch::x86_64::*;
 
-use super::semi_spring::{Contact, ForceSink, INDENT, PairInputs, edge_nodes, one_pair, pair_forces_scalar};
+use super::semi_spring::{
+    Contact, ForceSink, INDENT, PairInputs, edge_nodes, one_pair, pair_forces_scalar, skips, update_budget,
+};
 use crate::simd::gather;
 
 /// `a - b` beyond `1e-12 (|a| + |b|) > 1e-290`, lane by lane: `a > b`
@@ -47,10 +49,12 @@ fn beyond(a: __m256d, b: __m256d, abs: __m256d, tiny: __m256d, floor: __m256d) -
 /// # Safety
 /// The processor must have AVX2.
 #[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
 pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
     inp: &PairInputs,
     pairs: &[[u32; 2]],
     shear: &mut [[f64; 4]],
+    budget: &mut [f64],
     sink: &mut S,
     list: &mut Vec<Contact>,
     dissipated: &mut impl FnMut(f64),
@@ -58,6 +62,8 @@ pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
     let (pos, active) = (inp.pos, inp.active);
     let n = pairs.len();
     assert_eq!(shear.len(), n, "a carried shear per pair");
+    let budgets = !budget.is_empty();
+    assert!(!budgets || budget.len() == n, "a budget per pair, or none");
     let nodes = pos.len();
     let pp = pos.as_ptr() as *const f64;
     let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
@@ -67,6 +73,16 @@ pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
     let third = |e: u32| 3 * (e / 3) + (e % 3 + 2) % 3;
     for blk in 0..n / 4 {
         let k0 = 4 * blk;
+        // Pairs within their budgets: no contact, nothing to do.
+        let mut skip = 0;
+        if budgets {
+            for l in 0..4 {
+                skip |= usize::from(skips(budget[k0 + l], inp.drift)) << l;
+            }
+            if skip == 0xf {
+                continue;
+            }
+        }
         let e1: [u32; 4] = std::array::from_fn(|l| active[pairs[k0 + l][0] as usize]);
         let e2: [u32; 4] = std::array::from_fn(|l| active[pairs[k0 + l][1] as usize]);
         let (a1, b1, c1) = (e1.map(|e| edge_nodes(e).0), e1.map(|e| edge_nodes(e).1), e1.map(third));
@@ -88,7 +104,7 @@ pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
         let (p0, p1) = (_mm256_mul_pd(d1x, d2x), _mm256_mul_pd(d1y, d2y));
         let q = _mm256_add_pd(p0, p1);
         let margin = _mm256_mul_pd(tiny, _mm256_add_pd(_mm256_and_pd(p0, abs), _mm256_and_pd(p1, abs)));
-        let mut faces = !_mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(q, margin)) & 0xf;
+        let mut faces = !_mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(q, margin)) & 0xf & !(skip as i32);
         for l in 0..4 {
             if e1[l] / 3 == e2[l] / 3 {
                 faces &= !(1 << l);
@@ -122,16 +138,24 @@ pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
             }
         }
         for l in 0..4 {
+            if skip & (1 << l) != 0 {
+                continue;
+            }
             let k = k0 + l;
+            let start = list.len();
             shear[k] = if left & (1 << l) != 0 {
                 one_pair(inp, e1[l], e2[l], shear[k], sink, list, dissipated)
             } else {
                 [0.0; 4]
             };
+            if budgets {
+                update_budget(inp, &mut budget[k], e1[l], e2[l], list.len() > start);
+            }
         }
     }
     let rest = 4 * (n / 4)..n;
-    pair_forces_scalar(inp, &pairs[rest.clone()], &mut shear[rest], sink, list, dissipated);
+    let tail_budget = if budgets { &mut budget[rest.clone()] } else { &mut [] };
+    pair_forces_scalar(inp, &pairs[rest.clone()], &mut shear[rest], tail_budget, sink, list, dissipated);
 }
 
 #[cfg(test)]
@@ -190,12 +214,19 @@ mod tests {
             let mut shear = before.clone();
             let (mut list, mut work) = (Vec::new(), Vec::new());
             let mut sink = |d: f64| work.push(d.to_bits());
-            let inp = PairInputs { pos: &pos, vel: &vel, active: &active, flaw_edge: &flaw_edge, p: &p };
+            let inp = PairInputs {
+                pos: &pos,
+                vel: &vel,
+                active: &active,
+                flaw_edge: &flaw_edge,
+                p: &p,
+                drift: f64::INFINITY,
+            };
             if vector {
                 // SAFETY: the processor has AVX2 (checked above).
-                unsafe { pair_forces(&inp, &pairs, &mut shear, &mut force[..], &mut list, &mut sink) };
+                unsafe { pair_forces(&inp, &pairs, &mut shear, &mut [], &mut force[..], &mut list, &mut sink) };
             } else {
-                pair_forces_scalar(&inp, &pairs, &mut shear, &mut force[..], &mut list, &mut sink);
+                pair_forces_scalar(&inp, &pairs, &mut shear, &mut [], &mut force[..], &mut list, &mut sink);
             }
             let key = |c: &Contact| (c.spring, c.target, [c.gap, c.s, c.weight, c.normal, c.shear].map(f64::to_bits));
             let force: Vec<[u64; 2]> = force.iter().map(|f| f.map(f64::to_bits)).collect();

@@ -45,6 +45,9 @@ pub struct IntegrateOut {
     pub work_in: f64,
     /// The first node found non-finite or beyond `max_travel`.
     pub diverged: Option<u32>,
+    /// The largest displacement `|x(t + dt) - X|` of any node from its
+    /// reference position, m (what the contact stage bounds motion by).
+    pub drift: f64,
 }
 
 /// One chunk's share of an integration pass.
@@ -56,6 +59,9 @@ pub struct Partial {
     pub work_in: f64,
     /// A node is non-finite or too far.
     pub bad: bool,
+    /// The largest squared displacement `|x - X|^2` of the chunk's nodes,
+    /// m^2.
+    pub max_d2: f64,
 }
 
 /// Nodes per parallel task. Fixed, not derived from the thread count, so
@@ -101,6 +107,7 @@ struct Sums {
     damped: [f64; 4],
     work_in: [f64; 4],
     bad: bool,
+    max_d2: f64,
 }
 
 impl Sums {
@@ -111,6 +118,7 @@ impl Sums {
             damped: four(self.damped) * dt,
             work_in: four(self.work_in) * dt,
             bad: self.bad,
+            max_d2: self.max_d2,
         }
     }
 }
@@ -147,6 +155,7 @@ fn node(p: &mut [f64; 2], vel: &mut [f64; 2], r: &Rows, j: usize, k: &Consts, s:
     let (ux, uy) = (p[0] - x0[0], p[1] - x0[1]);
     let d2 = ux * ux + uy * uy;
     s.bad |= d2.is_nan() | (d2 > k.max2);
+    s.max_d2 = s.max_d2.max(d2);
 }
 
 /// One chunk, node by node (the reference kernel).
@@ -220,6 +229,7 @@ mod avx2 {
         let (fa, fb) = (_mm256_setr_pd(fr.x0, fr.y0, fr.x0, fr.y0), _mm256_setr_pd(fr.xx, fr.yy, fr.xx, fr.yy));
         let max2 = _mm256_set1_pd(k.max2);
         let mut bad = _mm256_setzero_pd();
+        let mut max_d2 = zero;
         let (mut damped, mut work_in, mut kinetic) = (zero, zero, zero);
         for q in 0..n / 2 {
             let j = 2 * q;
@@ -271,19 +281,23 @@ mod avx2 {
                 bad,
                 _mm256_or_pd(_mm256_cmp_pd::<_CMP_UNORD_Q>(d2, d2), _mm256_cmp_pd::<_CMP_GT_OQ>(d2, max2)),
             );
+            max_d2 = _mm256_max_pd(max_d2, d2);
             damped = _mm256_sub_pd(damped, dterm);
             work_in = _mm256_add_pd(work_in, wterm);
             kinetic = _mm256_add_pd(kinetic, kin);
         }
         let mut ke = [0.0f64; 4];
+        let mut md = [0.0f64; 4];
         // SAFETY: local arrays of four doubles.
         unsafe {
+            _mm256_storeu_pd(md.as_mut_ptr(), max_d2);
             _mm256_storeu_pd(s.damped.as_mut_ptr(), damped);
             _mm256_storeu_pd(s.work_in.as_mut_ptr(), work_in);
             _mm256_storeu_pd(ke.as_mut_ptr(), kinetic);
         }
         s.kinetic = [ke[0], ke[2]];
         s.bad |= _mm256_movemask_pd(bad) != 0;
+        s.max_d2 = md[0].max(md[2]);
         if n % 2 == 1 {
             node(&mut pos[n - 1], &mut vel[n - 1], r, n - 1, k, &mut s);
         }
@@ -348,7 +362,8 @@ pub fn integrate(
         })
         .flatten()
         .map(|i| i as u32);
-    IntegrateOut { kinetic: 0.5 * kinetic, damped, work_in, diverged }
+    let drift = partials.iter().fold(0.0f64, |m, p| m.max(p.max_d2)).sqrt();
+    IntegrateOut { kinetic: 0.5 * kinetic, damped, work_in, diverged, drift }
 }
 
 #[cfg(test)]
