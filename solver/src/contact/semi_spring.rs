@@ -716,4 +716,59 @@ mod tests {
         }
         assert!(found > 10_000 && close_calls > 0, "{found} contacts");
     }
+
+    /// The Euclidean distance from `q` to the triangle `t` (zero inside).
+    fn distance_to_triangle(q: [f64; 2], t: [[f64; 2]; 3]) -> f64 {
+        let seg = |a: [f64; 2], b: [f64; 2]| {
+            let (d, w) = (sub(b, a), sub(q, a));
+            let s = (dot(w, d) / dot(d, d)).clamp(0.0, 1.0);
+            let r = [w[0] - s * d[0], w[1] - s * d[1]];
+            dot(r, r).sqrt()
+        };
+        let side = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
+        if (0..3).all(|k| side(t[k], t[(k + 1) % 3]) >= 0.0) {
+            return 0.0;
+        }
+        (0..3).map(|k| seg(t[k], t[(k + 1) % 3])).fold(f64::INFINITY, f64::min)
+    }
+
+    /// A pair's budget never promises more than the geometry allows: over
+    /// 200,000 random pairs of triangles (counter-clockwise or not, near
+    /// or far, some degenerate), `2 (budget + drift)` is at most the true
+    /// distance from every one of the four semi-springs to its target's
+    /// triangle, and the bound is not empty (most far pairs get a budget
+    /// within a factor of 4 of the distance).
+    #[test]
+    fn budgets_are_lower_bounds_on_the_distance() {
+        let mut rnd = crate::testing::uniform(0x5851_f42d_4c95_7f2du64);
+        let (mut bounded, mut tight) = (0, 0);
+        for case in 0..200_000 {
+            let spread = [1e-3, 1e-2, 0.1][case % 3];
+            let mut pos: Vec<[f64; 2]> = (0..6).map(|_| [0.05 + spread * rnd(), 0.1 + spread * rnd()]).collect();
+            if case % 97 == 0 {
+                pos[4] = pos[3];
+            }
+            let drift = [0.0, 1e-7, 1e-4][case % 5 % 3];
+            let (e1, e2) = (case as u32 % 3, 3 + (case as u32 / 3) % 3);
+            let b = budget(&pos, e1, e2, drift);
+            if b == Budgets::NEAR {
+                continue;
+            }
+            assert!(b > drift && b.is_finite(), "case {case}: budget {b}");
+            let mut true_d = f64::INFINITY;
+            for (src, tgt) in [(e1, e2), (e2, e1)] {
+                let (i, j) = edge_nodes(src);
+                let (xi, xj) = (pos[i as usize], pos[j as usize]);
+                let t0 = 3 * (tgt / 3) as usize;
+                for end in 0..2 {
+                    let q = semi_spring_point(xi, sub(xj, xi), end);
+                    true_d = true_d.min(distance_to_triangle(q, [pos[t0], pos[t0 + 1], pos[t0 + 2]]));
+                }
+            }
+            assert!(2.0 * (b + drift) <= true_d, "case {case}: budget {b}, drift {drift}, distance {true_d}");
+            bounded += 1;
+            tight += usize::from(8.0 * (b + drift) > true_d);
+        }
+        assert!(bounded > 10_000 && tight > bounded / 2, "{bounded} budgets, {tight} within a factor of 4");
+    }
 }
