@@ -71,7 +71,7 @@ impl ContactStage {
     ///
     /// `drift` bounds how far any node of `pos` is from its reference
     /// position (m; infinite if unknown): pairs that cannot touch within it
-    /// are skipped ([`semi_spring::Budgets`]), with the same result.
+    /// are skipped (`semi_spring::Budgets`), with the same result.
     #[allow(clippy::too_many_arguments)]
     pub fn run(
         &mut self,
