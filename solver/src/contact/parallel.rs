@@ -50,7 +50,7 @@ pub struct ContactStage {
     /// `budgets_for`, its first `budgets.len()` pairs.
     budgets: Vec<f64>,
     budgets_for: Option<u64>,
-    /// Pairs skipped so far, for the tests and diagnostics.
+    /// Pairs skipped so far (counted in the crate's tests only).
     pub(crate) skipped: u64,
 }
 

@@ -56,6 +56,8 @@
 //! pressing on a face is then half as stiff as the face pressing back;
 //! both are penalties, and the constant weight keeps them continuous.
 
+use crate::geometry::signed_area;
+
 /// The indentation of a semi-spring from its edge's end, as a fraction of
 /// the edge length.
 pub const INDENT: f64 = 0.05;
@@ -173,10 +175,8 @@ pub(crate) fn budget(pos: &[[f64; 2]], e1: u32, e2: u32, drift: f64) -> f64 {
         for x in xi.iter().chain(&xj).chain(tri.iter().flatten()) {
             size = size.max(x.abs());
         }
-        let cross =
-            |u: [f64; 2], v: [f64; 2], q: [f64; 2]| (v[0] - u[0]) * (q[1] - u[1]) - (v[1] - u[1]) * (q[0] - u[0]);
-        let area2 = cross(tri[0], tri[1], tri[2]);
-        if area2.is_nan() || area2 <= 0.0 {
+        let area = signed_area(tri[0], tri[1], tri[2]);
+        if area.is_nan() || area <= 0.0 {
             // Not counter-clockwise (or degenerate): no bound.
             return Budgets::NEAR;
         }
@@ -187,7 +187,9 @@ pub(crate) fn budget(pos: &[[f64; 2]], e1: u32, e2: u32, drift: f64) -> f64 {
             for k in 0..3 {
                 let (u, v) = (tri[k], tri[(k + 1) % 3]);
                 let e = sub(v, u);
-                outside = outside.max(-cross(u, v, q) / dot(e, e).sqrt());
+                // The signed area of (u, v, q) is half q's distance to the
+                // line uv times |uv|, positive on the triangle's side.
+                outside = outside.max(-2.0 * signed_area(u, v, q) / dot(e, e).sqrt());
             }
             d = d.min(outside);
         }
@@ -537,8 +539,8 @@ pub(crate) fn skips(b: f64, drift: f64) -> bool {
     b > drift
 }
 
-/// The pair `k` of edges `e1`, `e2` was tested and `found` contacts: its
-/// budget from now on ([`Budgets`]).
+/// The pair of edges `e1`, `e2`, with budget `b`, was tested and `found`
+/// contacts or not: its budget from now on ([`Budgets`]).
 #[inline(always)]
 pub(super) fn update_budget(inp: &PairInputs, b: &mut f64, e1: u32, e2: u32, found: bool) {
     if found {
@@ -717,19 +719,14 @@ mod tests {
         assert!(found > 10_000 && close_calls > 0, "{found} contacts");
     }
 
-    /// The Euclidean distance from `q` to the triangle `t` (zero inside).
+    /// The Euclidean distance from `q` to the counter-clockwise triangle
+    /// `t` (zero inside).
     fn distance_to_triangle(q: [f64; 2], t: [[f64; 2]; 3]) -> f64 {
-        let seg = |a: [f64; 2], b: [f64; 2]| {
-            let (d, w) = (sub(b, a), sub(q, a));
-            let s = (dot(w, d) / dot(d, d)).clamp(0.0, 1.0);
-            let r = [w[0] - s * d[0], w[1] - s * d[1]];
-            dot(r, r).sqrt()
-        };
-        let side = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
-        if (0..3).all(|k| side(t[k], t[(k + 1) % 3]) >= 0.0) {
+        use crate::geometry::point_segment_distance;
+        if (0..3).all(|k| signed_area(t[k], t[(k + 1) % 3], q) >= 0.0) {
             return 0.0;
         }
-        (0..3).map(|k| seg(t[k], t[(k + 1) % 3])).fold(f64::INFINITY, f64::min)
+        (0..3).map(|k| point_segment_distance(q, t[k], t[(k + 1) % 3])).fold(f64::INFINITY, f64::min)
     }
 
     /// A pair's budget never promises more than the geometry allows: over
