@@ -585,6 +585,8 @@ pub fn decode(bytes: &[u8], file: &Path, scene: &Scene, sim: &mut Simulation) ->
     c.pair_shear = pair_shear;
     c.lists = vec![list];
     c.built_at = built_at;
+    // Not stored: the Verlet check looks at every edge until the next build.
+    c.built_drift = f64::INFINITY;
     c.since_build = since_build;
     c.stale = stale;
     c.builds = builds;
@@ -758,6 +760,7 @@ mod tests {
         s.partials.iter_mut().for_each(|p| *p = Partial::default());
         s.contact_stage = Default::default();
         s.drift = f64::INFINITY;
+        s.contacts.built_drift = f64::INFINITY;
         s.contacts.scratch = Default::default();
         s.contacts.carried.clear();
         // The contact list in one run (a restored list is one).

@@ -585,7 +585,9 @@ impl Simulation {
         let c = &mut self.contacts;
         if !c.active.is_empty() {
             let (pos, ifs) = (&m.nodes.pos, &m.interfaces);
-            c.update_candidates(pos, p.contact_margin, || separated(ifs, pos, p.separation_limit));
+            c.update_candidates(pos, &m.nodes.pos0, p.contact_margin, self.drift, || {
+                separated(ifs, pos, p.separation_limit)
+            });
             self.stage_times.contact_detection += lap.lap();
             let cp =
                 ContactParams { kn: p.kn, ks: p.ks, friction: p.friction, flaw_friction: p.flaw_friction, dt: p.dt };

@@ -67,6 +67,12 @@ pub struct Contacts {
     pub(crate) carried: Vec<([u32; 2], [f64; 4])>,
     /// Positions of the active edges' nodes when `pairs` was made.
     pub built_at: Vec<[[f64; 2]; 2]>,
+    /// The active edges' nodes' largest displacement from their reference
+    /// positions when `pairs` was made (m), infinite if not known: with the
+    /// drift of a step, it bounds how far any of them has moved since, so
+    /// that the Verlet check need not look at each edge while their sum is
+    /// below its limit.
+    pub built_drift: f64,
     /// Steps since `pairs` was made, and whether edges became active since.
     pub since_build: u64,
     pub stale: bool,
@@ -100,6 +106,7 @@ impl Contacts {
             edge_active: vec![false; 3 * elements],
             flaw_edge: vec![false; 3 * elements],
             active_index: vec![u32::MAX; 3 * elements],
+            built_drift: f64::INFINITY,
             ..Default::default()
         }
     }
@@ -142,10 +149,28 @@ impl Contacts {
     /// `separation` is called at a rebuild under [`broad_phase::Method::Auto`]
     /// while the neighbour list is in use: whether the elements have
     /// separated enough that it may miss a contact.
-    pub fn update_candidates(&mut self, pos: &[[f64; 2]], margin: f64, separation: impl FnOnce() -> bool) {
+    ///
+    /// `drift` bounds every node's distance from its reference position
+    /// X, `reference` (m; infinite if not known). A node of an active edge
+    /// has moved since the list was made by at most `|x - X| + |x_built -
+    /// X| <= drift + built_drift`, so while that sum is below a quarter of
+    /// the margin (less `1e-9` of it for roundings) no edge can fail the
+    /// Verlet check, and the edges are not looked at: the same decision at
+    /// the cost of one comparison.
+    pub fn update_candidates(
+        &mut self,
+        pos: &[[f64; 2]],
+        reference: &[[f64; 2]],
+        margin: f64,
+        drift: f64,
+        separation: impl FnOnce() -> bool,
+    ) {
         self.since_build += 1;
         let moved_far = || {
             use rayon::prelude::*;
+            if drift + self.built_drift < 0.25 * margin * (1.0 - 1e-9) {
+                return false;
+            }
             let lim2 = (0.25 * margin).powi(2);
             let far = |(&e, old): (&u32, &[[f64; 2]; 2])| {
                 let (a, b) = semi_spring::edge_nodes(e);
@@ -208,6 +233,19 @@ impl Contacts {
             let (a, b) = semi_spring::edge_nodes(e);
             [pos[a as usize], pos[b as usize]]
         }));
+        self.built_drift = self
+            .active
+            .iter()
+            .flat_map(|&e| {
+                let (a, b) = semi_spring::edge_nodes(e);
+                [a, b]
+            })
+            .map(|n| {
+                let (p, x) = (pos[n as usize], reference[n as usize]);
+                (p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2)
+            })
+            .fold(0.0f64, f64::max)
+            .sqrt();
         self.since_build = 0;
         self.stale = false;
         self.builds += 1;
@@ -220,4 +258,40 @@ impl Contacts {
 pub fn edge_of(n0: u32, n1: u32) -> u32 {
     let (e, k0, k1) = (n0 / 3, n0 % 3, n1 % 3);
     if (k0 + 1) % 3 == k1 { 3 * e + k0 } else { 3 * e + k1 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Verlet check's shortcut by the drift bound makes the exact
+    /// check's decision. Node 1 (on a face) is 0.6 of the check's limit (a quarter of
+    /// the margin) from its reference position when the list is made, and
+    /// again, the other way, two steps later: it has moved 1.2 limits, and
+    /// the list must be made again, though that step's drift alone is below
+    /// the limit. A step within the bound keeps the list; and a drift that
+    /// claims no motion is trusted (the edges are not looked at).
+    #[test]
+    fn the_drift_bound_makes_the_verlet_checks_decision() {
+        let reference = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]];
+        let (margin, limit) = (0.1, 0.025);
+        let at = |dx: f64| {
+            let mut pos = reference.to_vec();
+            pos[1][0] += dx;
+            pos
+        };
+        let mut c = Contacts::new(2);
+        c.broad = Method::AllPairs;
+        c.activate_interface(1, 4);
+        c.update_candidates(&at(0.6 * limit), &reference, margin, f64::INFINITY, || false);
+        assert_eq!((c.builds, c.pairs.len()), (1, 1), "the two faces paired");
+        c.update_candidates(&at(-0.2 * limit), &reference, margin, 0.2 * limit, || false);
+        assert_eq!(c.builds, 1, "moved 0.8 limits: the list is kept");
+        c.update_candidates(&at(-0.6 * limit), &reference, margin, 0.6 * limit, || false);
+        assert_eq!(c.builds, 2, "moved 1.2 limits since the list was made: made again");
+        c.update_candidates(&at(0.6 * limit), &reference, margin, 0.0, || false);
+        assert_eq!(c.builds, 2, "a drift of 0.6 + 0 limits: the edges are not looked at");
+        c.update_candidates(&at(0.6 * limit), &reference, margin, f64::INFINITY, || false);
+        assert_eq!(c.builds, 3, "no drift known: the edges are looked at");
+    }
 }

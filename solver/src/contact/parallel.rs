@@ -206,7 +206,7 @@ mod tests {
     fn parallel_stage_matches_the_serial_loop() {
         let (model, mut serial, mut pos, vel) = cracked();
         let margin = 2e-4;
-        serial.update_candidates(&pos, margin, || false);
+        serial.update_candidates(&pos, &pos, margin, f64::INFINITY, || false);
         let mut parallel = serial.clone();
         let p = ContactParams { kn: 1e11, ks: 1e11, friction: 0.2, flaw_friction: 0.6, dt: 1e-7 };
         let n = model.nodes.len();
@@ -233,7 +233,7 @@ mod tests {
                     }
                     let builds = serial.builds;
                     for c in [&mut serial, &mut parallel] {
-                        c.update_candidates(&pos, margin, || false);
+                        c.update_candidates(&pos, &pos, margin, f64::INFINITY, || false);
                     }
                     assert_eq!(serial.builds, builds + 1, "the list was remade");
                 }
@@ -290,7 +290,8 @@ mod tests {
     /// fracture on: skipping the pairs that cannot touch changes no bit of
     /// the state, on one thread (the serial loop) and on two (the parallel
     /// stage), against the same run told before every step that the
-    /// positions changed (which skips nothing), and it skips most pairs.
+    /// positions changed (which skips nothing and makes the Verlet check
+    /// look at every edge), and it skips most pairs.
     #[test]
     fn skipping_pairs_changes_nothing_in_a_run() {
         use crate::pipeline::Simulation;
@@ -342,6 +343,7 @@ mod tests {
                 c.pair_shear.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(),
                 [sim.friction_work, sim.damping_work, sim.external_work].map(f64::to_bits),
                 sim.breaks.len(),
+                c.builds,
             )
         };
         for threads in [1, 2] {
