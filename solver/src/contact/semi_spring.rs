@@ -378,32 +378,67 @@ impl ForceSink for [[f64; 2]] {
     }
 }
 
+/// What the force of a contact reads of its two edges besides the
+/// contact itself: the nodes of the semi-spring's edge (`i`, `j`) and of the
+/// target edge (`a`, `b`), their velocities, and the friction coefficient
+/// (the same for the four contacts of a pair: it depends on whether either
+/// edge is a flaw face). Gathered once per pair.
+#[derive(Clone, Copy)]
+struct Sides {
+    src: [u32; 2],
+    tgt: [u32; 2],
+    v_src: [[f64; 2]; 2],
+    v_tgt: [[f64; 2]; 2],
+    mu: f64,
+}
+
+impl Sides {
+    /// Semi-springs of edge `src` on target edge `tgt`.
+    #[inline(always)]
+    fn of(inp: &PairInputs, src: u32, tgt: u32) -> Sides {
+        let (i, j) = edge_nodes(src);
+        let (a, b) = edge_nodes(tgt);
+        let (vel, p, flaw_edge) = (inp.vel, inp.p, inp.flaw_edge);
+        let mu = if flaw_edge[src as usize] || flaw_edge[tgt as usize] { p.flaw_friction } else { p.friction };
+        Sides {
+            src: [i, j],
+            tgt: [a, b],
+            v_src: [vel[i as usize], vel[j as usize]],
+            v_tgt: [vel[a as usize], vel[b as usize]],
+            mu,
+        }
+    }
+
+    /// The other direction: semi-springs of the target edge on the source.
+    #[inline(always)]
+    fn swapped(&self) -> Sides {
+        Sides { src: self.tgt, tgt: self.src, v_src: self.v_tgt, v_tgt: self.v_src, mu: self.mu }
+    }
+}
+
 /// The force of one contact `c` (gap and foot point from [`detect`], `f`
-/// its target edge's frame) for the elastic shear `before` it carried last
-/// step, added through `sink`; fills `c.normal` and `c.shear` and returns
-/// the energy dissipated by sliding this step, J.
-#[inline]
+/// its target edge's frame, `sides` its two edges) for the elastic shear
+/// `before` it carried last step, added through `sink`; fills `c.normal`
+/// and `c.shear` and returns the energy dissipated by sliding this step, J.
+#[inline(always)]
 fn contact_force<S: ForceSink + ?Sized>(
-    inp: &PairInputs,
+    p: &ContactParams,
     c: &mut Contact,
     before: f64,
     f: &Frame,
+    sides: &Sides,
     sink: &mut S,
 ) -> f64 {
-    let (vel, p, flaw_edge) = (inp.vel, inp.p, inp.flaw_edge);
-    let (a, b) = edge_nodes(c.target);
-    let (i, j) = edge_nodes(c.spring / 2);
+    let ([i, j], [a, b]) = (sides.src, sides.tgt);
+    let ([vi, vj], [va, vb]) = (sides.v_src, sides.v_tgt);
     let x = if c.spring.is_multiple_of(2) { INDENT } else { 1.0 - INDENT };
     let (l, t, n) = (f.l, f.t, f.n);
     let fnor = p.kn * (-c.gap);
-    let (vi, vj, va, vb) = (vel[i as usize], vel[j as usize], vel[a as usize], vel[b as usize]);
     let vp = [(1.0 - x) * vi[0] + x * vj[0], (1.0 - x) * vi[1] + x * vj[1]];
     let vq = [(1.0 - c.s) * va[0] + c.s * vb[0], (1.0 - c.s) * va[1] + c.s * vb[1]];
     let slip = dot(sub(vp, vq), t) * p.dt;
     let trial = before - p.ks * slip;
-    let mu =
-        if flaw_edge[(c.spring / 2) as usize] || flaw_edge[c.target as usize] { p.flaw_friction } else { p.friction };
-    let cap = mu * fnor;
+    let cap = sides.mu * fnor;
     let mut dissipated = 0.0;
     let fs = if trial.abs() > cap {
         // Sliding: the work of friction on the slip this step.
@@ -451,7 +486,8 @@ pub fn apply(
         let d = sub(pos[b as usize], pos[a as usize]);
         let f = Frame::of(d, dot(d, d).sqrt());
         let inp = PairInputs { pos, vel, active: &[], flaw_edge, p, drift: f64::INFINITY };
-        dissipated += contact_force(&inp, c, before, &f, force);
+        let sides = Sides::of(&inp, c.spring / 2, c.target);
+        dissipated += contact_force(p, c, before, &f, &sides, force);
     }
     dissipated
 }
@@ -592,30 +628,37 @@ pub(super) fn one_pair<S: ForceSink + ?Sized>(
     let start = list.len();
     let frames = if e1 / 3 != e2 / 3 { test_both(inp.pos, e1, e2, list) } else { None };
     match frames {
-        Some((first, frames)) => pair_contact_forces(inp, &mut list[start..], first, &frames, before, sink, dissipated),
-        None => [0.0; 4],
+        Some((first, frames)) if list.len() > start => {
+            let sides = Sides::of(inp, e1, e2);
+            pair_contact_forces(inp.p, &mut list[start..], first, &frames, &sides, before, sink, dissipated)
+        }
+        _ => [0.0; 4],
     }
 }
 
 /// The forces of one pair's contacts `found` (the first `first` of them the
 /// first edge's semi-springs on the second, then the second's on the
-/// first; `frames` the two edges'), for the elastic shear `before` of its
-/// four slots; returns the shear the slots carry into the next step.
+/// first; `frames` the two edges', `sides` the first edge's on the second),
+/// for the elastic shear `before` of its four slots; returns the shear the
+/// slots carry into the next step.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn pair_contact_forces<S: ForceSink + ?Sized>(
-    inp: &PairInputs,
+    p: &ContactParams,
     found: &mut [Contact],
     first: usize,
     frames: &[Frame; 2],
+    sides: &Sides,
     before: [f64; 4],
     sink: &mut S,
     dissipated: &mut impl FnMut(f64),
 ) -> [f64; 4] {
     let mut carried = [0.0; 4];
+    let both = [*sides, sides.swapped()];
     for (m, c) in found.iter_mut().enumerate() {
         let half = usize::from(m >= first);
         let slot = 2 * half + (c.spring % 2) as usize;
-        dissipated(contact_force(inp, c, before[slot], &frames[1 - half], sink));
+        dissipated(contact_force(p, c, before[slot], &frames[1 - half], &both[half], sink));
         carried[slot] = c.shear;
     }
     carried
