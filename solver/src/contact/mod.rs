@@ -265,12 +265,13 @@ mod tests {
     use super::*;
 
     /// The Verlet check's shortcut by the drift bound makes the exact
-    /// check's decision. Node 1 (on a face) is 0.6 of the check's limit (a quarter of
-    /// the margin) from its reference position when the list is made, and
-    /// again, the other way, two steps later: it has moved 1.2 limits, and
-    /// the list must be made again, though that step's drift alone is below
-    /// the limit. A step within the bound keeps the list; and a drift that
-    /// claims no motion is trusted (the edges are not looked at).
+    /// check's decision. Node 1 (on a face) is 0.6 of the check's limit (a
+    /// quarter of the margin) from its reference position when the list is
+    /// made, and again, the other way, two steps later: it has moved 1.2
+    /// limits, and the list must be made again, though that step's drift
+    /// alone is below the limit. A step within the bound keeps the list;
+    /// and a drift that claims no motion is trusted (the edges are not
+    /// looked at).
     #[test]
     fn the_drift_bound_makes_the_verlet_checks_decision() {
         let reference = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]];
