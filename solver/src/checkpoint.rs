@@ -29,7 +29,10 @@
 //!   and the initial energy; the wall time spent in each stage so far
 //!   ([`crate::timing`]: not part of the results, but summed across a
 //!   resume like the run's wall time);
-//! * per node: position, velocity, the unbalanced force of the last step;
+//! * per node: position, velocity, the mean velocity local damping
+//!   measures against where the scene asks for it (`[damping] mean_steps`;
+//!   none otherwise: added in version 2), the unbalanced force of the last
+//!   step;
 //! * per element: stress and strain of the last step;
 //! * per interface: the state of both end springs and their forces;
 //! * every break so far;
@@ -49,7 +52,7 @@
 //! from the mesh) and the index of each active edge (derived from the
 //! active list).
 //!
-//! ## Format (version 1)
+//! ## Format (version 2)
 //!
 //! All integers and floats little-endian; a float is its IEEE-754 bits, so
 //! every value comes back exactly.
@@ -57,7 +60,7 @@
 //! ```text
 //! offset  size  field
 //! 0       8     magic "FDEMCKPT"
-//! 8       4     format version (u32), 1
+//! 8       4     format version (u32), 2
 //! 12      8     payload length in bytes (u64)
 //! 20      8     FNV-1a 64 checksum of the payload (u64)
 //! 28      ...   payload
@@ -105,7 +108,7 @@ pub const FILE_NAME: &str = "checkpoint.bin";
 /// The first eight bytes of a checkpoint.
 pub const MAGIC: [u8; 8] = *b"FDEMCKPT";
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 /// Bytes before the payload.
 const HEADER: usize = 28;
 
@@ -247,6 +250,7 @@ pub fn encode(sim: &Simulation, fp: &Fingerprint, run: &RunState) -> Vec<u8> {
 
     w.pairs(&m.nodes.pos);
     w.pairs(&m.nodes.vel);
+    w.pairs(&sim.vel_mean);
     w.pairs(&m.nodes.force);
     for s in m.elements.stress.iter().chain(&m.elements.strain) {
         for &v in s {
@@ -459,6 +463,8 @@ pub fn decode(bytes: &[u8], file: &Path, scene: &Scene, sim: &mut Simulation) ->
 
     let pos = r.pairs_exact(nodes, "positions")?;
     let vel = r.pairs_exact(nodes, "velocities")?;
+    let means = if sim.params.damping_mean_steps > 0.0 { nodes } else { 0 };
+    let vel_mean = r.pairs_exact(means, "mean velocities")?;
     let force = r.pairs_exact(nodes, "forces")?;
     let mut triples = |what: &str| -> Result<Vec<[f64; 3]>, CheckpointError> {
         r.need(elements.saturating_mul(24), what)?;
@@ -569,6 +575,7 @@ pub fn decode(bytes: &[u8], file: &Path, scene: &Scene, sim: &mut Simulation) ->
     m.nodes.pos = pos;
     m.nodes.vel = vel;
     m.nodes.force = force;
+    sim.vel_mean = vel_mean;
     m.elements.stress = stress;
     m.elements.strain = strain;
     m.interfaces.state = state;
@@ -785,13 +792,28 @@ mod tests {
         Scene::from_toml(&text, "single-flaw (coarse, fast)", Path::new(".")).unwrap()
     }
 
+    /// [`scene`] with local damping against each node's mean motion.
+    fn scene_damped_by_mean() -> Scene {
+        let mut scene = scene();
+        scene.damping_mean_steps = Some(1000.0);
+        scene
+    }
+
     /// A state with breaks and contacts, checkpointed and restored into a
     /// freshly built simulation, is the same state in every field (the
-    /// scratch buffers aside), and the two step on identically.
+    /// scratch buffers aside), and the two step on identically; with local
+    /// damping against the uniaxial frame and against each node's mean
+    /// motion (whose mean velocities the checkpoint then holds).
     #[test]
     fn restore_gives_back_every_field() {
-        let scene = scene();
-        let (_, mut sim) = crate::run::build(&scene).unwrap();
+        for scene in [scene(), scene_damped_by_mean()] {
+            restores(&scene);
+        }
+    }
+
+    fn restores(scene: &Scene) {
+        let (_, mut sim) = crate::run::build(scene).unwrap();
+        assert_eq!(sim.vel_mean.is_empty(), scene.damping_mean_steps.is_none());
         while sim.breaks.len() < 2 || sim.contacts.contact_count() == 0 {
             sim.step().unwrap();
             assert!(sim.step < 20_000, "no break and contact by step 20,000");
@@ -799,7 +821,7 @@ mod tests {
         for _ in 0..30 {
             sim.step().unwrap();
         }
-        let fp = Fingerprint::of(&scene, &sim);
+        let fp = Fingerprint::of(scene, &sim);
         let run = RunState {
             steps: 9,
             checkpoint_every: Some(3),
@@ -808,9 +830,9 @@ mod tests {
             wall_seconds: 2.0,
         };
         let bytes = encode(&sim, &fp, &run);
-        let (_, mut back) = crate::run::build(&scene).unwrap();
+        let (_, mut back) = crate::run::build(scene).unwrap();
         assert_ne!(state(&back, true), state(&sim, true));
-        let got = decode(&bytes, Path::new("mem"), &scene, &mut back).unwrap();
+        let got = decode(&bytes, Path::new("mem"), scene, &mut back).unwrap();
         assert_eq!(got, run);
         assert_same(&state(&back, true), &state(&sim, true), "a field of the simulation is not in the checkpoint");
         for _ in 0..100 {

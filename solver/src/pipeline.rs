@@ -58,6 +58,10 @@ pub struct Params {
     /// The motion local damping is measured against (at rest unless the
     /// scene starts on the uniaxial field).
     pub damping_frame: DampingFrame,
+    /// With `tau > 0`, local damping measures each node's motion against
+    /// its own mean velocity over about tau steps instead
+    /// ([`Simulation::damp_against_mean_motion`]); 0 for the frame.
+    pub damping_mean_steps: f64,
     /// Kinetic damping, for static problems (off in scenes): each time the
     /// kinetic energy falls from one step to the next, a peak has been
     /// passed, and every free velocity is set to zero (Cundall's kinetic
@@ -191,6 +195,9 @@ pub struct Simulation {
     pub(crate) drift: f64,
     /// Per chunk of nodes: kinetic energy and whether a node diverged.
     pub(crate) partials: Vec<Partial>,
+    /// Per node: the mean velocity local damping measures motion against
+    /// when `params.damping_mean_steps > 0` (m/s); empty otherwise.
+    pub(crate) vel_mean: Vec<[f64; 2]>,
 }
 
 impl Simulation {
@@ -271,6 +278,9 @@ impl Simulation {
             let nu = scene.material.poisson_ratio;
             let lateral = if scene.material.plane == Plane::Strain { nu / (1.0 - nu) } else { nu };
             sim.start_uniaxial(lateral).map_err(|reason| err("time.initial_velocity".into(), reason))?;
+        }
+        if let Some(tau) = scene.damping_mean_steps {
+            sim.damp_against_mean_motion(tau);
         }
         if let Some(dt) = scene.time.dt {
             let limit = sim.params.dt_limit;
@@ -356,6 +366,7 @@ impl Simulation {
                 ks: springs.ks,
                 alpha,
                 damping_frame: DampingFrame::default(),
+                damping_mean_steps: 0.0,
                 kinetic_damping: false,
                 dt: 0.9 * dt_limit,
                 dt_limit,
@@ -385,7 +396,18 @@ impl Simulation {
             contact_stage: ContactStage::default(),
             drift: f64::INFINITY,
             partials: vec![Partial::default(); nodes.div_ceil(crate::dynamics::integrate::CHUNK)],
+            vel_mean: Vec::new(),
         }
+    }
+
+    /// Measure local damping against each node's own mean motion, a moving
+    /// average of its velocity over about `tau` steps (at least 1), which
+    /// starts from the nodes' current velocities ([`integrate`]'s
+    /// equation), instead of the damping frame.
+    pub fn damp_against_mean_motion(&mut self, tau: f64) {
+        assert!(tau >= 1.0 && tau.is_finite(), "a mean over at least one step, got {tau}");
+        self.params.damping_mean_steps = tau;
+        self.vel_mean.clone_from(&self.model.nodes.vel);
     }
 
     /// Let every free face (an element edge on no interface: the outer
@@ -605,7 +627,16 @@ impl Simulation {
         self.stage_times.contact_forces += lap.lap();
         let m = &mut self.model;
         // 5. Damping and integration.
-        let out = integrate(&mut m.nodes, p.dt, p.alpha, &p.damping_frame, p.max_travel, &mut self.partials);
+        let out = integrate(
+            &mut m.nodes,
+            p.dt,
+            p.alpha,
+            &p.damping_frame,
+            p.damping_mean_steps,
+            &mut self.vel_mean,
+            p.max_travel,
+            &mut self.partials,
+        );
         self.stage_times.integration += lap.lap();
         self.step += 1;
         self.time += p.dt;

@@ -92,6 +92,10 @@ pub(crate) struct Consts {
     pub dt: f64,
     pub alpha: f64,
     pub frame: DampingFrame,
+    /// The steps tau of each node's mean velocity, which damping then
+    /// measures motion against instead of `frame` ([`integrate`]); 0 for
+    /// none.
+    pub mean_steps: f64,
     /// `max_travel^2`, m^2.
     pub max2: f64,
 }
@@ -126,12 +130,12 @@ impl Sums {
 /// Advance node `j` of a chunk: the reference arithmetic, which the SIMD
 /// kernel reproduces bit for bit.
 #[inline(always)]
-fn node(p: &mut [f64; 2], vel: &mut [f64; 2], r: &Rows, j: usize, k: &Consts, s: &mut Sums) {
+fn node(p: &mut [f64; 2], vel: &mut [f64; 2], mean: &mut [[f64; 2]], r: &Rows, j: usize, k: &Consts, s: &mut Sums) {
     let m = r.mass[j];
     let old = *vel;
     let mut v = old;
     let x0 = r.pos0[j];
-    let rel = k.frame.velocity(x0);
+    let rel = if k.mean_steps > 0.0 { mean[j] } else { k.frame.velocity(x0) };
     let dtm = k.dt / m;
     let lane = 2 * (j % 2);
     for c in 0..2 {
@@ -147,6 +151,11 @@ fn node(p: &mut [f64; 2], vel: &mut [f64; 2], r: &Rows, j: usize, k: &Consts, s:
             s.work_in[lane + c] += r.ext[j][c] * central;
         }
     }
+    if k.mean_steps > 0.0 {
+        let u = &mut mean[j];
+        u[0] += (v[0] - u[0]) / k.mean_steps;
+        u[1] += (v[1] - u[1]) / k.mean_steps;
+    }
     p[0] += v[0] * k.dt;
     p[1] += v[1] * k.dt;
     let (cx, cy) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
@@ -159,10 +168,10 @@ fn node(p: &mut [f64; 2], vel: &mut [f64; 2], r: &Rows, j: usize, k: &Consts, s:
 }
 
 /// One chunk, node by node (the reference kernel).
-fn chunk_scalar(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], r: &Rows, k: &Consts) -> Partial {
+fn chunk_scalar(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], mean: &mut [[f64; 2]], r: &Rows, k: &Consts) -> Partial {
     let mut s = Sums::default();
     for (j, (p, v)) in pos.iter_mut().zip(vel.iter_mut()).enumerate() {
-        node(p, v, r, j, k, &mut s);
+        node(p, v, mean, r, j, k, &mut s);
     }
     s.partial(k.dt)
 }
@@ -170,8 +179,9 @@ fn chunk_scalar(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], r: &Rows, k: &Consts
 /// One chunk: with AVX2 where the processor has it (two nodes per 256-bit
 /// register, the same operations in the same order, so the same bits), else
 /// node by node.
-fn chunk(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], r: &Rows, k: &Consts) -> Partial {
+fn chunk(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], mean: &mut [[f64; 2]], r: &Rows, k: &Consts) -> Partial {
     let n = pos.len();
+    assert!(k.mean_steps == 0.0 || mean.len() == n, "a mean velocity per node, or none");
     assert!(
         vel.len() == n
             && r.mass.len() == n
@@ -186,9 +196,9 @@ fn chunk(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], r: &Rows, k: &Consts) -> Pa
     if crate::simd::avx2() {
         // SAFETY: the processor has AVX2, and every row has the chunk's
         // length (asserted above).
-        return unsafe { avx2::chunk(pos, vel, r, k) };
+        return unsafe { avx2::chunk(pos, vel, mean, r, k) };
     }
-    chunk_scalar(pos, vel, r, k)
+    chunk_scalar(pos, vel, mean, r, k)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -208,10 +218,18 @@ mod avx2 {
 
     /// # Safety
     /// The processor must have AVX2, and every row of `r` and `vel` must
-    /// have the length of `pos`.
+    /// have the length of `pos`, and `mean` too if `k.mean_steps > 0`.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn chunk(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], r: &Rows, k: &Consts) -> Partial {
+    pub(super) unsafe fn chunk(
+        pos: &mut [[f64; 2]],
+        vel: &mut [[f64; 2]],
+        mean: &mut [[f64; 2]],
+        r: &Rows,
+        k: &Consts,
+    ) -> Partial {
         let n = pos.len();
+        let by_mean = k.mean_steps > 0.0;
+        let (mp, tau) = (mean.as_mut_ptr() as *mut f64, _mm256_set1_pd(k.mean_steps));
         let mut s = Sums::default();
         let (pp, vp) = (pos.as_mut_ptr() as *mut f64, vel.as_mut_ptr() as *mut f64);
         let (fp, ep, x0p, bcp) = (
@@ -249,8 +267,14 @@ mod avx2 {
             }));
             let bits = (r.fixed[j] & 3) as usize | ((r.fixed[j + 1] & 3) as usize) << 2;
             let mask = unsafe { _mm256_loadu_pd(MASKS[bits].as_ptr() as *const f64) };
-            // Damping against the frame's velocity, x0 + xx X (per lane).
-            let rel = _mm256_add_pd(fa, _mm256_mul_pd(fb, x0));
+            // Damping against the frame's velocity, x0 + xx X (per lane),
+            // or against the node's mean velocity.
+            let rel = if by_mean {
+                // SAFETY: mean has the chunk's length (the caller's duty).
+                unsafe { _mm256_loadu_pd(mp.add(o)) }
+            } else {
+                _mm256_add_pd(fa, _mm256_mul_pd(fb, x0))
+            };
             let dv = _mm256_sub_pd(old, rel);
             let sign = _mm256_sub_pd(
                 _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(dv, zero), one),
@@ -266,6 +290,11 @@ mod avx2 {
             let dterm = _mm256_andnot_pd(mask, _mm256_mul_pd(fd, central));
             let wfix = _mm256_xor_pd(_mm256_mul_pd(_mm256_sub_pd(f, e), central), sign_bit);
             let wterm = _mm256_blendv_pd(_mm256_mul_pd(e, central), wfix, mask);
+            if by_mean {
+                let u = _mm256_add_pd(rel, _mm256_div_pd(_mm256_sub_pd(v, rel), tau));
+                // SAFETY: as for the load of rel.
+                unsafe { _mm256_storeu_pd(mp.add(o), u) };
+            }
             let p = _mm256_add_pd(unsafe { _mm256_loadu_pd(pp.add(o)) }, _mm256_mul_pd(v, dt));
             unsafe {
                 _mm256_storeu_pd(pp.add(o), p);
@@ -299,7 +328,7 @@ mod avx2 {
         s.bad |= _mm256_movemask_pd(bad) != 0;
         s.max_d2 = md[0].max(md[2]);
         if n % 2 == 1 {
-            node(&mut pos[n - 1], &mut vel[n - 1], r, n - 1, k, &mut s);
+            node(&mut pos[n - 1], &mut vel[n - 1], mean, r, n - 1, k, &mut s);
         }
         s.partial(k.dt)
     }
@@ -308,11 +337,29 @@ mod avx2 {
 /// Advance every node by one step, in parallel over fixed chunks of nodes;
 /// `partials` holds one [`Partial`] per chunk
 /// (`nodes.len().div_ceil(CHUNK)` of them).
+///
+/// Local damping measures each node's motion against `frame`, or, with
+/// `mean_steps = tau > 0`, against the node's own mean velocity `mean`
+/// (one per node), a moving average over about tau steps updated here
+/// after the velocity:
+///
+/// ```text
+/// u <- u + (v(t + dt/2) - u) / tau          (m/s)
+/// ```
+///
+/// Near a flaw the quasi-static motion departs steadily from any frame
+/// of the intact specimen; against such a frame the relative velocity
+/// hardly changes sign there, and the damping becomes a drag that carries
+/// part of the load (README, "The paper's cases"). Against the node's own
+/// mean motion only the departures from it are damped.
+#[allow(clippy::too_many_arguments)]
 pub fn integrate(
     nodes: &mut Nodes,
     dt: f64,
     alpha: f64,
     frame: &DampingFrame,
+    mean_steps: f64,
+    mean: &mut [[f64; 2]],
     max_travel: f64,
     partials: &mut [Partial],
 ) -> IntegrateOut {
@@ -321,8 +368,10 @@ pub fn integrate(
     let (mass, fixed, vel_bc, force, ext, pos0) =
         (&nodes.mass, &nodes.fixed, &nodes.vel_bc, &nodes.force, &nodes.ext, &nodes.pos0);
     assert_eq!(partials.len(), nodes.pos.len().div_ceil(CHUNK), "one partial per chunk of nodes");
-    let consts = Consts { dt, alpha, frame: *frame, max2 };
-    let kernel = |chunk_index: usize, pos: &mut [[f64; 2]], vel: &mut [[f64; 2]]| {
+    let by_mean = mean_steps > 0.0;
+    assert!(!by_mean || mean.len() == nodes.pos.len(), "a mean velocity per node");
+    let consts = Consts { dt, alpha, frame: *frame, mean_steps, max2 };
+    let kernel = |chunk_index: usize, pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], mean: &mut [[f64; 2]]| {
         // The chunk's own rows of every field, all of one length.
         let rows = chunk_index * CHUNK..chunk_index * CHUNK + pos.len();
         let r = Rows {
@@ -333,20 +382,28 @@ pub fn integrate(
             ext: &ext[rows.clone()],
             pos0: &pos0[rows],
         };
-        chunk(pos, vel, &r, &consts)
+        chunk(pos, vel, mean, &r, &consts)
     };
     if partials.len() < PARALLEL_CHUNKS || rayon::current_num_threads() == 1 {
         // Few chunks or one thread: no parallel work to start; the chunks
         // in order, so the same sums.
         let chunks = nodes.pos.chunks_mut(CHUNK).zip(nodes.vel.chunks_mut(CHUNK));
+        let mut means = mean.chunks_mut(CHUNK);
         for (chunk, ((pos, vel), part)) in chunks.zip(partials.iter_mut()).enumerate() {
-            *part = kernel(chunk, pos, vel);
+            let m = if by_mean { means.next().expect("a mean per node") } else { &mut [] };
+            *part = kernel(chunk, pos, vel, m);
         }
+    } else if by_mean {
+        let (pos, vel) = (nodes.pos.par_chunks_mut(CHUNK), nodes.vel.par_chunks_mut(CHUNK));
+        (pos, vel, mean.par_chunks_mut(CHUNK), partials.par_iter_mut())
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(chunk, (pos, vel, mean, part))| *part = kernel(chunk, pos, vel, mean));
     } else {
         (nodes.pos.par_chunks_mut(CHUNK), nodes.vel.par_chunks_mut(CHUNK), partials.par_iter_mut())
             .into_par_iter()
             .enumerate()
-            .for_each(|(chunk, (pos, vel, part))| *part = kernel(chunk, pos, vel));
+            .for_each(|(chunk, (pos, vel, part))| *part = kernel(chunk, pos, vel, &mut []));
     }
     let kinetic: f64 = partials.iter().map(|p| p.kinetic).sum();
     let damped: f64 = partials.iter().map(|p| p.damped).sum();
@@ -396,27 +453,41 @@ mod tests {
                 let fixed: Vec<u8> = (0..n).map(|j| [0, 0, 1, 2, 3, 0, 0][j % 7]).collect();
                 let vel_bc: Vec<[f64; 2]> = (0..n).map(|_| [rnd(), rnd()]).collect();
                 let r = Rows { mass: &mass, fixed: &fixed, vel_bc: &vel_bc, force: &force, ext: &ext, pos0: &pos0 };
-                let k = Consts { dt: 1e-3, alpha: 0.8, frame, max2: 0.25 };
-                let (mut p1, mut v1) = (pos.clone(), vel.clone());
-                let (mut p2, mut v2) = (pos.clone(), vel.clone());
-                let a = chunk_scalar(&mut p1, &mut v1, &r, &k);
-                // SAFETY: AVX2 is present (checked above); equal lengths.
-                let b = unsafe { avx2::chunk(&mut p2, &mut v2, &r, &k) };
+                // The node's own mean velocity: the frame's, near it, or
+                // the node's own (zero relative velocity).
+                let mean0: Vec<[f64; 2]> = (0..n)
+                    .map(|j| match j % 3 {
+                        0 => vel[j],
+                        1 => frame.velocity(pos0[j]),
+                        _ => [1e-3 * rnd(), 1e-3 * rnd()],
+                    })
+                    .collect();
                 let bits = |v: &[[f64; 2]]| v.iter().flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
-                assert!(bits(&p1) == bits(&p2), "positions differ (n = {n})");
-                assert!(bits(&v1) == bits(&v2), "velocities differ (n = {n})");
-                let sums = |p: &Partial| [p.kinetic.to_bits(), p.damped.to_bits(), p.work_in.to_bits()];
-                assert_eq!(sums(&a), sums(&b), "sums differ (n = {n})");
-                assert_eq!(a.bad, b.bad);
+                for mean_steps in [0.0, 1000.0] {
+                    let k = Consts { dt: 1e-3, alpha: 0.8, frame, mean_steps, max2: 0.25 };
+                    let (mut p1, mut v1, mut m1) = (pos.clone(), vel.clone(), mean0.clone());
+                    let (mut p2, mut v2, mut m2) = (pos.clone(), vel.clone(), mean0.clone());
+                    let a = chunk_scalar(&mut p1, &mut v1, &mut m1, &r, &k);
+                    // SAFETY: AVX2 is present (checked above); equal lengths.
+                    let b = unsafe { avx2::chunk(&mut p2, &mut v2, &mut m2, &r, &k) };
+                    assert!(bits(&p1) == bits(&p2), "positions differ (n = {n}, tau {mean_steps})");
+                    assert!(bits(&v1) == bits(&v2), "velocities differ (n = {n}, tau {mean_steps})");
+                    assert!(bits(&m1) == bits(&m2), "mean velocities differ (n = {n}, tau {mean_steps})");
+                    assert_eq!(bits(&m1) == bits(&mean0), mean_steps == 0.0, "the means move only when used");
+                    let sums = |p: &Partial| [p.kinetic.to_bits(), p.damped.to_bits(), p.work_in.to_bits()];
+                    assert_eq!(sums(&a), sums(&b), "sums differ (n = {n}, tau {mean_steps})");
+                    assert_eq!(a.bad, b.bad);
+                }
+                let k = Consts { dt: 1e-3, alpha: 0.8, frame, mean_steps: 0.0, max2: 0.25 };
                 // A node beyond the travel limit, and a non-finite one, are
                 // seen by both.
                 for poison in [[10.0, 0.0], [f64::NAN, 0.0]] {
                     let mut p3 = pos.clone();
                     p3[n / 2] = poison;
                     let (mut p4, mut v3, mut v4) = (p3.clone(), vel.clone(), vel.clone());
-                    assert!(chunk_scalar(&mut p3, &mut v3, &r, &k).bad);
+                    assert!(chunk_scalar(&mut p3, &mut v3, &mut [], &r, &k).bad);
                     // SAFETY: as above.
-                    assert!(unsafe { avx2::chunk(&mut p4, &mut v4, &r, &k) }.bad);
+                    assert!(unsafe { avx2::chunk(&mut p4, &mut v4, &mut [], &r, &k) }.bad);
                 }
             }
         }

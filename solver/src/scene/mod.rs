@@ -247,6 +247,10 @@ pub struct Scene {
     pub boundaries: Vec<Boundary>,
     /// Local non-viscous damping coefficient alpha (seed eq. 9).
     pub damping: f64,
+    /// `[damping] mean_steps`: damp each node's motion against its own
+    /// mean velocity over about this many steps instead of the frame of
+    /// the initial motion ([`crate::dynamics::integrate::integrate`]).
+    pub damping_mean_steps: Option<f64>,
     pub time: TimeControl,
     pub output: OutputControl,
 }

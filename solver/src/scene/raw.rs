@@ -134,6 +134,9 @@ pub enum RawBoundaryKind {
 #[serde(deny_unknown_fields)]
 pub struct RawDamping {
     pub alpha: Option<f64>,
+    /// Steps of each node's mean velocity that damping measures motion
+    /// against; absent for the damping frame.
+    pub mean_steps: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -314,6 +314,11 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
     } else {
         return Err(c.err("damping.alpha", format!("must lie in [0, 1), got {damping}")));
     };
+    let damping_mean_steps = match raw.damping.as_ref().and_then(|d| d.mean_steps) {
+        Some(tau) if (1.0..=1e9).contains(&c.finite("damping.mean_steps", tau)?) => Some(tau),
+        Some(tau) => return Err(c.err("damping.mean_steps", format!("must lie in [1, 1e9] steps, got {tau}"))),
+        None => None,
+    };
 
     let t = &raw.time;
     if t.steps == 0 || t.steps > 10_000_000_000 {
@@ -387,6 +392,7 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
         springs,
         boundaries,
         damping,
+        damping_mean_steps,
         time,
         output,
     })

@@ -329,10 +329,10 @@ fn bad_checkpoints_give_typed_errors_naming_the_file() {
     assert!(matches!(e, CheckpointError::Truncated { .. }) && msg.contains("truncated"), "{msg}");
     let (e, _) = read("header.bin", Some(&bytes[..20]), &scene);
     assert!(matches!(e, CheckpointError::Truncated { .. }));
-    let mut v2 = bytes.clone();
-    v2[8] = 2;
-    let (e, _) = read("version.bin", Some(&v2), &scene);
-    assert!(matches!(e, CheckpointError::Version { found: 2, supported: 1, .. }));
+    let mut v1 = bytes.clone();
+    v1[8] = 1;
+    let (e, _) = read("version.bin", Some(&v1), &scene);
+    assert!(matches!(e, CheckpointError::Version { found: 1, supported: 2, .. }));
     let mut flipped = bytes.clone();
     flipped[size / 2] ^= 0x10;
     let (e, msg) = read("flipped.bin", Some(&flipped), &scene);

@@ -339,6 +339,18 @@ fn damping_alpha_above_one() {
 }
 
 #[test]
+fn damping_mean_below_one_step() {
+    let text = edited("alpha = 0.8", "alpha = 0.8\nmean_steps = 0.5");
+    assert_invalid(load(&text), "damping.mean_steps", &["must lie in [1, 1e9] steps, got 0.5"]);
+}
+
+#[test]
+fn damping_mean_not_finite() {
+    let text = edited("alpha = 0.8", "alpha = 0.8\nmean_steps = nan");
+    assert_invalid(load(&text), "damping.mean_steps", &["finite"]);
+}
+
+#[test]
 fn zero_time_steps() {
     let text = edited("steps = 100", "steps = 0");
     assert_invalid(load(&text), "time.steps", &["must lie in [1, 1e10], got 0"]);

@@ -120,6 +120,26 @@ fn onset_load_is_quasi_static() {
     assert!(gap_full < 0.01 && gap_half < 0.01, "platens out of balance: {gap_full:.3} / {gap_half:.3}");
 }
 
+/// With local damping measured against each node's own mean motion
+/// (`[damping] mean_steps`, over 1,000 steps) instead of the uniaxial
+/// frame, the onset load is quasi-static over two halvings of the platen
+/// speed, where the frame's passes the first halving only (README, "The
+/// paper's cases": 1.8% and then 3.0% on this mesh; on the scene's own
+/// mesh 3.5 to 6.1% at every halving).
+#[test]
+fn onset_load_is_quasi_static_when_damped_against_the_mean_motion() {
+    let mean = ("alpha = 0.8", "alpha = 0.8\nmean_steps = 1000");
+    let loads: Vec<f64> = ["vy = -1e-5", "vy = -5e-6", "vy = -2.5e-6"]
+        .iter()
+        .map(|&vy| onset_load(&single(0.2, &[mean, ("vy = -1e-5", vy)])).0)
+        .collect();
+    println!("onset load at 1, 1/2, 1/4 of the scene's speed, damped against the mean motion: {loads:.2?} N");
+    for pair in loads.windows(2) {
+        let change = (pair[0] - pair[1]).abs() / pair[1].abs();
+        assert!(change < 0.03, "halving the rate moved the onset load by {:.2}%: {loads:?}", 100.0 * change);
+    }
+}
+
 #[test]
 fn frictionless_flaw_starts_its_wings_at_a_lower_load() {
     let (with, _, _) = onset_load(&single(0.2, &[]));
