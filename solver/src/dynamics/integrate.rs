@@ -351,7 +351,10 @@ mod avx2 {
 /// of the intact specimen; against such a frame the relative velocity
 /// hardly changes sign there, and the damping becomes a drag that carries
 /// part of the load (README, "The paper's cases"). Against the node's own
-/// mean motion only the departures from it are damped.
+/// mean motion only the departures from it are damped. As with a moving
+/// frame, the damping then opposes the motion relative to the mean, not
+/// the velocity itself, so its work may have either sign in a step; the
+/// energy balance counts it as it is.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate(
     nodes: &mut Nodes,
