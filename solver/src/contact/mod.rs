@@ -228,24 +228,20 @@ impl Contacts {
             Ok(k) => carried[k].1,
             Err(_) => [0.0; 4],
         }));
+        // The positions the list is made at, and in the same pass the
+        // largest distance of those nodes from their reference positions.
+        let mut far2 = 0.0f64;
         self.built_at.clear();
         self.built_at.extend(self.active.iter().map(|&e| {
             let (a, b) = semi_spring::edge_nodes(e);
-            [pos[a as usize], pos[b as usize]]
+            let ends = [pos[a as usize], pos[b as usize]];
+            for (p, n) in ends.iter().zip([a, b]) {
+                let x = reference[n as usize];
+                far2 = far2.max((p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2));
+            }
+            ends
         }));
-        self.built_drift = self
-            .active
-            .iter()
-            .flat_map(|&e| {
-                let (a, b) = semi_spring::edge_nodes(e);
-                [a, b]
-            })
-            .map(|n| {
-                let (p, x) = (pos[n as usize], reference[n as usize]);
-                (p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2)
-            })
-            .fold(0.0f64, f64::max)
-            .sqrt();
+        self.built_drift = far2.sqrt();
         self.since_build = 0;
         self.stale = false;
         self.builds += 1;
