@@ -50,6 +50,10 @@ pub enum Stop {
     Steps,
     /// The unbalanced-force ratio fell below `time.stop_unbalanced_ratio`.
     Converged,
+    /// The platen load fell below `fraction` (`time.stop_below_peak`) of
+    /// its highest value so far, `peak`: magnitudes in N, read at the
+    /// history rows.
+    PastPeak { load: f64, peak: f64, fraction: f64 },
     /// The solver stopped with this error.
     Error(String),
     /// [`RunOptions::interrupt`] was set (a signal): a checkpoint was
@@ -64,12 +68,16 @@ impl Stop {
         let why = match self {
             Stop::Steps => "all steps taken".to_string(),
             Stop::Converged => format!("converged (unbalanced-force ratio {ratio:.3e})"),
+            Stop::PastPeak { load, peak, fraction } => {
+                format!("past the peak (platen load {load:.4e} N, under {fraction} of its peak {peak:.4e} N)")
+            }
             Stop::Error(e) => e.clone(),
             Stop::Interrupted => format!("interrupted; resume with `fdem run --resume {}`", checkpoint.display()),
         };
         let name = match self {
             Stop::Steps => "Steps",
             Stop::Converged => "Converged",
+            Stop::PastPeak { .. } => "PastPeak",
             Stop::Error(_) => "Error",
             Stop::Interrupted => "Interrupted",
         };
@@ -137,6 +145,33 @@ impl RunOptions {
 
 /// Steps between convergence checks of a quasi-static run.
 const CHECK_EVERY: u64 = 10;
+
+/// The stop of `time.stop_below_peak`: the highest load magnitude read so
+/// far, and whether a reading has fallen below `fraction` of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeakWatch {
+    pub fraction: f64,
+    /// The highest |load| read so far, N (0 before the first).
+    pub peak: f64,
+}
+
+impl PeakWatch {
+    pub fn new(fraction: f64) -> PeakWatch {
+        PeakWatch { fraction, peak: 0.0 }
+    }
+
+    /// Take a reading of the load (N, either sign); true when its
+    /// magnitude is below `fraction` of the highest one before it.
+    pub fn past_peak(&mut self, load: f64) -> bool {
+        let load = load.abs();
+        if load > self.peak {
+            self.peak = load;
+            false
+        } else {
+            load < self.fraction * self.peak
+        }
+    }
+}
 
 /// Run a built simulation (or resume it from [`RunOptions::resume`]: then
 /// `sim` must be freshly built from `scene`). `progress(step, steps)` is
@@ -215,6 +250,20 @@ pub fn run(
         history.record(&sim);
         frame(&sim, &mut frames, &history)?;
     }
+    // The platen's load column in the history, and the peak of the rows
+    // already there (a resumed run's), for `time.stop_below_peak`.
+    let mut watch = match (scene.time.stop_below_peak, sim.platen) {
+        (Some(fraction), Some(g)) => {
+            let name = format!("{}_fy", sim.model.groups[g].name);
+            let column = history.header.iter().position(|h| *h == name).expect("the history records every boundary");
+            let mut w = PeakWatch::new(fraction);
+            for row in &history.rows {
+                w.past_peak(row[column]);
+            }
+            Some((w, column))
+        }
+        _ => None,
+    };
     let progress_every = (steps / 200).max(1);
     // The loop runs on a worker of the thread pool, so that the step's
     // parallel stages start from inside the pool: a job injected from
@@ -229,6 +278,13 @@ pub fn run(
             let s = sim.step;
             if s.is_multiple_of(o.history_every) {
                 history.record(&sim);
+                if let Some((w, column)) = &mut watch {
+                    let load = history.rows.last().expect("just recorded")[*column];
+                    if w.past_peak(load) {
+                        stop = Stop::PastPeak { load: load.abs(), peak: w.peak, fraction: w.fraction };
+                        break;
+                    }
+                }
             }
             if let Some(tol) = scene.time.stop_unbalanced_ratio
                 && s.is_multiple_of(CHECK_EVERY)

@@ -143,6 +143,11 @@ fn main() -> Result<()> {
             let why = match &summary.stop {
                 Stop::Steps => "all steps taken".to_string(),
                 Stop::Converged => format!("converged (unbalanced-force ratio {:.2e})", summary.unbalanced_ratio),
+                Stop::PastPeak { load, peak, fraction } => {
+                    format!(
+                        "past the peak: the platen load fell to {load:.1} N, under {fraction} of its peak {peak:.1} N"
+                    )
+                }
                 Stop::Error(e) => e.clone(),
                 Stop::Interrupted => format!(
                     "interrupted; checkpoint written, resume with `fdem run --resume {}`",

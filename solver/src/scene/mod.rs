@@ -195,6 +195,10 @@ pub struct TimeControl {
     pub density_scale: f64,
     /// Stop when the unbalanced-force ratio falls below this.
     pub stop_unbalanced_ratio: Option<f64>,
+    /// Stop once the platen load (read at every history row) has fallen
+    /// below this fraction of its highest value so far: a run to failure
+    /// that ends once the specimen has lost its strength.
+    pub stop_below_peak: Option<f64>,
     /// The velocity field the body starts with.
     pub initial_velocity: InitialVelocity,
 }

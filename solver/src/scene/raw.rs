@@ -149,6 +149,7 @@ pub struct RawTime {
     pub safety: Option<f64>,
     pub density_scale: Option<f64>,
     pub stop_unbalanced_ratio: Option<f64>,
+    pub stop_below_peak: Option<f64>,
     /// `"rest"` (default) or `"uniaxial"`: the velocity the body starts with.
     pub initial_velocity: Option<String>,
 }

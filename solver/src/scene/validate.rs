@@ -365,6 +365,19 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
             .stop_unbalanced_ratio
             .map(|v| c.within("time.stop_unbalanced_ratio", v, 0.0, 1.0, false))
             .transpose()?,
+        stop_below_peak: match t.stop_below_peak {
+            None => None,
+            Some(v) => {
+                let v = c.within("time.stop_below_peak", v, 0.0, 1.0, false)?;
+                if !boundaries.iter().any(|b| matches!(b.kind, BoundaryKind::Velocity(_))) {
+                    return Err(c.err(
+                        "time.stop_below_peak",
+                        "needs a platen, a boundary of kind \"velocity\", whose load it follows; this scene has none",
+                    ));
+                }
+                Some(v)
+            }
+        },
         initial_velocity,
     };
 

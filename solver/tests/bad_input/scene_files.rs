@@ -407,6 +407,19 @@ fn stop_ratio_of_one() {
 }
 
 #[test]
+fn stop_below_peak_of_zero() {
+    let text = edited(FEATURES, "stop_below_peak = 0.5", "stop_below_peak = 0.0");
+    assert_invalid(load(&text), "time.stop_below_peak", &["must lie in (0, 1)", "got 0"]);
+}
+
+#[test]
+fn stop_below_peak_without_a_platen() {
+    let text = edited(BASE, "kind = \"velocity\"\nvy = -1e-5", "kind = \"fixed\"");
+    let text = edited(&text, "[time]\n", "[time]\nstop_below_peak = 0.5\n");
+    assert_invalid(load(&text), "time.stop_below_peak", &["needs a platen", "kind \"velocity\""]);
+}
+
+#[test]
 fn negative_time_step() {
     let text = edited(FEATURES, "dt = 1e-9", "dt = -1e-9");
     assert_invalid(load(&text), "time.dt", &["must be > 0, got -1e-9"]);
