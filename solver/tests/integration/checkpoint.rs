@@ -200,6 +200,76 @@ fn resumed_run_is_bit_identical_to_a_straight_run() {
     }
 }
 
+/// The `top_fy` column of a run's history.csv, by step.
+fn platen_loads(dir: &Path) -> Vec<(u64, f64)> {
+    let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "top_fy").expect("a top_fy column");
+    lines
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (v[0].parse::<f64>().unwrap() as u64, v[col].parse::<f64>().unwrap())
+        })
+        .collect()
+}
+
+/// `time.stop_below_peak` (the scene's 0.5): the run stops at the first
+/// history row whose platen load is under half the highest before it, and
+/// a run interrupted between the peak and that row and resumed stops at
+/// the same row with the same files (the peak is taken again from the
+/// checkpoint's history rows).
+#[test]
+fn run_stops_once_the_load_has_fallen_to_half_its_peak_also_when_resumed() {
+    let scene = scene();
+    assert_eq!(scene.time.stop_below_peak, Some(0.5), "the single-flaw scene stops at half its peak");
+    let (mesh, sim) = build(&scene).unwrap();
+    let (straight_dir, resumed_dir) = (temp("peak-straight"), temp("peak-resumed"));
+    let opts = RunOptions { steps: Some(60_000), ..RunOptions::new(&straight_dir) };
+    let (summary, straight) = run(&scene, &mesh, sim, &opts, &mut |_, _| ()).unwrap();
+    let loads = platen_loads(&straight_dir);
+    let (&(last_step, last), before) = loads.split_last().unwrap();
+    let (peak_step, peak) = before.iter().fold((0, 0.0f64), |m, &(s, f)| if f.abs() > m.1 { (s, f.abs()) } else { m });
+    println!("peak {peak:.1} N at step {peak_step}; stopped at step {last_step} with {:.1} N", last.abs());
+    assert_eq!(summary.stop, Stop::PastPeak { load: last.abs(), peak, fraction: 0.5 });
+    assert_eq!(straight.step, last_step);
+    assert!(last.abs() < 0.5 * peak, "stopped at {:.1} N, not under half of {peak:.1} N", last.abs());
+    // No earlier row was under half the highest before it.
+    let mut high = 0.0f64;
+    for &(s, f) in before {
+        assert!(f.abs() >= 0.5 * high, "step {s}: {:.1} N is under half of {high:.1} N, yet the run went on", f.abs());
+        high = high.max(f.abs());
+    }
+    let history = std::fs::read_to_string(straight_dir.join("history.csv")).unwrap();
+    let note = history.lines().last().unwrap();
+    assert!(note.starts_with(&format!("# stop: PastPeak at step {last_step}: past the peak")), "{note}");
+
+    // Interrupted half-way from the peak to the stop, then resumed.
+    let every = scene.output.history_every;
+    let middle = (peak_step + last_step) / 2 / every * every;
+    assert!(
+        peak_step < middle && middle < last_step,
+        "no room between the peak ({peak_step}) and the stop ({last_step})"
+    );
+    let flag = Arc::new(AtomicBool::new(false));
+    let opts = RunOptions { steps: Some(60_000), interrupt: Some(Arc::clone(&flag)), ..RunOptions::new(&resumed_dir) };
+    let (_, sim) = build(&scene).unwrap();
+    let (summary, part) =
+        run(&scene, &mesh, sim, &opts, &mut |s, _| flag.store(s >= middle, Ordering::Relaxed)).unwrap();
+    assert_eq!(summary.stop, Stop::Interrupted);
+    assert!(part.step > peak_step && part.step < last_step, "interrupted at {}", part.step);
+    drop(part);
+    let (_, fresh) = build(&scene).unwrap();
+    let opts = RunOptions { resume: Some(resumed_dir.join(checkpoint::FILE_NAME)), ..RunOptions::new(&resumed_dir) };
+    let (summary, resumed) = run(&scene, &mesh, fresh, &opts, &mut |_, _| ()).unwrap();
+    assert_eq!((&summary.stop, resumed.step), (&Stop::PastPeak { load: last.abs(), peak, fraction: 0.5 }, last_step));
+    assert_same_files(&straight_dir, &resumed_dir);
+    for d in [straight_dir, resumed_dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
 fn fdem(args: &[&str], dir: &Path) -> Child {
     Command::new(env!("CARGO_BIN_EXE_fdem"))
         .args(args)
@@ -381,6 +451,9 @@ fn bad_checkpoints_give_typed_errors_naming_the_file() {
 fn diverged_run_leaves_readable_files_that_say_why() {
     let text = scene_text().replacen("element_size = 0.004", "element_size = 0.008", 1);
     let text = text.replacen("every = 1500", "every = 20", 1).replacen("history_every = 50", "history_every = 5", 1);
+    // Without the stop past the peak, which a diverging load passes first.
+    assert!(text.contains("stop_below_peak = 0.5\n"));
+    let text = text.replacen("stop_below_peak = 0.5\n", "", 1);
     let scene = Scene::from_toml(&text, "diverging", Path::new(".")).unwrap();
     let (mesh, mut sim) = build(&scene).unwrap();
     sim.params.dt = 3.0 * sim.params.dt_limit;

@@ -1,15 +1,18 @@
 //! Fracture on the paper's specimens: the embedded scenes as they are
-//! (loading rate, damping, the uniaxial start) but for a coarser mesh, 4 mm
-//! (about 4,500 elements), so that they run in seconds.
+//! (loading rate, damping against each node's mean motion, the uniaxial
+//! start) but for a coarser mesh, 4 mm (about 4,500 elements), so that
+//! they run in seconds; the quasi-static check runs on the scene's own
+//! 2.6 mm mesh.
 //!
 //! Checked, against the physics rather than the paper's step counts:
-//! the load at wing onset is quasi-static (halving the platen speed moves
-//! it by less than 3%, and the two platens carry the same load); the first
+//! the load at wing onset is quasi-static (each of two halvings of the
+//! platen speed moves it by less than 3%, and the two platens carry the
+//! same load); the first
 //! breaks are tensile and start at the flaw tips (wing cracks), none before
 //! the onset load; the wings leave each tip at 70.5 +/- 15 degrees from the
 //! flaw plane (the maximum tangential stress prediction for a closed
-//! sliding flaw) and then turn to end within 15 degrees of the loading
-//! axis; a frictionless flaw starts its wings at a lower load than the
+//! sliding flaw) and then, as long as the flaw, end within 15 degrees of
+//! the loading axis; a frictionless flaw starts its wings at a lower load than the
 //! paper's friction of 0.2; en echelon flaws grow wings first and link up
 //! through the rock bridge later, mainly in tension.
 
@@ -104,39 +107,36 @@ fn onset_load(scene: &Scene) -> (f64, f64, u64) {
     (onset.platen_load, (ft + fb).abs() / ft.abs(), onset.step)
 }
 
+/// The single flaw as embedded, on its own mesh (2.6 mm, about 10,500
+/// elements), at the scene's platen speed and at a half and a quarter of
+/// it: each halving moves the wing-onset load by less than 3% (the
+/// issue's check, and the reason the scenes damp against each node's mean
+/// motion: against the uniaxial frame the same halvings moved it by 3.5
+/// to 6.1% on this mesh, README "The paper's cases"), and the two platens
+/// carry the same load to 1%.
 #[test]
 fn onset_load_is_quasi_static() {
-    let (full, gap_full, step_full) = onset_load(&single(0.2, &[]));
-    let (half, gap_half, step_half) = onset_load(&single(0.2, &[("vy = -1e-5", "vy = -5e-6")]));
-    let change = (full - half).abs() / half.abs();
-    println!(
-        "onset load {full:.2} N at the scene's rate (step {step_full}), {half:.2} N at half (step {step_half}): \
-         {:.2}% apart; top and bottom reactions {:.2}% / {:.2}% apart",
-        100.0 * change,
-        100.0 * gap_full,
-        100.0 * gap_half
-    );
-    assert!(change < 0.03, "halving the rate moved the onset load by {:.2}%", 100.0 * change);
-    assert!(gap_full < 0.01 && gap_half < 0.01, "platens out of balance: {gap_full:.3} / {gap_half:.3}");
-}
-
-/// With local damping measured against each node's own mean motion
-/// (`[damping] mean_steps`, over 1,000 steps) instead of the uniaxial
-/// frame, the onset load is quasi-static over two halvings of the platen
-/// speed, where the frame's passes the first halving only (README, "The
-/// paper's cases": 1.8% and then 3.0% on this mesh; on the scene's own
-/// mesh 3.5 to 6.1% at every halving).
-#[test]
-fn onset_load_is_quasi_static_when_damped_against_the_mean_motion() {
-    let mean = ("alpha = 0.8", "alpha = 0.8\nmean_steps = 1000");
-    let loads: Vec<f64> = ["vy = -1e-5", "vy = -5e-6", "vy = -2.5e-6"]
+    let text = builtin::text("single-flaw").unwrap();
+    let runs: Vec<(f64, f64, u64)> = ["vy = -1e-5", "vy = -5e-6", "vy = -2.5e-6"]
         .iter()
-        .map(|&vy| onset_load(&single(0.2, &[mean, ("vy = -1e-5", vy)])).0)
+        .map(|&vy| {
+            assert!(text.contains("vy = -1e-5"), "single-flaw: no `vy = -1e-5` to replace");
+            let edited = text.replacen("vy = -1e-5", vy, 1);
+            onset_load(&Scene::from_toml(&edited, "single-flaw", Path::new(".")).unwrap())
+        })
         .collect();
-    println!("onset load at 1, 1/2, 1/4 of the scene's speed, damped against the mean motion: {loads:.2?} N");
-    for pair in loads.windows(2) {
-        let change = (pair[0] - pair[1]).abs() / pair[1].abs();
-        assert!(change < 0.03, "halving the rate moved the onset load by {:.2}%: {loads:?}", 100.0 * change);
+    for (k, (load, gap, step)) in runs.iter().enumerate() {
+        println!(
+            "speed 1/{}: onset load {load:.2} N at step {step}; top and bottom reactions {:.2}% apart",
+            1 << k,
+            100.0 * gap
+        );
+        assert!(*gap < 0.01, "platens out of balance at speed 1/{}: {gap:.3}", 1 << k);
+    }
+    for pair in runs.windows(2) {
+        let change = (pair[0].0 - pair[1].0).abs() / pair[1].0.abs();
+        let loads: Vec<f64> = runs.iter().map(|r| r.0).collect();
+        assert!(change < 0.03, "halving the rate moved the onset load by {:.2}%: {loads:.2?} N", 100.0 * change);
     }
 }
 
@@ -148,12 +148,14 @@ fn frictionless_flaw_starts_its_wings_at_a_lower_load() {
     assert!(without.abs() < with.abs(), "frictionless flaw: onset at {without:.1} N, not below {with:.1} N");
 }
 
-/// Grown until each wing reaches 40% of the flaw's length (1.2 cm), the
-/// wings have turned toward the loading axis (vertical): the far half of
-/// each ends within 15 degrees of it.
+/// Grown until each wing is as long as the flaw (3 cm), the wings have
+/// turned toward the loading axis (vertical): the far half of each ends
+/// within 15 degrees of it. (At 40% of the flaw's length the far half of
+/// a wing spans about one and a half 4 mm elements, too few to give it a
+/// direction: one such wing read 112 degrees.)
 #[test]
 fn wings_turn_toward_the_loading_axis() {
-    let reach = 0.4 * 0.03;
+    let reach = 0.03;
     let (sim, report) = run_until(&single(0.2, &[]), 2000, 120_000, |s| {
         let r = analyse(&s.model, &s.breaks);
         r.wings.len() == 2 && r.wings.iter().all(|w| w.length >= reach)

@@ -4,9 +4,12 @@
 
 use super::{assert_common, render, run, scene};
 
-/// Steps of each en echelon run: the onset comes near step 700-900 at the
-/// snapshot speed and the flaws link up near step 4,500-5,300.
-pub const STEPS: u64 = 6000;
+/// Steps of each en echelon run: at the snapshot speed the onset comes
+/// near step 650 (90 degrees) or 920 (60 degrees) and the flaws link up
+/// near step 4,100 or 5,000. The run ends soon after, before the pair is
+/// crushed at its peak load (near step 7,000 at 90 degrees, where by step
+/// 6,000 most new breaks are in shear).
+pub const STEPS: u64 = 5500;
 
 /// The flaws' centres, m, for a bridge at `bridge` degrees to the
 /// horizontal: the inner tips sit 1 cm either side of the specimen's centre

@@ -12,7 +12,7 @@
 //!
 //! then stepped a fixed number of steps: [`single_flaw::STEPS`] (8,000)
 //! for the single flaws (the wings have grown a few elements) and
-//! [`en_echelon::STEPS`] (6,000) for the en echelon pairs (past
+//! [`en_echelon::STEPS`] (5,500) for the en echelon pairs (past
 //! coalescence). Nothing else changes. That keeps the whole target well
 //! under a minute at the test profile (25-40 s measured on two cores
 //! shared with other builds, 28-40 CPU-seconds). The faster loading is
