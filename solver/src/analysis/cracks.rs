@@ -13,13 +13,23 @@
 //!   than the first broken edge, whose direction is one of the few the
 //!   mesh offers at the tip node. Before a path has formed, the first
 //!   `WING_SAMPLE` tensile breaks within `4 h` stand in. The maximum
-//!   tangential stress prediction for a closed sliding flaw is 70.5.
+//!   tangential stress prediction for a closed sliding flaw is 70.5. It is
+//!   the initiation angle: taken from the breaks up to the step at which
+//!   the wing path first reaches `2 h` from the tip (what it averages over
+//!   is then all there), so that later cracking about the tip (a specimen
+//!   that goes on to fail) does not change it.
 //! * **Wing path**, per tip: the tensile-broken bulk interfaces connected
 //!   (through tensile breaks) to those within `2 h` of the tip; its length
 //!   (the farthest interface midpoint from the tip, m) and the orientation
 //!   of its far half (the principal axis of the midpoints farther than
 //!   half that length, in degrees from the x axis, in [0, 180)): a wing
-//!   that has turned toward a vertical loading axis ends near 90.
+//!   that has turned toward a vertical loading axis ends near 90. The
+//!   orientation is taken when the wing first reaches the length of its
+//!   flaw (the breaks up to that step), for the same reason; before that,
+//!   from the path as it is.
+//! * Those steps are found by bisection over the breaks in order, whole
+//!   steps at a time: a wing only grows as breaks are added (breaks never
+//!   heal).
 //! * **Coalescence**: the first step at which broken interfaces connect two
 //!   different flaws, and the break modes along the shortest linking path
 //!   (tensile, shear or mixed: mixed when neither mode has three quarters).
@@ -31,6 +41,7 @@ use crate::model::{Model, SpringState};
 
 /// Breaks averaged for a wing direction.
 pub const WING_SAMPLE: usize = 6;
+
 
 /// A flaw tip.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
@@ -57,13 +68,19 @@ pub struct Wing {
     pub angle: f64,
     /// Interfaces (or breaks) the direction was averaged over.
     pub breaks: usize,
+    /// The step the angle was measured at: that of the last break it saw.
+    pub angle_step: u64,
     /// Interfaces of the wing's path (tensile, connected to the tip).
     pub path_interfaces: usize,
     /// Farthest reach of the path from the tip, m.
     pub length: f64,
     /// Orientation of the path's far half, degrees from the x axis in
-    /// [0, 180); `None` with fewer than three interfaces there.
+    /// [0, 180); `None` with fewer than three interfaces there. Taken
+    /// when the wing first reached the length of its flaw, if it has.
     pub end_orientation: Option<f64>,
+    /// The step the end orientation was taken at, if the wing has reached
+    /// its flaw's length (else it is that of the path as it is).
+    pub end_step: Option<u64>,
 }
 
 #[derive(Debug, Clone, serde::Serialize)]
@@ -171,9 +188,11 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
         near(b, 3.0 * h).map(|t| Onset { step: b.step, time: b.time, platen_load: b.platen_load, tip: t, pos: b.pos })
     });
 
-    let mut wings = Vec::new();
-    for (t, tip) in tips.iter().enumerate() {
-        let path = wing_path(m, &tensile, tip.pos, 2.0 * h);
+    // The wing of tip `t` from the first `k` tensile breaks.
+    let wing_at = |t: usize, k: usize| -> Option<Wing> {
+        let tip = &tips[t];
+        let tensile = &tensile[..k];
+        let path = wing_path(m, tensile, tip.pos, 2.0 * h);
         // The start of the path, its first two element sizes; before a
         // path has formed, the first tensile breaks near the tip.
         let mut sample: Vec<[f64; 2]> = path.iter().copied().filter(|&p| dist(p, tip.pos) < 2.0 * h).collect();
@@ -181,24 +200,68 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
             sample = tensile.iter().filter(|b| near(b, 4.0 * h) == Some(t)).take(WING_SAMPLE).map(|b| b.pos).collect();
         }
         if sample.is_empty() {
-            continue;
+            return None;
         }
         let c = sample.iter().fold([0.0; 2], |s, p| [s[0] + p[0], s[1] + p[1]]);
         let d = [c[0] / sample.len() as f64 - tip.pos[0], c[1] / sample.len() as f64 - tip.pos[1]];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
         if len == 0.0 {
-            continue;
+            return None;
         }
         let cos = (d[0] * tip.outward[0] + d[1] * tip.outward[1]) / len;
         let (length, end_orientation) = path_shape(&path, tip.pos);
-        wings.push(Wing {
+        let step = tensile.last().map_or(0, |b| b.step);
+        Some(Wing {
             tip: t,
             angle: cos.clamp(-1.0, 1.0).acos().to_degrees(),
             breaks: sample.len(),
+            angle_step: step,
             path_interfaces: path.len(),
             length,
             end_orientation,
-        });
+            end_step: None,
+        })
+    };
+    // The fewest tensile breaks, whole steps at a time, for which the
+    // wing of tip `t` satisfies `ok` (which it does with all of them):
+    // bisection, since a wing only grows as breaks are added.
+    let first = |t: usize, ok: &dyn Fn(&Wing) -> bool| -> Option<Wing> {
+        let (mut lo, mut hi) = (0, tensile.len());
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if wing_at(t, mid).is_some_and(|w| ok(&w)) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        while hi < tensile.len() && tensile[hi].step == tensile[hi - 1].step {
+            hi += 1;
+        }
+        wing_at(t, hi).filter(|w| ok(w))
+    };
+
+    let mut wings = Vec::new();
+    for (t, tip) in tips.iter().enumerate() {
+        let Some(mut wing) = wing_at(t, tensile.len()) else { continue };
+        // The initiation angle: when the wing's path first reaches past
+        // the two element sizes its direction is averaged over.
+        let grown = |w: &Wing| w.path_interfaces > 0 && w.length >= 2.0 * h;
+        if grown(&wing)
+            && let Some(at) = first(t, &grown)
+        {
+            (wing.angle, wing.breaks, wing.angle_step) = (at.angle, at.breaks, at.angle_step);
+        }
+        // The end orientation: when the wing first reaches its flaw's length.
+        let flaw_length = tips.iter().filter(|o| o.flaw == tip.flaw).map(|o| dist(o.pos, tip.pos)).fold(0.0, f64::max);
+        let reached = |w: &Wing| w.length >= flaw_length && w.end_orientation.is_some();
+        if flaw_length > 0.0
+            && reached(&wing)
+            && let Some(at) = first(t, &reached)
+        {
+            (wing.end_orientation, wing.end_step) = (at.end_orientation, Some(at.angle_step));
+        }
+        wings.push(wing);
     }
 
     // Coalescence: join flaw faces first, then breaks in order.

@@ -201,7 +201,21 @@ fn main() -> Result<()> {
                 );
             }
             for w in &summary.wings {
-                println!("wing at tip {}: {:.1} deg from the flaw plane ({} breaks)", w.tip, w.angle, w.breaks);
+                let end = match (w.end_orientation, w.end_step) {
+                    (Some(e), Some(s)) => {
+                        format!("; {e:.1} deg from horizontal where it reached its flaw's length at step {s}")
+                    }
+                    (Some(e), None) => format!("; its far half at {e:.1} deg from horizontal"),
+                    _ => String::new(),
+                };
+                println!(
+                    "wing at tip {}: {:.1} deg from the flaw plane at step {} ({} breaks), {:.1} mm long{end}",
+                    w.tip,
+                    w.angle,
+                    w.angle_step,
+                    w.breaks,
+                    1e3 * w.length
+                );
             }
             if let Some(c) = &summary.coalescence {
                 println!(

@@ -324,11 +324,13 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
                         Col("flaw", "flaw", Fmt::Int),
                         Col("tip", "end", Fmt::Text),
                         Col("wing angle, deg", "angle_deg", Fmt::Fixed(1)),
+                        Col("at step", "angle_step", Fmt::Int),
                         Col("MTS prediction, deg", "mts_prediction_deg", Fmt::Fixed(1)),
                         Col("difference, deg", "difference_deg", Fmt::Fixed(1)),
                         Col("path interfaces", "path_interfaces", Fmt::Int),
                         Col("length, m", "length_m", Fmt::Sci(3)),
                         Col("end orientation, deg from x", "end_orientation_deg", Fmt::Fixed(1)),
+                        Col("at step (flaw's length reached)", "end_step", Fmt::Int),
                     ],
                 );
             }

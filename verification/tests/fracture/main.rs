@@ -92,8 +92,29 @@ fn wings_start_in_tension_at_the_tips_at_the_mts_angle() {
     }
     assert_eq!(report.wings.len(), 2, "a wing at each tip: {:?}", report.wings);
     for w in &report.wings {
-        println!("wing at tip {}: {:.1} degrees from the flaw plane", w.tip, w.angle);
+        println!("wing at tip {}: {:.1} degrees from the flaw plane at step {}", w.tip, w.angle, w.angle_step);
         assert!((w.angle - 70.5).abs() < 15.0, "wing at tip {} leaves at {:.1} degrees", w.tip, w.angle);
+    }
+
+    // Later cracking about the tips, as when the specimen goes on to fail
+    // (here every bulk interface within two element sizes of a tip, broken
+    // in tension a step later), joins the wing paths but leaves the
+    // initiation angles as they were measured.
+    let ifs = &sim.model.interfaces;
+    let pos0 = &sim.model.nodes.pos0;
+    let mut later = sim.breaks.clone();
+    for i in (0..ifs.len()).filter(|&i| ifs.flaw[i] == u32::MAX) {
+        let [p, q] = ifs.a[i].map(|n| pos0[n as usize]);
+        let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+        if report.tips.iter().any(|t| ((mid[0] - t.pos[0]).powi(2) + (mid[1] - t.pos[1]).powi(2)).sqrt() < 2.0 * h) {
+            later.push(fdem::interface::Break { step: sim.step + 1, interface: i as u32, pos: p, ..sim.breaks[0] });
+        }
+    }
+    let again = analyse(&sim.model, &later);
+    assert_eq!(again.wings.len(), 2);
+    for (w, v) in report.wings.iter().zip(&again.wings) {
+        assert!(v.path_interfaces > w.path_interfaces, "tip {}: the later breaks did not join the wing", w.tip);
+        assert_eq!((v.angle, v.angle_step), (w.angle, w.angle_step), "tip {}: the initiation angle moved", w.tip);
     }
 }
 
