@@ -1,9 +1,10 @@
 //! The paper's single-flaw case from its first step until the platen load
-//! has passed its peak and fallen to half of it (or `MAX_STEPS`), at the
-//! embedded scene's quasi-static rate, on its own mesh (about 10,500
-//! elements): the fracture issue's end-to-end performance figure.
+//! has passed its peak and fallen to half of it (the scene's own stop, or
+//! `MAX_STEPS`), at the embedded scene's quasi-static rate, on its own mesh
+//! (about 10,500 elements): the fracture issue's end-to-end performance
+//! figure.
 //!
-//! A whole run takes minutes, too long for criterion's ten samples, so this
+//! A whole run takes most of a minute, too long for criterion's ten samples, so this
 //! is a plain harness: `cargo bench -p fdem-benches --bench scenes` runs
 //! the case `REPEATS` times and prints each wall time and the median, the
 //! steps, the peak load and why it stopped; `cargo test --benches` (no
@@ -24,12 +25,18 @@
 //! the peak at step 750,800 (586 N; the `fdem` program's history, every
 //! 50 steps, has it at 750,750). So the cap is now 1,000,000 steps, and
 //! a run stops at half the peak: 443.1 s, the peak after 44.7 s (one run).
+//! Session 9: the scenes damp against each node's mean motion and stop at
+//! half their peak themselves (`time.stop_below_peak`, which this loop
+//! reads as the `fdem` program does): the peak, 820 N, at step 108,050,
+//! half of it at step 131,400; 37.7, 38.6 and 41.4 s on two threads, the
+//! peak after 29.4 to 32.0 s.
 
 use std::time::Instant;
 
-use fdem::run::build;
+use fdem::run::{PeakWatch, build};
 use fdem::scene::{Scene, builtin};
 
+/// A cap well beyond the scene's own (`time.steps`), which it stops before.
 const MAX_STEPS: u64 = 1_000_000;
 const SMOKE_STEPS: u64 = 200;
 const REPEATS: usize = 3;
@@ -49,8 +56,13 @@ struct Outcome {
 fn run(scene: &Scene, max_steps: u64) -> Outcome {
     let (_, mut sim) = build(scene).expect("the embedded scene builds");
     let platen = sim.platen.expect("the scene has a platen");
+    // The scene's own stop, read as the `fdem` program reads it: the
+    // platen's load at each history row.
+    let every = scene.output.history_every;
+    let mut watch = PeakWatch::new(scene.time.stop_below_peak.expect("the scene stops past its peak"));
+    watch.past_peak(sim.group_load(platen).0[1]);
     let start = Instant::now();
-    let (mut peak, mut last) = (0.0f64, 0.0f64);
+    let mut last = 0.0f64;
     let mut post_peak = false;
     let (mut peak_step, mut seconds_to_peak) = (0, 0.0);
     // On a worker of the thread pool, as the `fdem` program runs its loop:
@@ -58,16 +70,16 @@ fn run(scene: &Scene, max_steps: u64) -> Outcome {
     rayon::scope(|_| {
         while sim.step < max_steps {
             sim.step().expect("stable");
-            if sim.step.is_multiple_of(100) {
+            if sim.step.is_multiple_of(every) {
+                let before = watch.peak;
                 last = sim.group_load(platen).0[1].abs();
-                if last > peak {
-                    peak = last;
-                    peak_step = sim.step;
-                    seconds_to_peak = start.elapsed().as_secs_f64();
-                }
-                if last < 0.5 * peak {
+                if watch.past_peak(last) {
                     post_peak = true;
                     break;
+                }
+                if watch.peak > before {
+                    peak_step = sim.step;
+                    seconds_to_peak = start.elapsed().as_secs_f64();
                 }
             }
         }
@@ -78,7 +90,7 @@ fn run(scene: &Scene, max_steps: u64) -> Outcome {
         peak_step,
         seconds_to_peak,
         elements: sim.model.elements.len(),
-        peak,
+        peak: watch.peak,
         last,
         post_peak,
     }
@@ -110,7 +122,7 @@ fn main() {
             o.peak_step,
             o.seconds_to_peak,
             o.last,
-            if o.post_peak { "stopped at half the peak" } else { "step cap reached before the load fell to half" }
+            if o.post_peak { "stopped past the peak" } else { "step cap reached before the load fell" }
         );
         times.push(o.seconds);
     }

@@ -42,7 +42,6 @@ use crate::model::{Model, SpringState};
 /// Breaks averaged for a wing direction.
 pub const WING_SAMPLE: usize = 6;
 
-
 /// A flaw tip.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Tip {

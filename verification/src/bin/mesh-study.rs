@@ -2,13 +2,16 @@
 //! the embedded `single-flaw` scene, unchanged but for its mesh, on three
 //! element sizes and three meshes per size (the nominal size and 2% either
 //! side, which the generator triangulates differently), each run until both
-//! wings reach 40% of the flaw's length (12 mm) or 250,000 steps.
+//! wings are as long as the flaw (30 mm) and the platen load has passed its
+//! peak and fallen to half of it, or 250,000 steps.
 //!
 //! For each run it records the order of events (wing onset at one tip, the
 //! first break at the other, the first bulk shear break, the wings reaching
-//! their length), the load at onset, the wing initiation angles and the
-//! orientation the wings end at, and writes them with the spread per size
-//! and over all runs to `reports/mesh-sensitivity.json` and `.md`.
+//! their length), the load at onset, the wing initiation angles, the
+//! orientation the wings end at when they reach their length, the peak
+//! load and when the load fell to half of it, and writes them with the
+//! spread per size and over all runs to `reports/mesh-sensitivity.json` and
+//! `.md`.
 //!
 //! Usage: `cargo run --release -p fdem-verification --bin mesh-study [-- OUT_DIR] [--sizes 0.004,0.0032]`
 
@@ -20,10 +23,15 @@ use fdem::model::SpringState;
 use fdem::run::build;
 use fdem::scene::{Scene, builtin};
 
-/// Wing length that ends a run, m (40% of the 3 cm flaw).
-const REACH: f64 = 0.012;
+/// Wing length at which the wings are measured, m (the 3 cm flaw's).
+const REACH: f64 = 0.03;
 const MAX_STEPS: u64 = 250_000;
+/// The band of the fracture issue's angle checks, degrees.
+const BAND: f64 = 15.0;
+/// Steps between crack analyses.
 const CHECK_EVERY: u64 = 1000;
+/// Steps between readings of the platen load (a divisor of `CHECK_EVERY`).
+const LOAD_EVERY: u64 = 100;
 
 #[derive(Debug, serde::Serialize)]
 struct Case {
@@ -37,10 +45,17 @@ struct Case {
     second_tip_step: Option<u64>,
     first_shear_step: Option<u64>,
     reach_step: Option<u64>,
-    /// Initiation angle from the flaw plane per tip, degrees, when its path
-    /// first has three interfaces within two element sizes of the tip.
+    /// The highest platen load (N, read every `LOAD_EVERY` steps), its
+    /// step, and the first step after it with the load under half of it.
+    peak_load: f64,
+    peak_step: u64,
+    half_peak_step: Option<u64>,
+    /// Initiation angle from the flaw plane per tip, degrees, as the crack
+    /// analysis takes it: when the wing's path first reaches two element
+    /// sizes from the tip.
     wing_angles: Vec<f64>,
-    /// Orientation of each wing's far half, degrees from horizontal.
+    /// Orientation of each wing's far half, degrees from horizontal, when
+    /// it first reached the flaw's length.
     end_orientations: Vec<Option<f64>>,
     wing_lengths: Vec<f64>,
     breaks_tension: usize,
@@ -64,24 +79,28 @@ fn scene(size: f64) -> Result<Scene, Box<dyn std::error::Error>> {
 fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::Error>> {
     let start = std::time::Instant::now();
     let (_, mut sim) = build(&scene(size)?)?;
+    let platen = sim.platen.ok_or("the single-flaw scene has no platen")?;
     let mut report: CrackReport = analyse(&sim.model, &sim.breaks);
     let mut reach_step = None;
-    // Initiation angle per tip, taken when its wing path first has three
-    // interfaces within two element sizes of the tip.
-    let mut initiation: Vec<Option<f64>> = vec![None; report.tips.len()];
-    while sim.step < MAX_STEPS {
-        for _ in 0..CHECK_EVERY {
-            sim.step()?;
-        }
-        report = analyse(&sim.model, &sim.breaks);
-        for w in &report.wings {
-            if initiation[w.tip].is_none() && w.path_interfaces > 0 && w.breaks >= 3 {
-                initiation[w.tip] = Some(w.angle);
+    let (mut peak, mut peak_step, mut half_step) = (0.0f64, 0, None);
+    while sim.step < MAX_STEPS && (reach_step.is_none() || half_step.is_none()) {
+        for _ in 0..CHECK_EVERY / LOAD_EVERY {
+            for _ in 0..LOAD_EVERY {
+                sim.step()?;
+            }
+            let load = sim.group_load(platen).0[1].abs();
+            if load > peak {
+                (peak, peak_step) = (load, sim.step);
+            } else if half_step.is_none() && load < 0.5 * peak {
+                half_step = Some(sim.step);
             }
         }
+        if reach_step.is_some() {
+            continue;
+        }
+        report = analyse(&sim.model, &sim.breaks);
         if report.wings.len() == 2 && report.wings.iter().all(|w| w.length >= REACH) {
             reach_step = Some(sim.step);
-            break;
         }
     }
     let onset = report.onset;
@@ -126,7 +145,10 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
         second_tip_step,
         first_shear_step,
         reach_step,
-        wing_angles: initiation.iter().flatten().copied().collect(),
+        peak_load: peak,
+        peak_step,
+        half_peak_step: half_step,
+        wing_angles: wings.iter().map(|w| w.angle).collect(),
         end_orientations: wings.iter().map(|w| w.end_orientation).collect(),
         wing_lengths: wings.iter().map(|w| w.length).collect(),
         breaks_tension: sim.breaks.iter().filter(|b| b.mode == SpringState::Tension).count(),
@@ -185,21 +207,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     writeln!(
         md,
         "Generated by `cargo run --release -p fdem-verification --bin mesh-study`. The embedded `single-flaw` scene \
-         (quasi-static rate, uniaxial start) on three element sizes, three meshes each (the size and 2% either side); \
-         each run stops when both wings are {:.0} mm long. Angles in degrees: initiation from the flaw plane \
-         (maximum tangential stress: 70.5), end orientation from horizontal (loading axis: 90).\n",
+         (quasi-static rate, uniaxial start, damping against each node's mean motion) on three element sizes, three \
+         meshes each (the size and 2% either side); each run goes on until both wings are {:.0} mm long (the \
+         flaw's length) and the platen load has fallen to half its peak. Angles in degrees: initiation from the \
+         flaw plane (maximum tangential stress: 70.5), end orientation from horizontal (loading axis: 90) when the \
+         wings reach their length.\n",
         1e3 * REACH
     )?;
     writeln!(
         md,
-        "| h (mm) | elements | onset step | onset load (N) | other tip | first shear | reach step | initiation angles | end orientations | order |"
+        "| h (mm) | elements | onset step | onset load (N) | other tip | first shear | reach step | initiation angles \
+         | end orientations | peak load (N) | peak step | half-peak step | order |"
     )?;
-    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|")?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     let opt = |v: Option<u64>| v.map_or("-".to_string(), |s| s.to_string());
     for c in &cases {
         writeln!(
             md,
-            "| {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} | {} | {} | {} |",
             1e3 * c.element_size,
             c.elements,
             opt(c.onset_step),
@@ -213,11 +238,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .map(|a| a.map_or("-".into(), |a| format!("{a:.1}")))
                 .collect::<Vec<_>>()
                 .join(", "),
+            c.peak_load,
+            c.peak_step,
+            opt(c.half_peak_step),
             if c.order_ok { "as expected" } else { "DIFFERENT" }
         )?;
     }
-    writeln!(md, "\n| h (mm) | onset load range (N) | initiation angle range | end orientation range |")?;
-    writeln!(md, "|---|---|---|---|")?;
+    writeln!(
+        md,
+        "\n| h (mm) | onset load range (N) | initiation angle range | end orientation range | peak load range (N) |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|")?;
     let groups: Vec<(String, Vec<&Case>)> = sizes
         .iter()
         .map(|&n| (format!("{:.1}", 1e3 * n), cases.iter().filter(|c| c.nominal_size == n).collect()))
@@ -228,9 +259,36 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let load = range(g.iter().filter_map(|c| c.onset_load));
         let angle = range(g.iter().flat_map(|c| c.wing_angles.iter().copied()));
         let end = range(g.iter().flat_map(|c| c.end_orientations.iter().flatten().copied()));
-        writeln!(md, "| {name} | {} | {} | {} |", fmt_range(load, 1), fmt_range(angle, 1), fmt_range(end, 1))?;
-        summary.push(serde_json::json!({ "size_mm": name, "onset_load": load, "initiation_angle": angle, "end_orientation": end }));
+        let peak = range(g.iter().map(|c| c.peak_load));
+        writeln!(
+            md,
+            "| {name} | {} | {} | {} | {} |",
+            fmt_range(load, 1),
+            fmt_range(angle, 1),
+            fmt_range(end, 1),
+            fmt_range(peak, 0)
+        )?;
+        summary.push(serde_json::json!({
+            "size_mm": name, "onset_load": load, "initiation_angle": angle, "end_orientation": end, "peak_load": peak
+        }));
     }
+    let angles: Vec<f64> = cases.iter().flat_map(|c| c.wing_angles.iter().copied()).collect();
+    let ends: Vec<f64> = cases.iter().flat_map(|c| c.end_orientations.iter().flatten().copied()).collect();
+    let within = |v: &[f64], centre: f64| v.iter().filter(|a| (*a - centre).abs() < BAND).count();
+    writeln!(
+        md,
+        "\nWithin {BAND} degrees: {} of {} initiation angles of 70.5, {} of {} end orientations of 90.",
+        within(&angles, 70.5),
+        angles.len(),
+        within(&ends, 90.0),
+        ends.len()
+    )?;
+    writeln!(
+        md,
+        "Load fell to half its peak in {} of {} runs.",
+        cases.iter().filter(|c| c.half_peak_step.is_some()).count(),
+        cases.len()
+    )?;
     let all_ok = cases.iter().all(|c| c.order_ok);
     writeln!(md, "\nOrder of events the same in every run: {}.", if all_ok { "yes" } else { "no" })?;
     std::fs::write(out.join("mesh-sensitivity.md"), &md)?;

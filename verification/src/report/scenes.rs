@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use fdem::analysis::cracks::analyse;
 use fdem::model::SpringState;
-use fdem::run::build;
+use fdem::run::{PeakWatch, build};
 use fdem::scene::{MeshSource, Scene, builtin};
 use serde::Serialize;
 
@@ -53,17 +53,20 @@ pub struct SceneRun {
 }
 
 impl SceneRun {
-    /// Both scenes at their embedded settings. The displacement fields are
-    /// drawn at the paper's steps for its figures (single flaw: 2000 and
-    /// 4000; en echelon: 6000 and 8000) and at the end.
+    /// Both scenes at their embedded settings, each until its load has
+    /// fallen to half its peak (`time.stop_below_peak`: near step 131,000
+    /// for the single flaw, 81,000 for the en echelon pair). The
+    /// displacement fields are drawn at the paper's steps for its figures
+    /// (single flaw: 2000 and 4000; en echelon: 6000 and 8000) and shortly
+    /// before the stop.
     pub fn full() -> Vec<SceneRun> {
         vec![
             SceneRun {
                 builtin: "single-flaw".into(),
                 edits: vec![],
                 steps: None,
-                crack_steps: vec![10_000, 20_000, 30_000, 40_000],
-                field_steps: vec![2_000, 4_000, 40_000],
+                crack_steps: vec![30_000, 60_000, 100_000, 125_000],
+                field_steps: vec![2_000, 4_000, 125_000],
                 paper: Paper::SingleFlaw,
                 note: "the embedded scene as it is".into(),
             },
@@ -71,8 +74,8 @@ impl SceneRun {
                 builtin: "en-echelon".into(),
                 edits: vec![],
                 steps: None,
-                crack_steps: vec![15_000, 30_000, 45_000, 60_000],
-                field_steps: vec![6_000, 8_000, 60_000],
+                crack_steps: vec![15_000, 35_000, 60_000, 75_000],
+                field_steps: vec![6_000, 8_000, 75_000],
                 paper: Paper::EnEchelon,
                 note: "the embedded scene as it is".into(),
             },
@@ -118,11 +121,16 @@ pub struct WingRow {
     /// `"upper"` or `"lower"` tip of its flaw.
     pub end: String,
     pub angle_deg: f64,
+    /// The step the initiation angle was measured at.
+    pub angle_step: u64,
     pub mts_prediction_deg: f64,
     pub difference_deg: f64,
     pub path_interfaces: usize,
     pub length_m: f64,
     pub end_orientation_deg: Option<f64>,
+    /// The step the wing reached its flaw's length and its end orientation
+    /// was taken; `None` if it has not (then of the path at the end).
+    pub end_step: Option<u64>,
 }
 
 /// Contact figures, for scenes with active contact faces.
@@ -279,6 +287,12 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         }
     };
     history.push(record(&sim, 0, 0));
+    // The scene's own stop past the peak, read as the `fdem` program reads
+    // it: the platen's load at each of its history rows.
+    let mut watch = scene.time.stop_below_peak.zip(sim.platen).map(|(f, g)| (PeakWatch::new(f), g));
+    if let Some((w, g)) = &mut watch {
+        w.past_peak(sim.group_load(*g).0[1]);
+    }
     progress.start(&format!("scene {name} ({} elements)", sim.model.elements.len()), steps);
     while sim.step < steps {
         sim.step().map_err(|e| scene_err(&name, e))?;
@@ -303,6 +317,15 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         }
         if sim.step.is_multiple_of(500) {
             progress.set(sim.step);
+        }
+        if let Some((w, g)) = &mut watch
+            && sim.step.is_multiple_of(scene.output.history_every)
+            && w.past_peak(sim.group_load(*g).0[1])
+        {
+            if history.last().map(|r| r.step) != Some(sim.step) {
+                history.push(record(&sim, nt, ns));
+            }
+            break;
         }
     }
     let wall = start.elapsed().as_secs_f64();
@@ -337,11 +360,13 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
             flaw: tip.flaw,
             end: end.into(),
             angle_deg: w.angle,
+            angle_step: w.angle_step,
             mts_prediction_deg: MTS_WING_ANGLE,
             difference_deg: w.angle - MTS_WING_ANGLE,
             path_interfaces: w.path_interfaces,
             length_m: w.length,
             end_orientation_deg: w.end_orientation,
+            end_step: w.end_step,
         });
     }
     let breaks_before = |s: u64| sim.breaks.iter().filter(|b| b.step <= s).count();
@@ -475,8 +500,8 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         events,
         wings,
         contact,
-        crack_steps: run.crack_steps.iter().copied().filter(|&s| s <= steps).collect(),
-        field_steps: run.field_steps.iter().copied().filter(|&s| s <= steps).collect(),
+        crack_steps: run.crack_steps.iter().copied().filter(|&s| s <= sim.step).collect(),
+        field_steps: run.field_steps.iter().copied().filter(|&s| s <= sim.step).collect(),
         figures: SceneFigures::default(),
         wall_seconds: wall,
         element_steps_per_second: elements as f64 * sim.step as f64 / wall.max(1e-9),
