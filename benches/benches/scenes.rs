@@ -1,17 +1,19 @@
-//! The paper's single-flaw case from its first step until the platen load
-//! has passed its peak and fallen to half of it (the scene's own stop, or
-//! `MAX_STEPS`), at the embedded scene's quasi-static rate, on its own mesh
-//! (about 10,500 elements): the fracture issue's end-to-end performance
-//! figure.
+//! The paper's two cases, the single flaw and the en echelon pair, each
+//! from its first step until the platen load has passed its peak and fallen
+//! to half of it (the scene's own stop, or `MAX_STEPS`), at the embedded
+//! scenes' quasi-static rate, on their own meshes (about 10,500 elements):
+//! the fracture issue's end-to-end performance figure (the single flaw)
+//! and the performance issue's "two paper scenes from start to end".
 //!
-//! A whole run takes most of a minute, too long for criterion's ten samples, so this
-//! is a plain harness: `cargo bench -p fdem-benches --bench scenes` runs
-//! the case `REPEATS` times and prints each wall time and the median, the
-//! steps, the peak load and why it stopped; `cargo test --benches` (no
-//! `--bench` argument) runs the first `SMOKE_STEPS` steps once, as a check
-//! that it still runs. `FDEM_BENCH_REPEATS` sets the number of runs, and
-//! each run also reports when the peak came: its step and the wall time
-//! up to it.
+//! A whole run takes most of a minute, too long for criterion's ten
+//! samples, so this is a plain harness: `cargo bench -p fdem-benches
+//! --bench scenes` runs each case `REPEATS` times and prints each wall time
+//! and the median, the steps, the peak load and why it stopped; `cargo
+//! test --benches` (no `--bench` argument) runs the first `SMOKE_STEPS`
+//! steps of each once, as a check that they still run.
+//! `FDEM_BENCH_REPEATS` sets the number of runs, `FDEM_BENCH_SCENES` the
+//! scenes (a comma-separated list of embedded names), and each run also
+//! reports when the peak came: its step and the wall time up to it.
 //!
 //! Measured (session 4, 2 threads, loaded machine, the `fdem` program):
 //! the peak, 1,176 N, comes at step 149,000; at step 380,000 the load is
@@ -29,7 +31,9 @@
 //! half their peak themselves (`time.stop_below_peak`, which this loop
 //! reads as the `fdem` program does): the peak, 820 N, at step 108,050,
 //! half of it at step 131,400; 37.7, 38.6 and 41.4 s on two threads, the
-//! peak after 29.4 to 32.0 s.
+//! peak after 29.4 to 32.0 s (36.7 to 37.4 s in a quieter stretch). The
+//! en echelon pair, added then: 85,150 steps to half its peak (743 N on
+//! the bottom platen at step 62,700) in 26.6 to 27.7 s.
 
 use std::time::Instant;
 
@@ -39,6 +43,8 @@ use fdem::scene::{Scene, builtin};
 /// A cap well beyond the scene's own (`time.steps`), which it stops before.
 const MAX_STEPS: u64 = 1_000_000;
 const SMOKE_STEPS: u64 = 200;
+/// The paper's two cases, each run to the stop its scene gives.
+const SCENES: [&str; 2] = ["single-flaw", "en-echelon"];
 const REPEATS: usize = 3;
 
 struct Outcome {
@@ -98,34 +104,41 @@ fn run(scene: &Scene, max_steps: u64) -> Outcome {
 
 fn main() {
     let bench = std::env::args().any(|a| a == "--bench");
-    let text = builtin::text("single-flaw").expect("embedded scene");
-    let scene = Scene::from_toml(text, "builtin:single-flaw", std::path::Path::new(".")).expect("valid scene");
-    if !bench {
-        let o = run(&scene, SMOKE_STEPS);
-        assert_eq!(o.steps, SMOKE_STEPS);
-        println!("scenes/single_flaw: {} steps of {} elements ran (smoke test)", o.steps, o.elements);
-        return;
-    }
+    // `FDEM_BENCH_SCENES=single-flaw` (a comma-separated list) picks some.
+    let names: Vec<String> = std::env::var("FDEM_BENCH_SCENES")
+        .map(|v| v.split(',').map(|s| s.trim().to_string()).collect())
+        .unwrap_or_else(|_| SCENES.iter().map(|s| s.to_string()).collect());
     let repeats = std::env::var("FDEM_BENCH_REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(REPEATS).max(1);
-    let mut times = Vec::new();
-    for k in 0..repeats {
-        let o = run(&scene, MAX_STEPS);
-        println!(
-            "scenes/single_flaw run {}: {:.1} s, {} steps of {} elements ({:.2} M element-steps/s), peak load {:.0} N \
-             at step {} after {:.1} s, last {:.0} N, {}",
-            k + 1,
-            o.seconds,
-            o.steps,
-            o.elements,
-            o.elements as f64 * o.steps as f64 / o.seconds / 1e6,
-            o.peak,
-            o.peak_step,
-            o.seconds_to_peak,
-            o.last,
-            if o.post_peak { "stopped past the peak" } else { "step cap reached before the load fell" }
-        );
-        times.push(o.seconds);
+    for name in &names {
+        let text = builtin::text(name).unwrap_or_else(|| panic!("no embedded scene {name}"));
+        let scene = Scene::from_toml(text, &format!("builtin:{name}"), std::path::Path::new(".")).expect("valid scene");
+        let label = name.replace('-', "_");
+        if !bench {
+            let o = run(&scene, SMOKE_STEPS);
+            assert_eq!(o.steps, SMOKE_STEPS);
+            println!("scenes/{label}: {} steps of {} elements ran (smoke test)", o.steps, o.elements);
+            continue;
+        }
+        let mut times = Vec::new();
+        for k in 0..repeats {
+            let o = run(&scene, MAX_STEPS);
+            println!(
+                "scenes/{label} run {}: {:.1} s, {} steps of {} elements ({:.2} M element-steps/s), peak load {:.0} N \
+                 at step {} after {:.1} s, last {:.0} N, {}",
+                k + 1,
+                o.seconds,
+                o.steps,
+                o.elements,
+                o.elements as f64 * o.steps as f64 / o.seconds / 1e6,
+                o.peak,
+                o.peak_step,
+                o.seconds_to_peak,
+                o.last,
+                if o.post_peak { "stopped past the peak" } else { "step cap reached before the load fell" }
+            );
+            times.push(o.seconds);
+        }
+        times.sort_by(f64::total_cmp);
+        println!("scenes/{label}: median {:.1} s over {repeats} runs", times[repeats / 2]);
     }
-    times.sort_by(f64::total_cmp);
-    println!("scenes/single_flaw: median {:.1} s over {repeats} runs", times[repeats / 2]);
 }
