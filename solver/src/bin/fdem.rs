@@ -118,9 +118,14 @@ fn main() -> Result<()> {
                 bar.set_draw_target(ProgressDrawTarget::hidden());
             }
             bar.set_style(
-                ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  eta {eta}")
+                ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  eta {eta}  {msg}")
                     .expect("valid template"),
             );
+            // A run that stops past its peak ends before the bar's cap; say
+            // so beside the estimate, which is the cap's.
+            if let Some(f) = scene.time.stop_below_peak {
+                bar.set_message(format!("(or sooner: it stops once the load falls below {f} of its peak)"));
+            }
             // SIGINT/SIGTERM set the flag; a second one, with the flag set,
             // ends the program at once.
             let interrupt = Arc::new(AtomicBool::new(false));
