@@ -785,6 +785,8 @@ mod tests {
         }
     }
 
+    /// The embedded single flaw, coarse and fast: damped against each
+    /// node's mean motion, as the scene is.
     fn scene() -> Scene {
         let text = crate::scene::builtin::text("single-flaw").unwrap();
         let text =
@@ -792,10 +794,11 @@ mod tests {
         Scene::from_toml(&text, "single-flaw (coarse, fast)", Path::new(".")).unwrap()
     }
 
-    /// [`scene`] with local damping against each node's mean motion.
-    fn scene_damped_by_mean() -> Scene {
+    /// [`scene`] with local damping against the uniaxial frame instead.
+    fn scene_damped_against_the_frame() -> Scene {
         let mut scene = scene();
-        scene.damping_mean_steps = Some(1000.0);
+        assert!(scene.damping_mean_steps.is_some(), "the single-flaw scene damps against the mean motion");
+        scene.damping_mean_steps = None;
         scene
     }
 
@@ -806,7 +809,7 @@ mod tests {
     /// motion (whose mean velocities the checkpoint then holds).
     #[test]
     fn restore_gives_back_every_field() {
-        for scene in [scene(), scene_damped_by_mean()] {
+        for scene in [scene_damped_against_the_frame(), scene()] {
             restores(&scene);
         }
     }
