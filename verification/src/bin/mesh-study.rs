@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 
 use fdem::analysis::cracks::{CrackReport, analyse};
 use fdem::model::SpringState;
-use fdem::run::build;
+use fdem::run::{PeakWatch, build};
 use fdem::scene::{Scene, builtin};
 
 /// Wing length at which the wings are measured, m (the 3 cm flaw's).
@@ -82,17 +82,17 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
     let platen = sim.platen.ok_or("the single-flaw scene has no platen")?;
     let mut report: CrackReport = analyse(&sim.model, &sim.breaks);
     let mut reach_step = None;
-    let (mut peak, mut peak_step, mut half_step) = (0.0f64, 0, None);
+    let (mut watch, mut peak_step, mut half_step) = (PeakWatch::new(0.5), 0, None);
     while sim.step < MAX_STEPS && (reach_step.is_none() || half_step.is_none()) {
         for _ in 0..CHECK_EVERY / LOAD_EVERY {
             for _ in 0..LOAD_EVERY {
                 sim.step()?;
             }
-            let load = sim.group_load(platen).0[1].abs();
-            if load > peak {
-                (peak, peak_step) = (load, sim.step);
-            } else if half_step.is_none() && load < 0.5 * peak {
-                half_step = Some(sim.step);
+            let before = watch.peak;
+            if watch.past_peak(sim.group_load(platen).0[1]) {
+                half_step = half_step.or(Some(sim.step));
+            } else if watch.peak > before {
+                peak_step = sim.step;
             }
         }
         if reach_step.is_some() {
@@ -145,7 +145,7 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
         second_tip_step,
         first_shear_step,
         reach_step,
-        peak_load: peak,
+        peak_load: watch.peak,
         peak_step,
         half_peak_step: half_step,
         wing_angles: wings.iter().map(|w| w.angle).collect(),
