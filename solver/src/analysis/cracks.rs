@@ -6,27 +6,36 @@
 //! * **Wing onset**: the first tensile break of a bulk interface (not a
 //!   flaw face) within `3 h` of a flaw tip (h the mean interface length):
 //!   its step, time, platen load and tip.
-//! * **Wing angle**, per tip: from the tip to the mean midpoint of the
-//!   wing path's interfaces (below) within `2 h` of it, measured from the
-//!   flaw plane continued outward from that tip, in degrees (0 = the crack
-//!   runs straight on, 90 = square to the flaw). Two element sizes rather
-//!   than the first broken edge, whose direction is one of the few the
-//!   mesh offers at the tip node. Before a path has formed, the first
-//!   `WING_SAMPLE` tensile breaks within `4 h` stand in. The maximum
-//!   tangential stress prediction for a closed sliding flaw is 70.5. It is
-//!   the initiation angle: taken from the breaks up to the step at which
-//!   the wing path first reaches `2 h` from the tip (what it averages over
-//!   is then all there), so that later cracking about the tip (a specimen
-//!   that goes on to fail) does not change it.
 //! * **Wing path**, per tip: the tensile-broken bulk interfaces connected
-//!   (through tensile breaks) to those within `2 h` of the tip; its length
-//!   (the farthest interface midpoint from the tip, m) and the orientation
-//!   of its far half (the principal axis of the midpoints farther than
-//!   half that length, in degrees from the x axis, in [0, 180)): a wing
-//!   that has turned toward a vertical loading axis ends near 90. The
-//!   orientation is taken when the wing first reaches the length of its
-//!   flaw (the breaks up to that step), for the same reason; before that,
-//!   from the path as it is.
+//!   (through tensile breaks) to those with an end within `2 h` of the tip;
+//!   its length is the farthest interface midpoint from the tip, m.
+//! * **Wing spine**, per tip: the shortest route (by reference length)
+//!   from the tip node to the path's node farthest from the tip, through
+//!   the path's interfaces and the faces of the tip's flaw. It leaves out
+//!   the spurs a path picks up (one-element side branches, a second crack
+//!   start at the tip), which are not the wing's direction. Its **root**
+//!   is the node where it leaves the flaw: the tip, or a face node near it
+//!   where the wing started one element in (on coarse meshes). A path not
+//!   joined to the flaw (a crack beside the tip) is traced from its node
+//!   nearest the tip, which is then the root.
+//! * **Wing angle**, per tip: from the root to the mean midpoint of the
+//!   spine's interfaces within `2 h` of the root, measured from the flaw
+//!   plane continued outward from that tip, in degrees (0 = the crack runs
+//!   straight on, 90 = square to the flaw). Two element sizes rather than
+//!   the first broken edge, whose direction is one of the few the mesh
+//!   offers at the tip node. Before a path has formed, the first
+//!   `WING_SAMPLE` tensile breaks within `4 h` stand in, from the tip. The
+//!   maximum tangential stress prediction for a closed sliding flaw is
+//!   70.5. It is the initiation angle: taken from the breaks up to the step
+//!   at which the spine first reaches `2 h` from its root (what it averages
+//!   over is then all there), so that later cracking about the tip (a
+//!   specimen that goes on to fail) does not change it.
+//! * **End orientation**, per tip: the principal axis of the midpoints of
+//!   the spine's interfaces farther from the tip than half the path's
+//!   length, in degrees from the x axis, in [0, 180): a wing that has
+//!   turned toward a vertical loading axis ends near 90. It is taken when
+//!   the wing first reaches the length of its flaw (the breaks up to that
+//!   step), for the same reason; before that, from the path as it is.
 //! * Those steps are found by bisection over the breaks in order, whole
 //!   steps at a time: a wing only grows as breaks are added (breaks never
 //!   heal).
@@ -71,10 +80,17 @@ pub struct Wing {
     pub angle_step: u64,
     /// Interfaces of the wing's path (tensile, connected to the tip).
     pub path_interfaces: usize,
+    /// Interfaces of its spine (the route from the root to the path's
+    /// farthest node), and where the spine leaves the flaw, m.
+    pub spine_interfaces: usize,
+    pub root: [f64; 2],
+    /// Farthest reach of the spine from its root, m.
+    pub spine_reach: f64,
     /// Farthest reach of the path from the tip, m.
     pub length: f64,
-    /// Orientation of the path's far half, degrees from the x axis in
-    /// [0, 180); `None` with fewer than three interfaces there. Taken
+    /// Orientation of the spine's far half (beyond half the path's
+    /// length from the tip), degrees from the x axis in [0, 180); `None`
+    /// with fewer than three interfaces there. Taken
     /// when the wing first reached the length of its flaw, if it has.
     pub end_orientation: Option<f64>,
     /// The step the end orientation was taken at, if the wing has reached
@@ -187,28 +203,40 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
         near(b, 3.0 * h).map(|t| Onset { step: b.step, time: b.time, platen_load: b.platen_load, tip: t, pos: b.pos })
     });
 
+    let graph = Graph::new(m, &tips);
     // The wing of tip `t` from the first `k` tensile breaks.
     let wing_at = |t: usize, k: usize| -> Option<Wing> {
         let tip = &tips[t];
         let tensile = &tensile[..k];
-        let path = wing_path(m, tensile, tip.pos, 2.0 * h);
-        // The start of the path, its first two element sizes; before a
-        // path has formed, the first tensile breaks near the tip.
-        let mut sample: Vec<[f64; 2]> = path.iter().copied().filter(|&p| dist(p, tip.pos) < 2.0 * h).collect();
+        let path = wing_path(m, &graph, tensile, tip.pos, 2.0 * h);
+        let spine = graph.spine(m, &path, t, tip.flaw);
+        // The start of the spine, its first two element sizes from the
+        // root; before a path has formed, the first tensile breaks near
+        // the tip, from the tip.
+        let (mut from, mut sample) = (tip.pos, Vec::new());
+        if let Some(sp) = &spine {
+            from = sp.root;
+            sample = sp.mids.iter().copied().filter(|&p| dist(p, sp.root) < 2.0 * h).collect();
+        }
         if sample.is_empty() {
+            from = tip.pos;
             sample = tensile.iter().filter(|b| near(b, 4.0 * h) == Some(t)).take(WING_SAMPLE).map(|b| b.pos).collect();
         }
         if sample.is_empty() {
             return None;
         }
         let c = sample.iter().fold([0.0; 2], |s, p| [s[0] + p[0], s[1] + p[1]]);
-        let d = [c[0] / sample.len() as f64 - tip.pos[0], c[1] / sample.len() as f64 - tip.pos[1]];
+        let d = [c[0] / sample.len() as f64 - from[0], c[1] / sample.len() as f64 - from[1]];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
         if len == 0.0 {
             return None;
         }
         let cos = (d[0] * tip.outward[0] + d[1] * tip.outward[1]) / len;
-        let (length, end_orientation) = path_shape(&path, tip.pos);
+        let length = path.iter().map(|&i| dist(graph.mid(m, i), tip.pos)).fold(0.0, f64::max);
+        let far: Vec<[f64; 2]> = spine
+            .as_ref()
+            .map(|sp| sp.mids.iter().copied().filter(|&p| dist(p, tip.pos) > 0.5 * length).collect())
+            .unwrap_or_default();
         let step = tensile.last().map_or(0, |b| b.step);
         Some(Wing {
             tip: t,
@@ -216,8 +244,11 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
             breaks: sample.len(),
             angle_step: step,
             path_interfaces: path.len(),
+            spine_interfaces: spine.as_ref().map_or(0, |sp| sp.mids.len()),
+            root: from,
+            spine_reach: spine.as_ref().map_or(0.0, |sp| sp.reach),
             length,
-            end_orientation,
+            end_orientation: principal_axis(&far),
             end_step: None,
         })
     };
@@ -243,9 +274,10 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
     let mut wings = Vec::new();
     for (t, tip) in tips.iter().enumerate() {
         let Some(mut wing) = wing_at(t, tensile.len()) else { continue };
-        // The initiation angle: when the wing's path first reaches past
-        // the two element sizes its direction is averaged over.
-        let grown = |w: &Wing| w.path_interfaces > 0 && w.length >= 2.0 * h;
+        // The initiation angle: when the wing's spine first reaches past
+        // the two element sizes from its root its direction is averaged
+        // over.
+        let grown = |w: &Wing| w.spine_interfaces > 0 && w.spine_reach >= 2.0 * h;
         if grown(&wing)
             && let Some(at) = first(t, &grown)
         {
@@ -353,17 +385,160 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
     CrackReport { tips, onset, wings, coalescence, cracks }
 }
 
-/// Reference midpoints of the tensile-broken bulk interfaces connected,
-/// through tensile breaks, to those with an end within `r` of `tip`.
-fn wing_path(m: &Model, tensile: &[&Break], tip: [f64; 2], r: f64) -> Vec<[f64; 2]> {
-    let n = m.nodes.parent.iter().map(|&p| p as usize + 1).max().unwrap_or(0);
+/// The conforming-mesh nodes the wings are traced over.
+struct Graph {
+    /// Reference position of each conforming node, m.
+    pos: Vec<[f64; 2]>,
+    /// The conforming node at each tip.
+    tip_node: Vec<u32>,
+    /// The face interfaces of each flaw.
+    faces: Vec<Vec<usize>>,
+}
+
+/// A wing's spine: its root and the midpoints of its interfaces, from the
+/// root outward.
+struct Spine {
+    root: [f64; 2],
+    mids: Vec<[f64; 2]>,
+    /// Farthest reach of the spine's nodes from the root, m.
+    reach: f64,
+}
+
+impl Graph {
+    fn new(m: &Model, tips: &[Tip]) -> Graph {
+        let n = m.nodes.parent.iter().map(|&p| p as usize + 1).max().unwrap_or(0);
+        let mut pos = vec![[f64::NAN; 2]; n];
+        for (i, &p) in m.nodes.parent.iter().enumerate() {
+            pos[p as usize] = m.nodes.pos0[i];
+        }
+        let ifs = &m.interfaces;
+        let nflaws = tips.iter().map(|t| t.flaw as usize + 1).max().unwrap_or(0);
+        let mut faces = vec![Vec::new(); nflaws];
+        for i in 0..ifs.len() {
+            if let Some(f) = faces.get_mut(ifs.flaw[i] as usize) {
+                f.push(i);
+            }
+        }
+        // The tip is an end of one of its flaw's faces (`tips` took it
+        // from their node positions).
+        let tip_node = tips
+            .iter()
+            .map(|t| {
+                faces[t.flaw as usize]
+                    .iter()
+                    .flat_map(|&i| ends(m, i))
+                    .min_by(|&p, &q| dist(pos[p as usize], t.pos).total_cmp(&dist(pos[q as usize], t.pos)))
+                    .expect("a tip lies on its flaw's faces")
+            })
+            .collect();
+        Graph { pos, tip_node, faces }
+    }
+
+    fn mid(&self, m: &Model, i: usize) -> [f64; 2] {
+        let [p, q] = ends(m, i).map(|v| self.pos[v as usize]);
+        [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])]
+    }
+
+    /// The spine of wing path `path` (bulk interface ids) at tip `t` of
+    /// flaw `flaw`: Dijkstra by reference length from the tip node over
+    /// the path and the flaw's faces, to the path node farthest from the
+    /// tip (the first such in the path's order). If the path does not
+    /// reach the flaw, from its node nearest the tip to the farthest node
+    /// that reaches. `None` for an empty path.
+    fn spine(&self, m: &Model, path: &[usize], t: usize, flaw: u32) -> Option<Spine> {
+        use std::cmp::Reverse;
+        use std::collections::{BinaryHeap, HashMap};
+        let tip = self.pos[self.tip_node[t] as usize];
+        // Local node numbers, in the order the interfaces list them.
+        let mut local: HashMap<u32, usize> = HashMap::new();
+        let mut nodes: Vec<u32> = Vec::new();
+        let mut adj: Vec<Vec<(usize, usize)>> = Vec::new();
+        let mut add = |i: usize, local: &mut HashMap<u32, usize>, nodes: &mut Vec<u32>| {
+            let [p, q] = ends(m, i).map(|v| {
+                *local.entry(v).or_insert_with(|| {
+                    nodes.push(v);
+                    adj.push(Vec::new());
+                    nodes.len() - 1
+                })
+            });
+            adj[p].push((q, i));
+            adj[q].push((p, i));
+        };
+        for &i in path {
+            add(i, &mut local, &mut nodes);
+        }
+        let on_path = nodes.len();
+        if on_path == 0 {
+            return None;
+        }
+        for &i in &self.faces[flaw as usize] {
+            add(i, &mut local, &mut nodes);
+        }
+        let d = |a: usize| dist(self.pos[nodes[a] as usize], tip);
+        let far = (0..on_path).fold(0, |b, a| if d(a) > d(b) { a } else { b });
+        let dijkstra = |source: usize| {
+            let mut best = vec![f64::INFINITY; nodes.len()];
+            let mut prev: Vec<Option<(usize, usize)>> = vec![None; nodes.len()];
+            let mut heap = BinaryHeap::new();
+            best[source] = 0.0;
+            // Non-negative lengths order as their bits do.
+            heap.push(Reverse((0.0f64.to_bits(), source)));
+            while let Some(Reverse((bits, a))) = heap.pop() {
+                let da = f64::from_bits(bits);
+                if da > best[a] {
+                    continue;
+                }
+                for &(b, i) in &adj[a] {
+                    let db = da + m.interfaces.length[i];
+                    if db < best[b] {
+                        best[b] = db;
+                        prev[b] = Some((a, i));
+                        heap.push(Reverse((db.to_bits(), b)));
+                    }
+                }
+            }
+            (best, prev)
+        };
+        let (mut source, (mut best, mut prev)) = match local.get(&self.tip_node[t]) {
+            Some(&s) => (s, dijkstra(s)),
+            None => (usize::MAX, (Vec::new(), Vec::new())),
+        };
+        if best.get(far).is_none_or(|b| !b.is_finite()) {
+            // The path does not reach the flaw: from its node nearest the
+            // tip, to the farthest it then reaches.
+            source = (0..on_path).fold(0, |b, a| if d(a) < d(b) { a } else { b });
+            (best, prev) = dijkstra(source);
+        }
+        let far = (0..on_path).filter(|&a| best[a].is_finite()).fold(source, |b, a| if d(a) > d(b) { a } else { b });
+        // Back from the far node; the root is where the route last leaves
+        // the flaw's faces.
+        let mut route: Vec<(usize, usize)> = Vec::new();
+        let mut cur = far;
+        while let Some((from, i)) = prev[cur] {
+            route.push((from, i));
+            cur = from;
+        }
+        route.reverse();
+        let last_face = route.iter().rposition(|&(_, i)| m.interfaces.flaw[i] != u32::MAX);
+        let bulk = &route[last_face.map_or(0, |k| k + 1)..];
+        let root = match bulk.first() {
+            Some(&(from, _)) => self.pos[nodes[from] as usize],
+            None => self.pos[nodes[source] as usize],
+        };
+        let mids: Vec<[f64; 2]> = bulk.iter().map(|&(_, i)| self.mid(m, i)).collect();
+        let reach =
+            bulk.iter().flat_map(|&(_, i)| ends(m, i)).map(|v| dist(self.pos[v as usize], root)).fold(0.0, f64::max);
+        Some(Spine { root, mids, reach })
+    }
+}
+
+/// The tensile-broken bulk interfaces connected, through tensile breaks,
+/// to those with an end within `r` of `tip`, in id order.
+fn wing_path(m: &Model, g: &Graph, tensile: &[&Break], tip: [f64; 2], r: f64) -> Vec<usize> {
+    let n = g.pos.len();
     let mut broken = vec![false; m.interfaces.len()];
     for b in tensile {
         broken[b.interface as usize] = true;
-    }
-    let mut node_pos = vec![[f64::NAN; 2]; n];
-    for (i, &p) in m.nodes.parent.iter().enumerate() {
-        node_pos[p as usize] = m.nodes.pos0[i];
     }
     let mut dsu = Dsu((0..n as u32).collect());
     for i in (0..broken.len()).filter(|&i| broken[i]) {
@@ -373,7 +548,7 @@ fn wing_path(m: &Model, tensile: &[&Break], tip: [f64; 2], r: f64) -> Vec<[f64; 
     let mut roots: Vec<u32> = Vec::new();
     for i in (0..broken.len()).filter(|&i| broken[i]) {
         for p in ends(m, i) {
-            if dist(node_pos[p as usize], tip) < r {
+            if dist(g.pos[p as usize], tip) < r {
                 let root = dsu.find(p);
                 if !roots.contains(&root) {
                     roots.push(root);
@@ -381,27 +556,19 @@ fn wing_path(m: &Model, tensile: &[&Break], tip: [f64; 2], r: f64) -> Vec<[f64; 
             }
         }
     }
-    (0..broken.len())
-        .filter(|&i| broken[i] && roots.contains(&dsu.find(ends(m, i)[0])))
-        .map(|i| {
-            let [p, q] = ends(m, i).map(|v| node_pos[v as usize]);
-            [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])]
-        })
-        .collect()
+    (0..broken.len()).filter(|&i| broken[i] && roots.contains(&dsu.find(ends(m, i)[0]))).collect()
 }
 
-/// Length (farthest point from `tip`) of a wing path and the orientation
-/// of its far half, degrees from the x axis in [0, 180).
-fn path_shape(path: &[[f64; 2]], tip: [f64; 2]) -> (f64, Option<f64>) {
-    let length = path.iter().map(|&p| dist(p, tip)).fold(0.0, f64::max);
-    let far: Vec<[f64; 2]> = path.iter().copied().filter(|&p| dist(p, tip) > 0.5 * length).collect();
-    if far.len() < 3 {
-        return (length, None);
+/// The orientation of the major axis of points, degrees from the x axis in
+/// [0, 180); `None` for fewer than three.
+fn principal_axis(points: &[[f64; 2]]) -> Option<f64> {
+    if points.len() < 3 {
+        return None;
     }
-    let k = far.len() as f64;
-    let c = far.iter().fold([0.0; 2], |s, p| [s[0] + p[0] / k, s[1] + p[1] / k]);
+    let k = points.len() as f64;
+    let c = points.iter().fold([0.0; 2], |s, p| [s[0] + p[0] / k, s[1] + p[1] / k]);
     let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
-    for p in &far {
+    for p in points {
         let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
         sxx += dx * dx;
         syy += dy * dy;
@@ -409,7 +576,7 @@ fn path_shape(path: &[[f64; 2]], tip: [f64; 2]) -> (f64, Option<f64>) {
     }
     // The major axis of the scatter: angle 0.5 atan2(2 sxy, sxx - syy).
     let deg = (0.5 * (2.0 * sxy).atan2(sxx - syy)).to_degrees();
-    (length, Some(deg.rem_euclid(180.0)))
+    Some(deg.rem_euclid(180.0))
 }
 
 /// Tension and shear breaks along the shortest chain of broken bulk
@@ -476,4 +643,125 @@ fn linking_modes(m: &Model, breaks: &[&Break], f: u32, g: u32) -> (usize, usize)
         }
     }
     (0, 0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::explode::explode;
+    use crate::mesh::generate::structured;
+
+    /// Conforming node (i, j) of the 20 x 20 unit-square mesh.
+    fn id(i: u32, j: u32) -> u32 {
+        j * 21 + i
+    }
+
+    /// The unit square in 20 x 20 cells (edges 0.05 m; h, the mean
+    /// interface length, 0.057 m) with one flaw along y = 0.5 from x = 0.3
+    /// to x = 0.5.
+    fn model() -> Model {
+        let mut mesh = structured(1.0, 1.0, 20, 20);
+        mesh.flaw_edges = (6..10).map(|i| ([id(i, 10), id(i + 1, 10)], 0)).collect();
+        let m = explode(&mesh);
+        assert_eq!(m.interfaces.flaw.iter().filter(|&&f| f == 0).count(), 4, "the flaw's four faces");
+        m
+    }
+
+    /// Tensile breaks of the interfaces along conforming nodes `chain`
+    /// (consecutive pairs), steps from `step` on.
+    fn breaks(m: &Model, chain: &[(u32, u32)], step: u64) -> Vec<Break> {
+        chain
+            .windows(2)
+            .enumerate()
+            .map(|(k, w)| {
+                let (a, b) = (id(w[0].0, w[0].1), id(w[1].0, w[1].1));
+                let i = (0..m.interfaces.len())
+                    .find(|&i| {
+                        let e = ends(m, i);
+                        e == [a, b] || e == [b, a]
+                    })
+                    .unwrap_or_else(|| panic!("no interface between {:?} and {:?}", w[0], w[1]));
+                let [p, q] = ends(m, i).map(|v| {
+                    let n = m.nodes.parent.iter().position(|&x| x == v).unwrap();
+                    m.nodes.pos0[n]
+                });
+                Break {
+                    step: step + k as u64,
+                    time: 0.0,
+                    interface: i as u32,
+                    end: 0,
+                    mode: SpringState::Tension,
+                    pos: [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])],
+                    normal: 0.0,
+                    shear: 0.0,
+                    platen_load: f64::NAN,
+                }
+            })
+            .collect()
+    }
+
+    /// The wing of the right-hand tip, (0.5, 0.5), whose flaw plane runs
+    /// outward along +x.
+    fn right_wing(m: &Model, b: &[Break]) -> Wing {
+        let r = analyse(m, b);
+        let t = r.tips.iter().position(|t| (t.pos[0] - 0.5).abs() < 1e-12).expect("a tip at x = 0.5");
+        assert!((r.tips[t].outward[0] - 1.0).abs() < 1e-12, "outward along +x: {:?}", r.tips[t].outward);
+        *r.wings.iter().find(|w| w.tip == t).expect("a wing at the right tip")
+    }
+
+    /// A straight wing square to the flaw, with one-element spurs broken
+    /// before it (at its first node) and along its far half: the angle is
+    /// the wing's, 90 degrees, and so is the end orientation (vertical),
+    /// though the spurs are on its path and within two element sizes of
+    /// the tip. (The path's mean midpoint there, spur included, lies at
+    /// 80 degrees.)
+    #[test]
+    fn spurs_do_not_turn_the_wing() {
+        let m = model();
+        let mut b = breaks(&m, &[(10, 11), (11, 11)], 1);
+        b.extend(breaks(&m, &(10..=16).map(|j| (10, j)).collect::<Vec<_>>(), 10));
+        b.extend(breaks(&m, &[(10, 14), (11, 14)], 20));
+        b.extend(breaks(&m, &[(10, 15), (9, 15)], 21));
+        let w = right_wing(&m, &b);
+        assert_eq!(w.path_interfaces, 9, "the wing and its three spurs");
+        assert_eq!(w.spine_interfaces, 6, "the wing alone");
+        assert_eq!(w.root, [0.5, 0.5]);
+        assert!((w.angle - 90.0).abs() < 1e-9, "angle {}", w.angle);
+        assert_eq!(w.breaks, 2, "the two wing interfaces within 2 h of the root");
+        // Initiation: the spine first reaches 2 h (0.114 m) from the root
+        // with its third interface, at step 12.
+        assert_eq!(w.angle_step, 12);
+        assert!((w.length - 0.275).abs() < 1e-12, "length {}", w.length);
+        let end = w.end_orientation.expect("three spine interfaces in the far half");
+        assert!((end - 90.0).abs() < 1e-9, "end orientation {end}");
+    }
+
+    /// A wing that starts one element in from the tip, on the flaw's face
+    /// at (0.45, 0.5), and runs straight down, with a one-element break
+    /// down from the tip itself: the spine runs along the face to the
+    /// wing's start, its root, and the angle is the wing's own, 90
+    /// degrees. (From the tip, the mean midpoint within 2 h lies at 128.)
+    #[test]
+    fn a_wing_started_on_the_face_is_measured_from_its_root() {
+        let m = model();
+        let mut b = breaks(&m, &[(10, 10), (10, 9)], 1);
+        b.extend(breaks(&m, &(6..=10).rev().map(|j| (9, j)).collect::<Vec<_>>(), 5));
+        let w = right_wing(&m, &b);
+        assert_eq!(w.path_interfaces, 5);
+        assert_eq!(w.spine_interfaces, 4);
+        assert_eq!(w.root, [0.45, 0.5]);
+        assert!((w.angle - 90.0).abs() < 1e-9, "angle {}", w.angle);
+    }
+
+    /// A crack beside the tip that does not touch the flaw is traced from
+    /// its node nearest the tip.
+    #[test]
+    fn a_crack_beside_the_tip_is_traced_from_its_nearest_node() {
+        let m = model();
+        let b = breaks(&m, &(11..=14).map(|j| (11, j)).collect::<Vec<_>>(), 1);
+        let w = right_wing(&m, &b);
+        assert_eq!(w.root, [0.55, 0.55]);
+        assert_eq!(w.spine_interfaces, 3);
+        assert!((w.angle - 90.0).abs() < 1e-9, "angle {}", w.angle);
+    }
 }

@@ -211,7 +211,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          meshes each (the size and 2% either side); each run goes on until both wings are {:.0} mm long (the \
          flaw's length) and the platen load has fallen to half its peak. Angles in degrees: initiation from the \
          flaw plane (maximum tangential stress: 70.5), end orientation from horizontal (loading axis: 90) when the \
-         wings reach their length.\n",
+         wings reach their length, both along each wing's spine (its route from where it leaves the flaw to its \
+         farthest point, side branches left out; `fdem::analysis::cracks`).\n",
         1e3 * REACH
     )?;
     writeln!(
