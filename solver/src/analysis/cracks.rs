@@ -84,6 +84,9 @@ pub struct Wing {
     /// farthest node), and where the spine leaves the flaw, m.
     pub spine_interfaces: usize,
     pub root: [f64; 2],
+    /// How far the root lies from the tip, m (0 when the wing starts at
+    /// the tip).
+    pub root_from_tip: f64,
     /// Farthest reach of the spine from its root, m.
     pub spine_reach: f64,
     /// Farthest reach of the path from the tip, m.
@@ -246,6 +249,7 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
             path_interfaces: path.len(),
             spine_interfaces: spine.as_ref().map_or(0, |sp| sp.mids.len()),
             root: from,
+            root_from_tip: dist(from, tip.pos),
             spine_reach: spine.as_ref().map_or(0.0, |sp| sp.reach),
             length,
             end_orientation: principal_axis(&far),
@@ -750,6 +754,7 @@ mod tests {
         assert_eq!(w.path_interfaces, 5);
         assert_eq!(w.spine_interfaces, 4);
         assert_eq!(w.root, [0.45, 0.5]);
+        assert!((w.root_from_tip - 0.05).abs() < 1e-12, "root {} m from the tip", w.root_from_tip);
         assert!((w.angle - 90.0).abs() < 1e-9, "angle {}", w.angle);
     }
 

@@ -213,8 +213,13 @@ fn main() -> Result<()> {
                     (Some(e), None) => format!("; its far half at {e:.1} deg from horizontal"),
                     _ => String::new(),
                 };
+                let root = if w.root_from_tip > 0.0 {
+                    format!(", leaving the flaw {:.1} mm from the tip", 1e3 * w.root_from_tip)
+                } else {
+                    String::new()
+                };
                 println!(
-                    "wing at tip {}: {:.1} deg from the flaw plane at step {} ({} breaks), {:.1} mm long{end}",
+                    "wing at tip {}: {:.1} deg from the flaw plane at step {} ({} interfaces{root}), {:.1} mm long{end}",
                     w.tip,
                     w.angle,
                     w.angle_step,
