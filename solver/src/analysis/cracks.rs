@@ -403,6 +403,8 @@ struct Graph {
 /// root outward.
 struct Spine {
     root: [f64; 2],
+    /// Its bulk interfaces, from the root outward.
+    ids: Vec<u32>,
     mids: Vec<[f64; 2]>,
     /// Farthest reach of the spine's nodes from the root, m.
     reach: f64,
@@ -532,8 +534,27 @@ impl Graph {
         let mids: Vec<[f64; 2]> = bulk.iter().map(|&(_, i)| self.mid(m, i)).collect();
         let reach =
             bulk.iter().flat_map(|&(_, i)| ends(m, i)).map(|v| dist(self.pos[v as usize], root)).fold(0.0, f64::max);
-        Some(Spine { root, mids, reach })
+        let ids = bulk.iter().map(|&(_, i)| i as u32).collect();
+        Some(Spine { root, ids, mids, reach })
     }
+}
+
+/// The spine of the wing at tip `t` (an index into [`tips`]) from
+/// `breaks`: its interfaces from the root outward, as [`analyse`] traces
+/// it (for pictures of what the angles were measured along); empty if the
+/// tip has no wing path.
+pub fn spine(m: &Model, breaks: &[Break], t: usize) -> Vec<u32> {
+    let ifs = &m.interfaces;
+    let tips = tips(m);
+    let Some(tip) = tips.get(t) else { return Vec::new() };
+    let h = ifs.length.iter().sum::<f64>() / ifs.len().max(1) as f64;
+    let tensile: Vec<&Break> = breaks
+        .iter()
+        .filter(|b| ifs.flaw[b.interface as usize] == u32::MAX && b.mode == SpringState::Tension)
+        .collect();
+    let graph = Graph::new(m, &tips);
+    let path = wing_path(m, &graph, &tensile, tip.pos, 2.0 * h);
+    graph.spine(m, &path, t, tip.flaw).map_or(Vec::new(), |sp| sp.ids)
 }
 
 /// The tensile-broken bulk interfaces connected, through tensile breaks,
@@ -729,6 +750,9 @@ mod tests {
         let w = right_wing(&m, &b);
         assert_eq!(w.path_interfaces, 9, "the wing and its three spurs");
         assert_eq!(w.spine_interfaces, 6, "the wing alone");
+        let ids = spine(&m, &b, w.tip);
+        let wing: Vec<u32> = b[1..7].iter().map(|x| x.interface).collect();
+        assert_eq!(ids, wing, "the spine is the wing's interfaces, from the root out");
         assert_eq!(w.root, [0.5, 0.5]);
         assert!((w.angle - 90.0).abs() < 1e-9, "angle {}", w.angle);
         assert_eq!(w.breaks, 2, "the two wing interfaces within 2 h of the root");

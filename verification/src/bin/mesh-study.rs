@@ -18,7 +18,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use fdem::analysis::cracks::{CrackReport, analyse};
+use fdem::analysis::cracks::{CrackReport, analyse, spine};
+use fdem::interface::Break;
 use fdem::model::SpringState;
 use fdem::run::{PeakWatch, build};
 use fdem::scene::{Scene, builtin};
@@ -64,6 +65,103 @@ struct Case {
     /// tip, then the wings' reach, with any bulk shear break after onset.
     order_ok: bool,
     wall_seconds: f64,
+    #[serde(skip)]
+    picture: Picture,
+}
+
+/// A segment between two reference positions, m.
+type Segment = [[f64; 2]; 2];
+
+/// What the figure shows of a run, at the step the later wing reached the
+/// flaw's length: the flaw's faces, the broken bulk interfaces by mode,
+/// and each wing's spine as it was when its end orientation was taken.
+#[derive(Debug, Default)]
+struct Picture {
+    flaw: Vec<Segment>,
+    tension: Vec<Segment>,
+    shear: Vec<Segment>,
+    spines: Vec<Vec<Segment>>,
+    tips: Vec<[f64; 2]>,
+}
+
+fn picture(m: &fdem::model::Model, breaks: &[Break], report: &CrackReport) -> Picture {
+    let ifs = &m.interfaces;
+    let seg = |i: usize| ifs.a[i].map(|n| m.nodes.pos0[n as usize]);
+    let upto = report.wings.iter().filter_map(|w| w.end_step).max().unwrap_or(u64::MAX);
+    let shown: Vec<Break> = breaks.iter().filter(|b| b.step <= upto).copied().collect();
+    let bulk = |b: &&Break| ifs.flaw[b.interface as usize] == u32::MAX;
+    let of = |mode: SpringState| -> Vec<Segment> {
+        shown.iter().filter(bulk).filter(|b| b.mode == mode).map(|b| seg(b.interface as usize)).collect()
+    };
+    let spines = report
+        .wings
+        .iter()
+        .map(|w| {
+            let at: Vec<Break> = breaks.iter().filter(|b| w.end_step.is_none_or(|s| b.step <= s)).copied().collect();
+            spine(m, &at, w.tip).into_iter().map(|i| seg(i as usize)).collect()
+        })
+        .collect();
+    Picture {
+        flaw: (0..ifs.len()).filter(|&i| ifs.flaw[i] != u32::MAX).map(seg).collect(),
+        tension: of(SpringState::Tension),
+        shear: of(SpringState::Shear),
+        spines,
+        tips: report.tips.iter().map(|t| t.pos).collect(),
+    }
+}
+
+/// Nine panels, a row per element size: the cracks about the flaw when
+/// both wings had reached its length, each wing's spine in black, and the
+/// circles at that length about the tips.
+fn figure(cases: &[Case], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    use plotters::prelude::*;
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    fdem_verification::report::plots::register_font().map_err(|e| err(&e))?;
+    let cols = 3;
+    let rows = cases.len().div_ceil(cols);
+    let (w, h) = (300u32, 400u32);
+    let root = BitMapBackend::new(path, (w * cols as u32, h * rows as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (tension, shear) = (fdem_verification::report::plots::TENSION, fdem_verification::report::plots::SHEAR);
+    let mm = |p: [f64; 2]| (1e3 * p[0], 1e3 * p[1]);
+    for (area, c) in root.split_evenly((rows, cols)).iter().zip(cases) {
+        let fmt = |v: &[f64]| v.iter().map(|a| format!("{a:.1}")).collect::<Vec<_>>().join("/");
+        let ends: Vec<f64> = c.end_orientations.iter().map(|e| e.unwrap_or(f64::NAN)).collect();
+        let caption = format!("h {:.2} mm: {} | end {}", 1e3 * c.element_size, fmt(&c.wing_angles), fmt(&ends));
+        let mut ch = ChartBuilder::on(area)
+            .caption(caption, ("sans-serif", 14))
+            .margin(6)
+            .x_label_area_size(20)
+            .y_label_area_size(28)
+            .build_cartesian_2d(10.0..90.0, 50.0..150.0)
+            .map_err(|e| err(&e))?;
+        ch.configure_mesh().disable_mesh().label_style(("sans-serif", 10)).draw().map_err(|e| err(&e))?;
+        let p = &c.picture;
+        for t in &p.tips {
+            let circle: Vec<(f64, f64)> = (0..=72)
+                .map(|k| {
+                    let a = k as f64 * std::f64::consts::PI / 36.0;
+                    mm([t[0] + REACH * a.cos(), t[1] + REACH * a.sin()])
+                })
+                .collect();
+            ch.draw_series(std::iter::once(PathElement::new(circle, RGBColor(190, 190, 190).stroke_width(1))))
+                .map_err(|e| err(&e))?;
+        }
+        for (segs, style) in [
+            (&p.tension, tension.mix(0.5).stroke_width(2)),
+            (&p.shear, shear.mix(0.7).stroke_width(2)),
+            (&p.flaw, RGBColor(110, 110, 110).stroke_width(3)),
+        ] {
+            ch.draw_series(segs.iter().map(|s| PathElement::new(vec![mm(s[0]), mm(s[1])], style)))
+                .map_err(|e| err(&e))?;
+        }
+        for sp in &p.spines {
+            ch.draw_series(sp.iter().map(|s| PathElement::new(vec![mm(s[0]), mm(s[1])], BLACK.stroke_width(2))))
+                .map_err(|e| err(&e))?;
+        }
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
 }
 
 fn scene(size: f64) -> Result<Scene, Box<dyn std::error::Error>> {
@@ -133,6 +231,7 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
         writeln!(csv, "{},{:?},{:e},{:e}", b.step, b.mode, b.pos[0], b.pos[1])?;
     }
     std::fs::write(out.join(format!("breaks-{:.0}um.csv", size * 1e6)), csv)?;
+    let picture = picture(&sim.model, &sim.breaks, &report);
     let mut wings = report.wings.clone();
     wings.sort_by_key(|w| w.tip);
     Ok(Case {
@@ -155,6 +254,7 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
         breaks_shear: sim.breaks.iter().filter(|b| b.mode == SpringState::Shear).count(),
         order_ok,
         wall_seconds: start.elapsed().as_secs_f64(),
+        picture,
     })
 }
 
@@ -292,6 +392,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let all_ok = cases.iter().all(|c| c.order_ok);
     writeln!(md, "\nOrder of events the same in every run: {}.", if all_ok { "yes" } else { "no" })?;
+    let figures = out.join("figures");
+    std::fs::create_dir_all(&figures)?;
+    figure(&cases, &figures.join("mesh-sensitivity-wings.png"))?;
+    writeln!(
+        md,
+        "\n![The cracks of each run when both wings had reached {:.0} mm](figures/mesh-sensitivity-wings.png)\n\n\
+         Each panel: the broken bulk interfaces (red in tension, blue in shear) about the flaw (grey) when both \
+         wings had reached the flaw's length (the grey circles about the tips), with each wing's spine, along \
+         which its angles were taken, in black; the caption gives the initiation angles and the end orientations, \
+         the lower tip's first. Axes in mm.",
+        1e3 * REACH
+    )?;
     std::fs::write(out.join("mesh-sensitivity.md"), &md)?;
     let json =
         serde_json::json!({ "reach_m": REACH, "cases": cases, "ranges": summary, "order_same_everywhere": all_ok });
