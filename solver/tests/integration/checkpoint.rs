@@ -477,8 +477,10 @@ fn diverged_run_leaves_readable_files_that_say_why() {
     let frames: Vec<&str> = pvd.lines().filter_map(|l| l.split("file=\"").nth(1)?.split('"').next()).collect();
     assert!(frames.len() >= 2, "frames before the divergence: {pvd}");
     for f in frames {
-        let vtu = std::fs::read_to_string(out.join(f)).unwrap();
-        assert!(vtu.trim_end().ends_with("</VTKFile>") && !vtu.contains("NaN"), "{f} is not a complete frame");
+        let vtu = std::fs::read(out.join(f)).unwrap();
+        let arrays = fdem::output::vtu::read_arrays(&vtu).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let finite = arrays.iter().all(|a| a.values.iter().all(|v| v.is_finite()));
+        assert!(vtu.ends_with(b"</VTKFile>\n") && finite, "{f} is not a complete frame of finite values");
     }
     std::fs::remove_dir_all(&out).unwrap();
 }

@@ -23,8 +23,9 @@ fn default_scene_writes_paraview_history_and_summary() {
         let meta = std::fs::metadata(out.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
         assert!(meta.len() > 100, "{f} is nearly empty");
     }
-    let vtu = std::fs::read_to_string(out.join("elements_000200.vtu")).unwrap();
-    assert!(vtu.contains(r#"Name="stress""#) && vtu.trim_end().ends_with("</VTKFile>"));
+    let vtu = std::fs::read(out.join("elements_000200.vtu")).unwrap();
+    let arrays = fdem::output::vtu::read_arrays(&vtu).unwrap();
+    assert!(arrays.iter().any(|a| a.name == "stress") && vtu.ends_with(b"</VTKFile>\n"));
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let header = history.lines().next().unwrap();
     assert!(header.starts_with("step,time,kinetic_energy,unbalanced_ratio,bottom_ux"), "{header}");
