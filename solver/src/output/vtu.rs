@@ -38,33 +38,19 @@ trait Value: Copy {
     fn put(self, out: &mut Vec<u8>);
 }
 
-impl Value for f64 {
-    const TYPE: &'static str = "Float64";
-    fn put(self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.to_le_bytes());
-    }
+/// Little-endian bytes, as the file's `byte_order` says.
+macro_rules! value {
+    ($($t:ty => $name:literal),*) => {$(
+        impl Value for $t {
+            const TYPE: &'static str = $name;
+            fn put(self, out: &mut Vec<u8>) {
+                out.extend_from_slice(&self.to_le_bytes());
+            }
+        }
+    )*};
 }
 
-impl Value for i64 {
-    const TYPE: &'static str = "Int64";
-    fn put(self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.to_le_bytes());
-    }
-}
-
-impl Value for i32 {
-    const TYPE: &'static str = "Int32";
-    fn put(self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.to_le_bytes());
-    }
-}
-
-impl Value for u8 {
-    const TYPE: &'static str = "UInt8";
-    fn put(self, out: &mut Vec<u8>) {
-        out.push(self);
-    }
-}
+value!(f64 => "Float64", i64 => "Int64", i32 => "Int32", u8 => "UInt8");
 
 impl Frame {
     /// The XML prologue of an unstructured grid with one piece.
