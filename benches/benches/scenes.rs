@@ -66,25 +66,23 @@ fn run(scene: &Scene, max_steps: u64) -> Outcome {
     // platen's load at each history row.
     let every = scene.output.history_every;
     let mut watch = PeakWatch::new(scene.time.stop_below_peak.expect("the scene stops past its peak"));
-    watch.past_peak(sim.group_load(platen).0[1]);
+    watch.past_peak(sim.step, sim.group_load(platen).0[1]);
     let start = Instant::now();
     let mut last = 0.0f64;
     let mut post_peak = false;
-    let (mut peak_step, mut seconds_to_peak) = (0, 0.0);
+    let mut seconds_to_peak = 0.0;
     // On a worker of the thread pool, as the `fdem` program runs its loop:
     // the step's parallel stages then start from inside the pool.
     rayon::scope(|_| {
         while sim.step < max_steps {
             sim.step().expect("stable");
             if sim.step.is_multiple_of(every) {
-                let before = watch.peak;
                 last = sim.group_load(platen).0[1].abs();
-                if watch.past_peak(last) {
+                if watch.past_peak(sim.step, last) {
                     post_peak = true;
                     break;
                 }
-                if watch.peak > before {
-                    peak_step = sim.step;
+                if watch.peak_step == sim.step {
                     seconds_to_peak = start.elapsed().as_secs_f64();
                 }
             }
@@ -93,7 +91,7 @@ fn run(scene: &Scene, max_steps: u64) -> Outcome {
     Outcome {
         seconds: start.elapsed().as_secs_f64(),
         steps: sim.step,
-        peak_step,
+        peak_step: watch.peak_step,
         seconds_to_peak,
         elements: sim.model.elements.len(),
         peak: watch.peak,

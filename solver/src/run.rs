@@ -147,25 +147,28 @@ impl RunOptions {
 const CHECK_EVERY: u64 = 10;
 
 /// The stop of `time.stop_below_peak`: the highest load magnitude read so
-/// far, and whether a reading has fallen below `fraction` of it.
+/// far and the step it was read at, and whether a reading has fallen below
+/// `fraction` of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PeakWatch {
     pub fraction: f64,
     /// The highest |load| read so far, N (0 before the first).
     pub peak: f64,
+    /// The step of that reading (0 before the first).
+    pub peak_step: u64,
 }
 
 impl PeakWatch {
     pub fn new(fraction: f64) -> PeakWatch {
-        PeakWatch { fraction, peak: 0.0 }
+        PeakWatch { fraction, peak: 0.0, peak_step: 0 }
     }
 
-    /// Take a reading of the load (N, either sign); true when its
+    /// Take a reading of the load (N, either sign) at `step`; true when its
     /// magnitude is below `fraction` of the highest one before it.
-    pub fn past_peak(&mut self, load: f64) -> bool {
+    pub fn past_peak(&mut self, step: u64, load: f64) -> bool {
         let load = load.abs();
         if load > self.peak {
-            self.peak = load;
+            (self.peak, self.peak_step) = (load, step);
             false
         } else {
             load < self.fraction * self.peak
@@ -258,7 +261,8 @@ pub fn run(
             let column = history.header.iter().position(|h| *h == name).expect("the history records every boundary");
             let mut w = PeakWatch::new(fraction);
             for row in &history.rows {
-                w.past_peak(row[column]);
+                // Column 0 is the step.
+                w.past_peak(row[0] as u64, row[column]);
             }
             Some((w, column))
         }
@@ -280,7 +284,7 @@ pub fn run(
                 history.record(&sim);
                 if let Some((w, column)) = &mut watch {
                     let load = history.rows.last().expect("just recorded")[*column];
-                    if w.past_peak(load) {
+                    if w.past_peak(s, load) {
                         stop = Stop::PastPeak { load: load.abs(), peak: w.peak, fraction: w.fraction };
                         break;
                     }

@@ -193,9 +193,9 @@ pub fn tips(m: &Model) -> Vec<Tip> {
 pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
     let ifs = &m.interfaces;
     let tips = tips(m);
-    let h = ifs.length.iter().sum::<f64>() / ifs.len().max(1) as f64;
+    let h = mean_length(m);
     let bulk = |b: &&Break| ifs.flaw[b.interface as usize] == u32::MAX;
-    let tensile: Vec<&Break> = breaks.iter().filter(bulk).filter(|b| b.mode == SpringState::Tension).collect();
+    let tensile = tensile_bulk(m, breaks);
 
     let near = |b: &Break, r: f64| -> Option<usize> {
         (0..tips.len())
@@ -213,13 +213,15 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
         let tensile = &tensile[..k];
         let path = wing_path(m, &graph, tensile, tip.pos, 2.0 * h);
         let spine = graph.spine(m, &path, t, tip.flaw);
+        let mids: Vec<[f64; 2]> =
+            spine.as_ref().map_or(Vec::new(), |sp| sp.ids.iter().map(|&i| graph.mid(m, i as usize)).collect());
         // The start of the spine, its first two element sizes from the
         // root; before a path has formed, the first tensile breaks near
         // the tip, from the tip.
         let (mut from, mut sample) = (tip.pos, Vec::new());
         if let Some(sp) = &spine {
             from = sp.root;
-            sample = sp.mids.iter().copied().filter(|&p| dist(p, sp.root) < 2.0 * h).collect();
+            sample = mids.iter().copied().filter(|&p| dist(p, sp.root) < 2.0 * h).collect();
         }
         if sample.is_empty() {
             from = tip.pos;
@@ -236,10 +238,7 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
         }
         let cos = (d[0] * tip.outward[0] + d[1] * tip.outward[1]) / len;
         let length = path.iter().map(|&i| dist(graph.mid(m, i), tip.pos)).fold(0.0, f64::max);
-        let far: Vec<[f64; 2]> = spine
-            .as_ref()
-            .map(|sp| sp.mids.iter().copied().filter(|&p| dist(p, tip.pos) > 0.5 * length).collect())
-            .unwrap_or_default();
+        let far: Vec<[f64; 2]> = mids.iter().copied().filter(|&p| dist(p, tip.pos) > 0.5 * length).collect();
         let step = tensile.last().map_or(0, |b| b.step);
         Some(Wing {
             tip: t,
@@ -247,7 +246,7 @@ pub fn analyse(m: &Model, breaks: &[Break]) -> CrackReport {
             breaks: sample.len(),
             angle_step: step,
             path_interfaces: path.len(),
-            spine_interfaces: spine.as_ref().map_or(0, |sp| sp.mids.len()),
+            spine_interfaces: mids.len(),
             root: from,
             root_from_tip: dist(from, tip.pos),
             spine_reach: spine.as_ref().map_or(0.0, |sp| sp.reach),
@@ -399,13 +398,11 @@ struct Graph {
     faces: Vec<Vec<usize>>,
 }
 
-/// A wing's spine: its root and the midpoints of its interfaces, from the
-/// root outward.
+/// A wing's spine: its root and its interfaces, from the root outward.
 struct Spine {
     root: [f64; 2],
     /// Its bulk interfaces, from the root outward.
     ids: Vec<u32>,
-    mids: Vec<[f64; 2]>,
     /// Farthest reach of the spine's nodes from the root, m.
     reach: f64,
 }
@@ -531,11 +528,10 @@ impl Graph {
             Some(&(from, _)) => self.pos[nodes[from] as usize],
             None => self.pos[nodes[source] as usize],
         };
-        let mids: Vec<[f64; 2]> = bulk.iter().map(|&(_, i)| self.mid(m, i)).collect();
         let reach =
             bulk.iter().flat_map(|&(_, i)| ends(m, i)).map(|v| dist(self.pos[v as usize], root)).fold(0.0, f64::max);
         let ids = bulk.iter().map(|&(_, i)| i as u32).collect();
-        Some(Spine { root, ids, mids, reach })
+        Some(Spine { root, ids, reach })
     }
 }
 
@@ -544,17 +540,23 @@ impl Graph {
 /// it (for pictures of what the angles were measured along); empty if the
 /// tip has no wing path.
 pub fn spine(m: &Model, breaks: &[Break], t: usize) -> Vec<u32> {
-    let ifs = &m.interfaces;
     let tips = tips(m);
     let Some(tip) = tips.get(t) else { return Vec::new() };
-    let h = ifs.length.iter().sum::<f64>() / ifs.len().max(1) as f64;
-    let tensile: Vec<&Break> = breaks
-        .iter()
-        .filter(|b| ifs.flaw[b.interface as usize] == u32::MAX && b.mode == SpringState::Tension)
-        .collect();
     let graph = Graph::new(m, &tips);
-    let path = wing_path(m, &graph, &tensile, tip.pos, 2.0 * h);
+    let path = wing_path(m, &graph, &tensile_bulk(m, breaks), tip.pos, 2.0 * mean_length(m));
     graph.spine(m, &path, t, tip.flaw).map_or(Vec::new(), |sp| sp.ids)
+}
+
+/// The mean reference interface length h, m, the analysis's element size.
+fn mean_length(m: &Model) -> f64 {
+    let l = &m.interfaces.length;
+    l.iter().sum::<f64>() / l.len().max(1) as f64
+}
+
+/// The tensile breaks of bulk interfaces (not flaw faces), in order.
+fn tensile_bulk<'a>(m: &Model, breaks: &'a [Break]) -> Vec<&'a Break> {
+    let ifs = &m.interfaces;
+    breaks.iter().filter(|b| ifs.flaw[b.interface as usize] == u32::MAX && b.mode == SpringState::Tension).collect()
 }
 
 /// The tensile-broken bulk interfaces connected, through tensile breaks,

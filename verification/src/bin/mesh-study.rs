@@ -52,8 +52,8 @@ struct Case {
     peak_step: u64,
     half_peak_step: Option<u64>,
     /// Initiation angle from the flaw plane per tip, degrees, as the crack
-    /// analysis takes it: when the wing's path first reaches two element
-    /// sizes from the tip.
+    /// analysis takes it: along the wing's spine, when it first reaches two
+    /// element sizes from its root.
     wing_angles: Vec<f64>,
     /// Orientation of each wing's far half, degrees from horizontal, when
     /// it first reached the flaw's length.
@@ -180,17 +180,14 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
     let platen = sim.platen.ok_or("the single-flaw scene has no platen")?;
     let mut report: CrackReport = analyse(&sim.model, &sim.breaks);
     let mut reach_step = None;
-    let (mut watch, mut peak_step, mut half_step) = (PeakWatch::new(0.5), 0, None);
+    let (mut watch, mut half_step) = (PeakWatch::new(0.5), None);
     while sim.step < MAX_STEPS && (reach_step.is_none() || half_step.is_none()) {
         for _ in 0..CHECK_EVERY / LOAD_EVERY {
             for _ in 0..LOAD_EVERY {
                 sim.step()?;
             }
-            let before = watch.peak;
-            if watch.past_peak(sim.group_load(platen).0[1]) {
+            if watch.past_peak(sim.step, sim.group_load(platen).0[1]) {
                 half_step = half_step.or(Some(sim.step));
-            } else if watch.peak > before {
-                peak_step = sim.step;
             }
         }
         if reach_step.is_some() {
@@ -245,7 +242,7 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
         first_shear_step,
         reach_step,
         peak_load: watch.peak,
-        peak_step,
+        peak_step: watch.peak_step,
         half_peak_step: half_step,
         wing_angles: wings.iter().map(|w| w.angle).collect(),
         end_orientations: wings.iter().map(|w| w.end_orientation).collect(),

@@ -291,7 +291,7 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
     // it: the platen's load at each of its history rows.
     let mut watch = scene.time.stop_below_peak.zip(sim.platen).map(|(f, g)| (PeakWatch::new(f), g));
     if let Some((w, g)) = &mut watch {
-        w.past_peak(sim.group_load(*g).0[1]);
+        w.past_peak(sim.step, sim.group_load(*g).0[1]);
     }
     progress.start(&format!("scene {name} ({} elements)", sim.model.elements.len()), steps);
     while sim.step < steps {
@@ -320,7 +320,7 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         }
         if let Some((w, g)) = &mut watch
             && sim.step.is_multiple_of(scene.output.history_every)
-            && w.past_peak(sim.group_load(*g).0[1])
+            && w.past_peak(sim.step, sim.group_load(*g).0[1])
         {
             if history.last().map(|r| r.step) != Some(sim.step) {
                 history.push(record(&sim, nt, ns));
