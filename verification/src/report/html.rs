@@ -137,7 +137,7 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
           <li><a href=\"#stability\">Stability</a></li><li><a href=\"#scenes\">The paper's cases</a></li>\
           <li><a href=\"#performance\">Performance</a></li></ul>\n";
     if path.parent().is_some_and(|d| d.join("mesh-sensitivity.md").is_file()) {
-        s += "<p>The mesh sensitivity of the single-flaw case (nine runs on three element sizes) is in \
+        s += "<p>The mesh sensitivity of the single-flaw case (three meshes at each of four element sizes) is in \
               <a href=\"mesh-sensitivity.md\">mesh-sensitivity.md</a> (written by the <code>mesh-study</code> \
               binary).</p>\n";
     }
