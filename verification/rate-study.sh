@@ -7,18 +7,12 @@
 # (MEAN_STEPS, default the scene's 1000; "none" damps against the uniaxial
 # frame, as the scenes did before session 9), each run stopped at 1.5
 # times the step of the paper-speed onset. Prints the onset step and load per speed and the
-# change from each speed to half of it. With TO_PEAK=1 each run goes on
-# until the platen load has fallen to half its peak (the scene's stop), and
-# it also prints the peak load, the platen travel at the peak and the wing
-# lines (a run to the peak at 1/8 of the speed takes about 4 minutes).
-# Run from the workspace root:
+# change from each speed to half of it. Run from the workspace root:
 #   bash verification/rate-study.sh
 #   FLAW_FRICTION=0 FACTORS="1 0.5 0.25 0.125" bash verification/rate-study.sh
 #   SIZE=0.004 bash verification/rate-study.sh
 #   MEAN_STEPS=none bash verification/rate-study.sh
-#   TO_PEAK=1 FACTORS="1 0.5 0.25 0.125" bash verification/rate-study.sh
 set -euo pipefail
-to_peak=${TO_PEAK:-0}
 factors=${FACTORS:-"4 2 1 0.5 0.25 0.125"}
 size=${SIZE:-0.0026}
 mu=${FLAW_FRICTION:-0.2}
@@ -37,11 +31,7 @@ echo "element size $size m, flaw friction $mu, damping mean over ${mean} steps"
 previous=""
 for f in $factors; do
   vy=$(python3 -c "print(-1e-5 * $f)")
-  if [[ "$to_peak" == 1 ]]; then
-    steps=$(python3 -c "print(int(400000 / $f))")
-  else
-    steps=$(python3 -c "print(int(13500 / $f))")
-  fi
+  steps=$(python3 -c "print(int(13500 / $f))")
   sed -e "s/^vy = -1e-5$/vy = $vy/" -e "s/^steps = .*/steps = $steps/" -e "s/^every = .*/every = 100000000/" \
     -e "s/^element_size = 0.0026$/element_size = $size/" -e "s/^friction = 0.2$/friction = 0.2\nflaw_friction = $mu/" -e "s/^mean_steps = 1000$/$mean_line/" \
     "$work/scene.toml" > "$work/r.toml"
@@ -56,21 +46,5 @@ for f in $factors; do
     change=$(python3 -c "print(f'; {100 * abs($load - $previous) / abs($load):.1f}% from twice the speed')")
   fi
   echo "speed x$f: $line$change"
-  if [[ "$to_peak" == 1 ]]; then
-    peak=$(sed -n 's/.*under 0.5 of its peak \([0-9.e+-]*\) N.*/\1/p' "$work/summary")
-    if [[ -z "$peak" ]]; then
-      echo "  no peak passed in $steps steps"
-    else
-      travel=$(python3 - "$work/out/history.csv" <<'PY'
-import csv, sys
-rows = [r for r in csv.DictReader(open(sys.argv[1])) if r.get("top_fy")]
-top = min(rows, key=lambda r: float(r["top_fy"]))
-print(f"{-float(top['top_uy']) * 1e6:.3f} um at step {top['step']}")
-PY
-)
-      echo "  peak load $peak N, platen travel at the peak $travel"
-    fi
-    grep '^wing at tip' "$work/summary" | sed 's/^/  /'
-  fi
   previous=$load
 done

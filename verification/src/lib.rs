@@ -6,6 +6,7 @@ pub mod p1;
 pub mod reference;
 pub mod report;
 pub mod stability;
+pub mod study;
 
 use fdem::Simulation;
 use fdem::mesh::ConformingMesh;

@@ -141,6 +141,11 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
               <a href=\"mesh-sensitivity.md\">mesh-sensitivity.md</a> (written by the <code>mesh-study</code> \
               binary).</p>\n";
     }
+    if path.parent().is_some_and(|d| d.join("rate-sensitivity.md").is_file()) {
+        s += "<p>What the platen speed does to the single-flaw case past wing onset (the load against travel, the \
+              peak, the wing angles) is in <a href=\"rate-sensitivity.md\">rate-sensitivity.md</a> (written by the \
+              <code>rate-study</code> binary).</p>\n";
+    }
 
     // Error against run time.
     s += "<h2 id=\"time\">Error against run time</h2>\n<p>For each elastic reference problem \

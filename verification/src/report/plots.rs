@@ -37,6 +37,20 @@ pub const COLOURS: [RGBColor; 7] = [
 pub const TENSION: RGBColor = RGBColor(213, 40, 20);
 pub const SHEAR: RGBColor = RGBColor(20, 80, 220);
 
+/// The legend of the line charts: upper left, on a white box with a
+/// black border.
+pub fn series_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+}
+
 pub(super) fn fig_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> ReportError + '_ {
     move |e| ReportError::figure(path, e)
 }
@@ -337,14 +351,7 @@ pub fn scene_figures(r: &mut SceneResult, d: &SceneData, dir: &Path) -> Result<(
                     .legend(move |(x, y)| Cross::new((x + 9, y), 4, colour.stroke_width(2)));
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(fig_err(&path))?;
+        series_legend(&mut chart).map_err(fig_err(&path))?;
         root.present().map_err(fig_err(&path))?;
     }
     r.figures.stress_strain = Some(name);
@@ -407,14 +414,7 @@ pub fn scene_figures(r: &mut SceneResult, d: &SceneData, dir: &Path) -> Result<(
                     .map_err(fig_err(&path))?;
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(fig_err(&path))?;
+        series_legend(&mut chart).map_err(fig_err(&path))?;
         root.present().map_err(fig_err(&path))?;
     }
     r.figures.breaks = Some(name);
