@@ -1,9 +1,11 @@
 //! Helpers of the study binaries (`mesh-study`, `rate-study`): the
 //! embedded scenes with a few of their lines changed.
 
+use std::io::IsTerminal;
 use std::path::Path;
 
 use fdem::scene::{Scene, builtin};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// The embedded scene `name` with each `(line, replacement)` of `edits`
 /// made once. A line the scene does not have is an error that names it, so
@@ -19,6 +21,19 @@ pub fn edited_builtin(name: &str, edits: &[(&str, String)]) -> Result<Scene, Str
     }
     let label = edits.iter().map(|(_, n)| n.as_str()).collect::<Vec<_>>().join(", ");
     Scene::from_toml(&text, &format!("{name} ({label})"), Path::new(".")).map_err(|e| e.to_string())
+}
+
+/// A bar over a run's step cap, drawn on a terminal only (a log gets the
+/// study's own line per run); its message is set by the study (the load).
+pub fn step_bar(cap: u64) -> ProgressBar {
+    let bar = ProgressBar::new(cap);
+    if !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("  {bar:30} step {pos}/{len} {elapsed} {msg}").expect("a valid bar template"),
+    );
+    bar
 }
 
 #[cfg(test)]

@@ -25,7 +25,7 @@ use fdem::interface::Break;
 use fdem::model::SpringState;
 use fdem::run::{PeakWatch, build};
 use fdem::scene::Scene;
-use fdem_verification::study::edited_builtin;
+use fdem_verification::study::{edited_builtin, step_bar};
 
 /// Wing length at which the wings are measured, m (the 3 cm flaw's).
 const REACH: f64 = 0.03;
@@ -178,7 +178,10 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
     let mut report: CrackReport = analyse(&sim.model, &sim.breaks);
     let mut reach_step = None;
     let (mut watch, mut half_step) = (PeakWatch::new(0.5), None);
+    let bar = step_bar(MAX_STEPS);
     while sim.step < MAX_STEPS && (reach_step.is_none() || half_step.is_none()) {
+        bar.set_position(sim.step);
+        bar.set_message(format!("peak {:.0} N", watch.peak));
         for _ in 0..CHECK_EVERY / LOAD_EVERY {
             for _ in 0..LOAD_EVERY {
                 sim.step()?;
@@ -195,6 +198,7 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
             reach_step = Some(sim.step);
         }
     }
+    bar.finish_and_clear();
     let onset = report.onset;
     let h = sim.model.interfaces.length.iter().sum::<f64>() / sim.model.interfaces.len() as f64;
     let bulk = |b: &&fdem::interface::Break| sim.model.interfaces.flaw[b.interface as usize] == u32::MAX;

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 use fdem::analysis::cracks::analyse;
 use fdem::run::{PeakWatch, build};
-use fdem_verification::study::edited_builtin;
+use fdem_verification::study::{edited_builtin, step_bar};
 
 /// The scene's platen speed line and its speed, m/s.
 const SPEED_LINE: &str = "vy = -1e-5";
@@ -76,6 +76,7 @@ fn run(factor: f64) -> Result<Speed, Box<dyn std::error::Error>> {
     let platen = sim.platen.ok_or("the single-flaw scene has no platen")?;
     let mut watch = PeakWatch::new(scene.time.stop_below_peak.ok_or("the single-flaw scene has no stop_below_peak")?);
     let (mut travel, mut load, mut peak_travel, mut half_peak) = (vec![0.0], vec![0.0], 0.0, false);
+    let bar = step_bar(cap);
     while sim.step < cap && !half_peak {
         for _ in 0..LOAD_EVERY {
             sim.step()?;
@@ -88,7 +89,12 @@ fn run(factor: f64) -> Result<Speed, Box<dyn std::error::Error>> {
         }
         travel.push(t);
         load.push(l);
+        if sim.step.is_multiple_of(1000) {
+            bar.set_position(sim.step);
+            bar.set_message(format!("load {l:.0} N, peak {:.0} N", watch.peak));
+        }
     }
+    bar.finish_and_clear();
     let every = travel.len().div_ceil(CURVE_POINTS).max(1);
     let curve = travel.iter().zip(&load).step_by(every).map(|(&t, &l)| [t, l]).collect();
     let report = analyse(&sim.model, &sim.breaks);
