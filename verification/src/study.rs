@@ -36,6 +36,14 @@ pub fn step_bar(cap: u64) -> ProgressBar {
     bar
 }
 
+/// The smallest and largest of `v`, `None` if it is empty.
+pub fn range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    v.fold(None, |acc, x| match acc {
+        None => Some((x, x)),
+        Some((lo, hi)) => Some((lo.min(x), hi.max(x))),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -548,7 +548,7 @@ pub fn spine(m: &Model, breaks: &[Break], t: usize) -> Vec<u32> {
 }
 
 /// The mean reference interface length h, m, the analysis's element size.
-fn mean_length(m: &Model) -> f64 {
+pub fn mean_length(m: &Model) -> f64 {
     let l = &m.interfaces.length;
     l.iter().sum::<f64>() / l.len().max(1) as f64
 }

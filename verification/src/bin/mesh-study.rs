@@ -20,12 +20,12 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use fdem::analysis::cracks::{CrackReport, analyse, spine};
+use fdem::analysis::cracks::{CrackReport, analyse, mean_length, spine};
 use fdem::interface::Break;
 use fdem::model::SpringState;
 use fdem::run::{PeakWatch, build};
 use fdem::scene::Scene;
-use fdem_verification::study::{edited_builtin, step_bar};
+use fdem_verification::study::{edited_builtin, range, step_bar};
 
 /// Wing length at which the wings are measured, m (the 3 cm flaw's).
 const REACH: f64 = 0.03;
@@ -200,7 +200,7 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
     }
     bar.finish_and_clear();
     let onset = report.onset;
-    let h = sim.model.interfaces.length.iter().sum::<f64>() / sim.model.interfaces.len() as f64;
+    let h = mean_length(&sim.model);
     let bulk = |b: &&fdem::interface::Break| sim.model.interfaces.flaw[b.interface as usize] == u32::MAX;
     let second_tip_step = onset.and_then(|o| {
         let other = &report.tips[o.tip ^ 1];
@@ -253,13 +253,6 @@ fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::
         order_ok,
         wall_seconds: start.elapsed().as_secs_f64(),
         picture,
-    })
-}
-
-fn range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    v.fold(None, |acc, x| match acc {
-        None => Some((x, x)),
-        Some((lo, hi)) => Some((lo.min(x), hi.max(x))),
     })
 }
 

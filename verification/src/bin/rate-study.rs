@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 use fdem::analysis::cracks::analyse;
 use fdem::run::{PeakWatch, build};
-use fdem_verification::study::{edited_builtin, step_bar};
+use fdem_verification::study::{edited_builtin, range, step_bar};
 
 /// The scene's platen speed line and its speed, m/s.
 const SPEED_LINE: &str = "vy = -1e-5";
@@ -219,8 +219,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     writeln!(md, "{}", row("end orientations", &ends))?;
     let onset: Vec<f64> = runs.iter().filter_map(|r| r.onset_load).collect();
     let halvings = onset.windows(2).map(|w| 100.0 * (w[1] - w[0]).abs() / w[0]).fold(0.0, f64::max);
-    let peaks = runs.iter().map(|r| r.peak_load);
-    let (lo, hi) = (peaks.clone().fold(f64::INFINITY, f64::min), peaks.fold(0.0, f64::max));
+    let (lo, hi) = range(runs.iter().map(|r| r.peak_load)).ok_or("no speed to report")?;
     writeln!(
         md,
         "\nThe onset load moves by at most {halvings:.2}% from one speed to the next; the peak load ranges from \
