@@ -110,6 +110,12 @@ pub struct Report {
     pub total_wall_seconds: f64,
 }
 
+/// How the names of the study programs' figures begin: `mesh-study`
+/// writes `mesh-sensitivity-wings.png` and `mesh-sample-wings.png`,
+/// `rate-study` writes `rate-sensitivity.png`. No figure of the report's
+/// own begins so.
+pub const STUDY_FIGURES: [&str; 2] = ["mesh-", "rate-"];
+
 /// The default output folder: `reports/` at the workspace root.
 pub fn default_out() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("reports")
@@ -121,10 +127,14 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
     let start = Instant::now();
     let figures = out.join("figures");
     std::fs::create_dir_all(&figures).map_err(|e| ReportError::io(&figures, e))?;
-    // Figures of an earlier report that this one may not draw again.
+    // Figures of an earlier report that this one may not draw again; the
+    // study programs' figures (`mesh-study`, `rate-study`) are theirs and
+    // stay.
     for entry in std::fs::read_dir(&figures).map_err(|e| ReportError::io(&figures, e))? {
         let path = entry.map_err(|e| ReportError::io(&figures, e))?.path();
-        if path.extension().is_some_and(|x| x == "png") {
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let of_a_study = STUDY_FIGURES.iter().any(|p| name.starts_with(p));
+        if path.extension().is_some_and(|x| x == "png") && !of_a_study {
             std::fs::remove_file(&path).map_err(|e| ReportError::io(&path, e))?;
         }
     }

@@ -143,8 +143,19 @@ fn quick_report_links_existing_figures_and_shows_the_json_numbers() {
     let scene = &report.scenes[0];
     assert!(scene.breaks_tension + scene.breaks_shear > 0, "the quick scene broke no spring");
     assert_eq!(json.pointer("/scenes/0/breaks_tension").and_then(Value::as_u64), Some(scene.breaks_tension as u64));
+    // A report drawn again over an old one removes the old report's
+    // figures but keeps the study programs' (the report regenerated in
+    // session 12 deleted `mesh-sample-wings.png`).
+    let again_figures = dir.join("again").join("figures");
+    std::fs::create_dir_all(&again_figures).unwrap();
+    let png = std::fs::read(dir.join("figures").join("single-flaw-cracks.png")).unwrap();
+    let (study, stale) = (again_figures.join("mesh-sample-wings.png"), again_figures.join("gone-wings.png"));
+    std::fs::write(&study, &png).unwrap();
+    std::fs::write(&stale, &png).unwrap();
     // The report's numbers that are not timings repeat exactly.
     let again = generate(&Config::quick(), &dir.join("again"), &Silent).unwrap_or_else(|e| panic!("{e}"));
+    assert!(study.is_file(), "the report deleted a study program's figure");
+    assert!(!stale.exists(), "the report kept a figure of an earlier report");
     let (a, b) = (serde_json::to_value(&report).unwrap(), serde_json::to_value(&again).unwrap());
     let diffs = json::compare(&a, &b, 0.0);
     assert!(diffs.is_empty(), "two quick reports differ:\n{}", diffs.join("\n"));
