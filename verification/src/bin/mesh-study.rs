@@ -15,7 +15,13 @@
 //! spread per size and over all runs to `reports/mesh-sensitivity.json` and
 //! `.md`.
 //!
-//! Usage: `cargo run --release -p fdem-verification --bin mesh-study [-- OUT_DIR] [--sizes 0.004,0.0032,0.0026,0.0021]`
+//! Usage: `cargo run --release -p fdem-verification --bin mesh-study [-- OUT_DIR] [--sizes 0.004,0.0032,0.0026,0.0021] [--name mesh-sensitivity]`
+//!
+//! `--name` names the files written (`NAME.md`, `NAME.json`,
+//! `figures/NAME-wings.png`); `reports/mesh-sample.*` is the study on nine
+//! meshes of about 10,000 elements (`--sizes 0.00245,0.0026,0.00275 --name
+//! mesh-sample`): how often one mesh of the scene's size puts a wing angle
+//! outside its band.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -167,6 +173,22 @@ fn figure(cases: &[Case], path: &Path) -> Result<(), Box<dyn std::error::Error>>
     Ok(())
 }
 
+/// The mean of `v` and its sample standard deviation (`n - 1` in the
+/// denominator; 0 for fewer than two values).
+fn mean_sd(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = if v.len() > 1 { v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    (mean, var.sqrt())
+}
+
+/// A nominal size in mm as the per-size table names it: one decimal, or
+/// two where one would round it (2.45 mm is not 2.4).
+fn size_label(size: f64) -> String {
+    let mm = 1e3 * size;
+    if ((mm * 10.0).round() - mm * 10.0).abs() < 1e-6 { format!("{mm:.1}") } else { format!("{mm:.2}") }
+}
+
 fn scene(size: f64) -> Result<Scene, String> {
     edited_builtin("single-flaw", &[("element_size = 0.0026", format!("element_size = {size}"))])
 }
@@ -263,11 +285,14 @@ fn fmt_range(r: Option<(f64, f64)>, digits: usize) -> String {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut out = PathBuf::from("reports");
     let mut sizes = vec![0.004, 0.0032, 0.0026, 0.0021];
+    let mut name = "mesh-sensitivity".to_string();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--sizes" {
             let list = args.next().ok_or("--sizes needs a comma-separated list of element sizes in m")?;
             sizes = list.split(',').map(|s| s.trim().parse::<f64>()).collect::<Result<_, _>>()?;
+        } else if a == "--name" {
+            name = args.next().ok_or("--name needs the base name of the files to write")?;
         } else {
             out = PathBuf::from(a);
         }
@@ -345,14 +370,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     writeln!(
         md,
-        "\n| h (mm) | onset load range (N) | initiation angle range | end orientation range | mean end orientation \
-         | within {BAND} degrees (initiation, end) | peak load range (N) |"
+        "\n| h (mm) | onset load range (N) | initiation angle range | initiation mean (sd) | end orientation range \
+         | end mean (sd) | within {BAND} degrees (initiation, end) | peak load range (N) |"
     )?;
-    writeln!(md, "|---|---|---|---|---|---|---|")?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|")?;
     let within = |v: &[f64], centre: f64| v.iter().filter(|a| (*a - centre).abs() < BAND).count();
     let groups: Vec<(String, Vec<&Case>)> = sizes
         .iter()
-        .map(|&n| (format!("{:.1}", 1e3 * n), cases.iter().filter(|c| c.nominal_size == n).collect()))
+        .map(|&n| (size_label(n), cases.iter().filter(|c| c.nominal_size == n).collect()))
         .chain(std::iter::once(("all".to_string(), cases.iter().collect())))
         .collect();
     let mut summary = Vec::new();
@@ -361,11 +386,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let angles: Vec<f64> = g.iter().flat_map(|c| c.wing_angles.iter().copied()).collect();
         let ends: Vec<f64> = g.iter().flat_map(|c| c.end_orientations.iter().flatten().copied()).collect();
         let (angle, end) = (range(angles.iter().copied()), range(ends.iter().copied()));
-        let mean_end = ends.iter().sum::<f64>() / ends.len() as f64;
+        let (mean_angle, sd_angle) = mean_sd(&angles);
+        let (mean_end, sd_end) = mean_sd(&ends);
         let peak = range(g.iter().map(|c| c.peak_load));
         writeln!(
             md,
-            "| {name} | {} | {} | {} | {mean_end:.1} | {} of {}, {} of {} | {} |",
+            "| {name} | {} | {} | {mean_angle:.1} ({sd_angle:.1}) | {} | {mean_end:.1} ({sd_end:.1}) | {} of {}, {} of {} | {} |",
             fmt_range(load, 1),
             fmt_range(angle, 1),
             fmt_range(end, 1),
@@ -377,7 +403,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )?;
         summary.push(serde_json::json!({
             "size_mm": name, "onset_load": load, "initiation_angle": angle, "end_orientation": end,
-            "mean_end_orientation": mean_end, "peak_load": peak,
+            "mean_initiation_angle": mean_angle, "sd_initiation_angle": sd_angle,
+            "mean_end_orientation": mean_end, "sd_end_orientation": sd_end, "peak_load": peak,
             "initiation_within_band": within(&angles, 70.5), "ends_within_band": within(&ends, 90.0)
         }));
     }
@@ -397,6 +424,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         within(&ends, 90.0),
         ends.len()
     )?;
+    let ((ma, sa), (me, se)) = (mean_sd(&angles), mean_sd(&ends));
+    writeln!(
+        md,
+        "Over all runs the initiation angle averages {ma:.1} (sd {sa:.1}, standard error of the mean {:.1}) and \
+         the end orientation {me:.1} (sd {se:.1}, standard error {:.1}): the sd is what one mesh scatters a single \
+         wing by about the mean.",
+        sa / (angles.len() as f64).sqrt(),
+        se / (ends.len() as f64).sqrt()
+    )?;
     writeln!(
         md,
         "Load fell to half its peak in {} of {} runs.",
@@ -407,20 +443,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     writeln!(md, "\nOrder of events the same in every run: {}.", if all_ok { "yes" } else { "no" })?;
     let figures = out.join("figures");
     std::fs::create_dir_all(&figures)?;
-    figure(&cases, &figures.join("mesh-sensitivity-wings.png"))?;
+    figure(&cases, &figures.join(format!("{name}-wings.png")))?;
     writeln!(
         md,
-        "\n![The cracks of each run when both wings had reached {:.0} mm](figures/mesh-sensitivity-wings.png)\n\n\
+        "\n![The cracks of each run when both wings had reached {:.0} mm](figures/{name}-wings.png)\n\n\
          Each panel: the broken bulk interfaces (red in tension, blue in shear) about the flaw (grey) when both \
          wings had reached the flaw's length (the grey circles about the tips), with each wing's spine, along \
          which its angles were taken, in black; the caption gives the initiation angles and the end orientations, \
          the lower tip's first. Axes in mm.",
         1e3 * REACH
     )?;
-    std::fs::write(out.join("mesh-sensitivity.md"), &md)?;
+    std::fs::write(out.join(format!("{name}.md")), &md)?;
     let json =
         serde_json::json!({ "reach_m": REACH, "cases": cases, "ranges": summary, "order_same_everywhere": all_ok });
-    std::fs::write(out.join("mesh-sensitivity.json"), serde_json::to_string_pretty(&json)? + "\n")?;
+    std::fs::write(out.join(format!("{name}.json")), serde_json::to_string_pretty(&json)? + "\n")?;
     print!("{md}");
     Ok(())
 }

@@ -141,6 +141,10 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
               <a href=\"mesh-sensitivity.md\">mesh-sensitivity.md</a> (written by the <code>mesh-study</code> \
               binary).</p>\n";
     }
+    if path.parent().is_some_and(|d| d.join("mesh-sample.md").is_file()) {
+        s += "<p>How often one mesh of the scene's size (nine meshes of about 10,000 elements) puts a wing angle \
+              outside its band is in <a href=\"mesh-sample.md\">mesh-sample.md</a> (the same binary).</p>\n";
+    }
     if path.parent().is_some_and(|d| d.join("rate-sensitivity.md").is_file()) {
         s += "<p>What the platen speed does to the single-flaw case past wing onset (the load against travel, the \
               peak, the wing angles) is in <a href=\"rate-sensitivity.md\">rate-sensitivity.md</a> (written by the \
