@@ -329,12 +329,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          flaw plane (maximum tangential stress: 70.5), end orientation from horizontal (loading axis: 90) when the \
          wings reach their length, both along each wing's spine (its route from where it leaves the flaw to its \
          farthest point, side branches left out; `fdem::analysis::cracks`).\n",
-        match sizes.len() {
-            1 => "one element size".to_string(),
-            n => format!(
-                "{} element sizes",
-                ["no", "one", "two", "three", "four", "five", "six"].get(n).map_or(n.to_string(), |w| w.to_string())
-            ),
+        {
+            let n = sizes.len();
+            let count =
+                ["no", "one", "two", "three", "four", "five", "six"].get(n).map_or(n.to_string(), |w| w.to_string());
+            format!("{count} element size{}", if n == 1 { "" } else { "s" })
         },
         1e3 * REACH
     )?;

@@ -136,19 +136,30 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
     s += "<ul><li><a href=\"#time\">Error against run time</a></li><li><a href=\"#convergence\">Convergence</a></li>\
           <li><a href=\"#stability\">Stability</a></li><li><a href=\"#scenes\">The paper's cases</a></li>\
           <li><a href=\"#performance\">Performance</a></li></ul>\n";
-    if path.parent().is_some_and(|d| d.join("mesh-sensitivity.md").is_file()) {
-        s += "<p>The mesh sensitivity of the single-flaw case (three meshes at each of four element sizes) is in \
-              <a href=\"mesh-sensitivity.md\">mesh-sensitivity.md</a> (written by the <code>mesh-study</code> \
-              binary).</p>\n";
-    }
-    if path.parent().is_some_and(|d| d.join("mesh-sample.md").is_file()) {
-        s += "<p>How often one mesh of the scene's size (nine meshes of about 10,000 elements) puts a wing angle \
-              outside its band is in <a href=\"mesh-sample.md\">mesh-sample.md</a> (the same binary).</p>\n";
-    }
-    if path.parent().is_some_and(|d| d.join("rate-sensitivity.md").is_file()) {
-        s += "<p>What the platen speed does to the single-flaw case past wing onset (the load against travel, the \
-              peak, the wing angles) is in <a href=\"rate-sensitivity.md\">rate-sensitivity.md</a> (written by the \
-              <code>rate-study</code> binary).</p>\n";
+    // The study programs' reports, where they sit beside this one.
+    let studies = [
+        (
+            "mesh-sensitivity.md",
+            "The mesh sensitivity of the single-flaw case (three meshes at each of four element sizes)",
+            "written by the <code>mesh-study</code> binary",
+        ),
+        (
+            "mesh-sample.md",
+            "How often one mesh of the scene's size (nine meshes of about 10,000 elements) puts a wing angle outside \
+             its band",
+            "the same binary",
+        ),
+        (
+            "rate-sensitivity.md",
+            "What the platen speed does to the single-flaw case past wing onset (the load against travel, the peak, \
+             the wing angles)",
+            "written by the <code>rate-study</code> binary",
+        ),
+    ];
+    for (file, what, by) in studies {
+        if path.parent().is_some_and(|d| d.join(file).is_file()) {
+            let _ = writeln!(s, "<p>{what} is in <a href=\"{file}\">{file}</a> ({by}).</p>");
+        }
     }
 
     // Error against run time.
