@@ -288,3 +288,57 @@ pub fn solve_keeping(
     };
     Ok((field, sim))
 }
+
+/// Steps over which a kinetic relaxation must lower its unbalanced-force
+/// ratio by [`KINETIC_STALL`] to go on.
+pub const KINETIC_WINDOW: u64 = 100_000;
+/// The least fall of the ratio over [`KINETIC_WINDOW`] steps (5%) for a
+/// kinetic relaxation to go on.
+pub const KINETIC_STALL: f64 = 0.95;
+
+/// Relax `problem` on `mesh` (springs `beta E t`) by kinetic damping
+/// ([`fdem::pipeline::Params::kinetic_damping`]: every velocity zeroed at
+/// each peak of the kinetic energy, no local damping) until the
+/// unbalanced-force ratio is below `tol` (checked every 50 steps), or it
+/// falls by less than 5% over [`KINETIC_WINDOW`] steps, or `max_steps`.
+///
+/// For slender bodies, which local damping relaxes too slowly (the
+/// cantilever: at beta = 1e3 and alpha = 0.1 its ratio is still 1.9e-4
+/// after 3,000,000 steps on the 135-element level, where kinetic damping
+/// reaches 1e-5 in 43,000). On finer levels the ratio stalls (near 3e-5
+/// on the cantilever's level 1, 1e-4 on level 2: the high-frequency motion
+/// of the bonded node pairs keeps resetting it), so a stall ends the
+/// relaxation rather than failing it; the field's `ratio` says what it
+/// reached, and the callers compare the field with P1 on the same mesh.
+pub fn solve_kinetic(
+    problem: &Problem,
+    mesh: &ConformingMesh,
+    beta: f64,
+    tol: f64,
+    max_steps: u64,
+) -> Result<FdemField, String> {
+    let start = Instant::now();
+    let mut sim = setup(problem, mesh, beta, 0.0)?;
+    sim.params.kinetic_damping = true;
+    let (mut ratio, mut earlier) = (f64::INFINITY, f64::INFINITY);
+    while sim.step < max_steps && ratio >= tol {
+        for _ in 0..50 {
+            sim.step().map_err(|e| format!("{}: {e}", problem.name))?;
+        }
+        ratio = sim.unbalanced_ratio();
+        if sim.step.is_multiple_of(KINETIC_WINDOW) {
+            if ratio > KINETIC_STALL * earlier {
+                break;
+            }
+            earlier = ratio;
+        }
+    }
+    let n = &sim.model.nodes;
+    Ok(FdemField {
+        u: (0..n.len()).map(|i| n.displacement(i)).collect(),
+        stress: sim.model.elements.stress.clone(),
+        steps: sim.step,
+        seconds: start.elapsed().as_secs_f64(),
+        ratio,
+    })
+}

@@ -19,7 +19,7 @@ use serde::Serialize;
 use super::{Progress, ReportError};
 use crate::reference::case::Case;
 use crate::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use crate::reference::fdem_run::{alpha, solve, sweep_tol};
+use crate::reference::fdem_run::{alpha, solve, solve_kinetic, sweep_tol};
 
 /// Steps allowed for one relaxation before the point is reported as not
 /// converged.
@@ -30,6 +30,10 @@ const MAX_STEPS: u64 = 2_000_000;
 pub struct Sweep {
     pub problem: String,
     pub runs: Vec<(usize, f64)>,
+    /// Relax by kinetic damping ([`solve_kinetic`]) instead of local
+    /// damping: for the slender cantilever, which local damping relaxes
+    /// too slowly.
+    pub kinetic: bool,
 }
 
 impl Sweep {
@@ -37,7 +41,12 @@ impl Sweep {
     fn grid(problem: &str, levels: &[usize], betas: &[f64], extra: &[(usize, f64)]) -> Sweep {
         let mut runs: Vec<(usize, f64)> = levels.iter().flat_map(|&l| betas.iter().map(move |&b| (l, b))).collect();
         runs.extend_from_slice(extra);
-        Sweep { problem: problem.into(), runs }
+        Sweep { problem: problem.into(), runs, kinetic: false }
+    }
+
+    /// [`Sweep::grid`] relaxed by kinetic damping.
+    fn kinetic(problem: &str, levels: &[usize], betas: &[f64]) -> Sweep {
+        Sweep { kinetic: true, ..Sweep::grid(problem, levels, betas, &[]) }
     }
 
     /// The committed report's sweeps, sized to run in about a minute on the
@@ -45,20 +54,24 @@ impl Sweep {
     /// the two blocks, 35 s for Kirsch, 30 s for Griffith). Left out for
     /// time: beta = 1e3 on Kirsch's finest level (129,000 steps, 90 s under
     /// that load; `tests/reference/fdem_p2.rs` runs it) and on Griffith's
-    /// second level.
+    /// second level. The cantilever, by kinetic damping, on its first two
+    /// levels at beta = 1e3 (43,000 and 300,000 steps, about 25 s); its
+    /// third (600,000 steps on 2,098 elements, about 3 minutes) is left to
+    /// `tests/reference/cantilever.rs`.
     pub fn full() -> Vec<Sweep> {
         vec![
             Sweep::grid("uniaxial-strain", &[0, 1], &[1e1, 1e2, 1e3], &[]),
             Sweep::grid("uniaxial-stress", &[0, 1], &[1e1, 1e2, 1e3], &[]),
             Sweep::grid("kirsch", &[0, 1, 2], &[1e1, 1e2], &[(0, 1e3), (1, 1e3), (0, 1e4)]),
             Sweep::grid("griffith", &[0, 1], &[1e1, 1e2], &[(0, 1e3)]),
-            Sweep::grid("cantilever", &[], &[], &[]),
+            Sweep::kinetic("cantilever", &[0, 1], &[1e3]),
         ]
     }
 
-    /// The tests' sweep: one small problem, two stiffnesses.
+    /// The tests' sweep: one small problem at two stiffnesses, and the
+    /// cantilever's coarsest level.
     pub fn quick() -> Vec<Sweep> {
-        vec![Sweep::grid("uniaxial-stress", &[0], &[1e1, 1e2], &[]), Sweep::grid("cantilever", &[], &[], &[])]
+        vec![Sweep::grid("uniaxial-stress", &[0], &[1e1, 1e2], &[]), Sweep::kinetic("cantilever", &[0], &[1e3])]
     }
 }
 
@@ -69,8 +82,12 @@ pub struct FdemPoint {
     pub h: f64,
     pub elements: usize,
     pub beta: f64,
-    /// Unbalanced-force ratio relaxed to.
+    /// `"local"` (damping [`alpha`]) or `"kinetic"`.
+    pub damping: String,
+    /// Unbalanced-force ratio aimed at, and the one reached (below `tol`,
+    /// or above it where a kinetic relaxation stalled).
     pub tol: f64,
+    pub ratio: f64,
     pub steps: u64,
     /// Relative L2 errors against the fine P2 solution.
     pub u_error_p2: f64,
@@ -206,16 +223,7 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
             solve_seconds: r.fine.seconds,
         })
         .collect();
-    let skipped = s.runs.is_empty().then(|| {
-        if name == "cantilever" {
-            "not run: local damping does not relax this slender beam in a report's time (at beta = 1e3 the \
-             unbalanced ratio is still 1.9e-4 after 3,000,000 steps on the coarsest mesh; see \
-             tests/reference/fdem_p2.rs)"
-                .to_string()
-        } else {
-            "not in this report's sweep".to_string()
-        }
-    });
+    let skipped = s.runs.is_empty().then(|| "not in this report's sweep".to_string());
     let mut runs = s.runs.clone();
     if let Some(&(level, _)) = runs.iter().find(|r| r.0 >= levels) {
         return Err(err(name, format!("no level {level}")));
@@ -229,12 +237,18 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
         let lv = &c.skfem.levels[level];
         let tol = sweep_tol(beta);
         let line;
-        match solve(&c.problem, m, beta, alpha(name), tol, MAX_STEPS) {
+        let relaxed = if s.kinetic {
+            solve_kinetic(&c.problem, m, beta, tol, MAX_STEPS)
+        } else {
+            solve(&c.problem, m, beta, alpha(name), tol, MAX_STEPS)
+        };
+        match relaxed {
             Ok(f) => {
                 line = format!(
-                    "{name} level {level} ({} elements) beta {beta:e}: {} steps, {:.2} s",
+                    "{name} level {level} ({} elements) beta {beta:e}: {} steps, ratio {:.1e}, {:.2} s",
                     m.triangles.len(),
                     f.steps,
+                    f.ratio,
                     f.seconds
                 );
                 let p2 = per_vertex(cracked, &lv.fine_u);
@@ -244,7 +258,9 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
                     h: lv.h,
                     elements: m.triangles.len(),
                     beta,
+                    damping: if s.kinetic { "kinetic" } else { "local" }.into(),
                     tol,
+                    ratio: f.ratio,
                     steps: f.steps,
                     u_error_p2: displacement_error(cracked, &f.u, &p2).0,
                     stress_error_p2: stress_error(cracked, &f.stress, &lv.fine_stress).0,

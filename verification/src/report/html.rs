@@ -186,6 +186,12 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
         if !p.standing.is_empty() {
             let _ = writeln!(s, "<p>{}</p>", escape(&p.standing));
         }
+        if p.fdem.iter().any(|f| f.damping == "kinetic") {
+            s += "<p class=\"note\">Relaxed by kinetic damping (every velocity zeroed at each peak of the kinetic \
+                  energy): local damping does not relax this slender beam in a report's time. Where the ratio \
+                  stops falling (by less than 5% over 100,000 steps) the relaxation ends above its tolerance, \
+                  and its difference from P1 on the same mesh shows what that leaves.</p>\n";
+        }
         s += "<p>FDEM points:</p>\n";
         s += &table(
             v,
@@ -195,7 +201,9 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
                 Col("h, m", "h", Fmt::Text),
                 Col("elements", "elements", Fmt::Int),
                 Col("beta", "beta", Fmt::Sci(0)),
+                Col("damping", "damping", Fmt::Text),
                 Col("tolerance", "tol", Fmt::Sci(0)),
+                Col("ratio reached", "ratio", Fmt::Sci(1)),
                 Col("steps", "steps", Fmt::Int),
                 Col("u error vs P2", "u_error_p2", Fmt::Sci(3)),
                 Col("stress error vs P2", "stress_error_p2", Fmt::Sci(3)),

@@ -10,16 +10,12 @@
 //! P1's error on the finest level or less, and FDEM must converge at P1's
 //! rate: the fitted rate is asserted within 0.3 of 2 and of P1's.
 //!
-//! Local damping does not relax this beam in a test's time (at beta = 1e3
-//! and alpha = 0.1 the unbalanced ratio is still 1.9e-4 after 3,000,000
-//! steps on the 135-element level); kinetic damping
-//! ([`fdem::pipeline::Params::kinetic_damping`], no local damping) reaches
-//! 1e-5 there in 43,000 steps. On the finer levels it stalls (near 3e-5
-//! on level 1, 1.0e-4 on level 2: the high-frequency motion of the bonded
-//! node pairs keeps resetting it), so each level is relaxed to 1e-5 or
-//! until the ratio stops falling, and the comparison with P1 on the same
-//! triangles (the spring compliance `C / beta` plus what the relaxation
-//! left, asserted below 2e-3) checks the result.
+//! Local damping does not relax this beam in a test's time, so it is
+//! relaxed by kinetic damping ([`solve_kinetic`], which says why) to 1e-5
+//! or until the ratio stops falling (near 3e-5 on level 1, 1.0e-4 on level
+//! 2), and the comparison with P1 on the same triangles (the spring
+//! compliance `C / beta` plus what the relaxation left, asserted below
+//! 2e-3) checks the result.
 //!
 //! Measured (beta = 1e3, this machine, 221 s in all): 43,000, 300,000 and
 //! 600,000 steps on levels 0-2 (135, 542, 2098 elements); FDEM against P2
@@ -29,7 +25,7 @@
 //! Timoshenko's -8.900e-3 (0.65%).
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use fdem_verification::reference::fdem_run::setup;
+use fdem_verification::reference::fdem_run::solve_kinetic;
 use fdem_verification::reference::problem::Shape;
 
 use crate::common::{Row, case, record};
@@ -37,6 +33,9 @@ use crate::references::tip_value;
 
 /// Unbalanced-force ratio the relaxation aims at.
 const KINETIC_TOL: f64 = 1e-5;
+/// A cap far above the steps a level needs (600,000 on level 2, where
+/// the relaxation stalls).
+const MAX_STEPS: u64 = 3_000_000;
 
 #[test]
 #[ignore = "heavy: about 1.4e9 element-steps (about 4 minutes); run by .ci/run"]
@@ -50,40 +49,20 @@ fn cantilever_fdem_converges_at_the_p1_rate_to_timoshenkos_tip_deflection() {
     let levels = c.skfem.levels.len();
     for (level, lv) in c.skfem.levels.iter().enumerate() {
         let m = c.mesh(level).unwrap_or_else(|e| panic!("{e}"));
-        let start = std::time::Instant::now();
-        let mut sim = setup(&c.problem, &m, beta, 0.0).unwrap_or_else(|e| panic!("{e}"));
-        sim.params.kinetic_damping = true;
-        // Until the ratio reaches the tolerance, or stops falling (by less
-        // than 5% over 100,000 steps); the comparison with P1 on the same
-        // mesh below then checks what the relaxation left.
-        let (mut ratio, mut earlier) = (f64::INFINITY, f64::INFINITY);
-        while ratio >= KINETIC_TOL {
-            for _ in 0..50 {
-                sim.step().expect("stable relaxation");
-            }
-            ratio = sim.unbalanced_ratio();
-            if sim.step.is_multiple_of(100_000) {
-                println!("  level {level}: ratio {ratio:.2e} at step {}", sim.step);
-                if ratio > 0.95 * earlier {
-                    break;
-                }
-                earlier = ratio;
-            }
-        }
-        let seconds = start.elapsed().as_secs_f64();
-        let n = &sim.model.nodes;
-        let u: Vec<[f64; 2]> = (0..n.len()).map(|i| n.displacement(i)).collect();
+        let f = solve_kinetic(&c.problem, &m, beta, KINETIC_TOL, MAX_STEPS).unwrap_or_else(|e| panic!("{e}"));
+        let (u, seconds) = (&f.u, f.seconds);
+        println!("  level {level}: ratio {:.2e} at step {}", f.ratio, f.steps);
         let fine = per_vertex(&m, &lv.fine_u);
-        let ef = displacement_error(&m, &u, &fine);
-        let sf = stress_error(&m, &sim.model.elements.stress, &lv.fine_stress);
+        let ef = displacement_error(&m, u, &fine);
+        let sf = stress_error(&m, &f.stress, &lv.fine_stress);
         let ep = displacement_error(&m, &per_vertex(&m, &lv.u), &fine);
-        let same = displacement_error(&m, &u, &per_vertex(&m, &lv.u));
+        let same = displacement_error(&m, u, &per_vertex(&m, &lv.u));
         println!(
             "cantilever level {level} (h {}, {} el): FDEM {} steps {seconds:.1} s, u vs P2 {:.3e}, stress {:.3e}; \
              P1 u vs P2 {:.3e}; FDEM vs P1 {:.3e}",
             lv.h,
             m.triangles.len(),
-            sim.step,
+            f.steps,
             ef.0,
             sf.0,
             ep.0,
@@ -102,7 +81,7 @@ fn cantilever_fdem_converges_at_the_p1_rate_to_timoshenkos_tip_deflection() {
             elements: m.triangles.len(),
             beta: Some(beta),
             tol: Some(KINETIC_TOL),
-            steps: Some(sim.step),
+            steps: Some(f.steps),
             against: "fine P2".into(),
             displacement_l2: ef.0,
             stress_l2: sf.0,

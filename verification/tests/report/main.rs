@@ -136,9 +136,16 @@ fn quick_report_links_existing_figures_and_shows_the_json_numbers() {
     let _ = std::fs::remove_dir_all(&dir);
     let report = generate(&Config::quick(), &dir, &Silent).unwrap_or_else(|e| panic!("{e}"));
     let (html, json) = check(&dir);
-    // Only what applies: the cantilever (no FDEM run) has no error plot,
-    // the scene with breaks has its crack section.
-    assert!(!html.contains("cantilever-error-time.png"), "the cantilever was not run but has an error plot");
+    // The cantilever, relaxed by kinetic damping, is FDEM on P1's
+    // triangles plus the spring compliance C / beta (C about 1, at beta =
+    // 1e3): within 2e-3 of P1 on the same mesh, as
+    // `tests/reference/cantilever.rs` asserts on every level.
+    let cantilever = report.elastic.problems.iter().find(|p| p.name == "cantilever").expect("the cantilever");
+    let point = cantilever.fdem.first().expect("the cantilever was relaxed");
+    assert_eq!(point.damping, "kinetic");
+    assert!(point.u_error_p1 < 2e-3, "the cantilever's FDEM field is {:.3e} from P1", point.u_error_p1);
+    assert!(html.contains("cantilever-error-time.png"), "the cantilever has no error plot");
+    // The scene with breaks has its crack section.
     assert!(html.contains("single-flaw-cracks.png") && html.contains("single-flaw-breaks.png"));
     let scene = &report.scenes[0];
     assert!(scene.breaks_tension + scene.breaks_shear > 0, "the quick scene broke no spring");
