@@ -44,9 +44,44 @@ pub fn range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     })
 }
 
+/// The standard normal distribution function `Phi(z)`, from the
+/// complementary error function of Abramowitz and Stegun 7.1.26
+/// (`erfc(x) = t (a1 + t (a2 + ...)) exp(-x^2)`, `t = 1 / (1 + p x)`,
+/// absolute error below 1.5e-7): `Phi(z) = 1 - erfc(z / sqrt 2) / 2` for
+/// `z >= 0`, and `1 - Phi(-z)` below.
+pub fn normal_cdf(z: f64) -> f64 {
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly =
+        t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let upper = 0.5 * poly * (-x * x).exp();
+    if z >= 0.0 { 1.0 - upper } else { upper }
+}
+
+/// The probability that a value drawn from a normal distribution of mean
+/// `mean` and standard deviation `sd` lies within `band` of `centre`.
+pub fn within_band(mean: f64, sd: f64, centre: f64, band: f64) -> f64 {
+    if sd <= 0.0 {
+        return if (mean - centre).abs() < band { 1.0 } else { 0.0 };
+    }
+    normal_cdf((centre + band - mean) / sd) - normal_cdf((centre - band - mean) / sd)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn normal_distribution_matches_the_tables() {
+        // Phi(1), Phi(1.96), Phi(3) from the standard tables.
+        for (z, phi) in [(0.0, 0.5), (1.0, 0.841_344_746), (1.96, 0.975_002_105), (3.0, 0.998_650_102)] {
+            assert!((normal_cdf(z) - phi).abs() < 2e-7, "Phi({z}) = {}, not {phi}", normal_cdf(z));
+            assert!((normal_cdf(-z) - (1.0 - phi)).abs() < 2e-7, "Phi(-{z})");
+        }
+        // Within one sd of the mean: 68.27%.
+        assert!((within_band(70.0, 10.0, 70.0, 10.0) - 0.682_689_49).abs() < 4e-7);
+        assert_eq!(within_band(80.0, 0.0, 70.5, 15.0), 1.0);
+    }
 
     #[test]
     fn edits_the_scene_and_names_a_missing_line() {

@@ -31,7 +31,7 @@ use fdem::interface::Break;
 use fdem::model::SpringState;
 use fdem::run::{PeakWatch, build};
 use fdem::scene::Scene;
-use fdem_verification::study::{edited_builtin, range, step_bar};
+use fdem_verification::study::{edited_builtin, range, step_bar, within_band};
 
 /// Wing length at which the wings are measured, m (the 3 cm flaw's).
 const REACH: f64 = 0.03;
@@ -432,6 +432,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         sa / (angles.len() as f64).sqrt(),
         se / (ends.len() as f64).sqrt()
     )?;
+    // What "every wing in its band" asks of a scatter this size: with each
+    // wing's angle an independent normal draw of this mean and sd.
+    let (pa, pe) = (within_band(ma, sa, 70.5, BAND), within_band(me, se, 90.0, BAND));
+    let all = pa.powi(angles.len() as i32) * pe.powi(ends.len() as i32);
+    writeln!(
+        md,
+        "Were each wing's angles independent normal draws with these means and sds, a wing would start within \
+         {BAND} degrees of 70.5 with probability {:.1}% and end within {BAND} of 90 with probability {:.1}%, so \
+         all {} angles of a study this size would lie in their bands with probability {:.0}%.",
+        100.0 * pa,
+        100.0 * pe,
+        angles.len() + ends.len(),
+        100.0 * all
+    )?;
     writeln!(
         md,
         "Load fell to half its peak in {} of {} runs.",
@@ -453,8 +467,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         1e3 * REACH
     )?;
     std::fs::write(out.join(format!("{name}.md")), &md)?;
-    let json =
-        serde_json::json!({ "reach_m": REACH, "cases": cases, "ranges": summary, "order_same_everywhere": all_ok });
+    let json = serde_json::json!({
+        "reach_m": REACH, "cases": cases, "ranges": summary, "order_same_everywhere": all_ok,
+        "normal_model": { "p_initiation_in_band": pa, "p_end_in_band": pe, "p_all_in_band": all },
+    });
     std::fs::write(out.join(format!("{name}.json")), serde_json::to_string_pretty(&json)? + "\n")?;
     print!("{md}");
     Ok(())
