@@ -21,7 +21,9 @@
 //! `figures/NAME-wings.png`); `reports/mesh-sample.*` is the study on nine
 //! meshes of about 10,000 elements (`--sizes 0.00245,0.0026,0.00275 --name
 //! mesh-sample`): how often one mesh of the scene's size puts a wing angle
-//! outside its band.
+//! outside its band; `reports/mesh-fine.*` the study on 1.7 and 1.4 mm
+//! (`--sizes 0.0017,0.0014 --name mesh-fine`, about 21 minutes): whether
+//! refinement narrows that scatter.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -150,6 +150,11 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
             "the same binary",
         ),
         (
+            "mesh-fine.md",
+            "Whether finer meshes (1.7 and 1.4 mm, 24,000 to 38,000 elements) narrow the wing angles' scatter",
+            "the same binary",
+        ),
+        (
             "rate-sensitivity.md",
             "What the platen speed does to the single-flaw case past wing onset (the load against travel, the peak, \
              the wing angles)",
