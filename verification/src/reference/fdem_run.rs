@@ -13,9 +13,13 @@
 //! uniform motion: the relaxation then has only the flaw's disturbance to
 //! remove (the static state it reaches is the same from any start); its
 //! masses are then equalised ([`equalise_masses`]) and it is relaxed first
-//! with the corner pin released (`release_pin`). Even so the finest
-//! level does not yet relax to the tolerance
-//! (`tests/reference/single_flaw.rs`).
+//! with the corner pin released (`release_pin`). Two more things let every
+//! level of `flaw` relax to 1e-5 ([`FLAW_LOAD_SCALE`], [`FLAW_STEP`]): it
+//! is relaxed at a thousand times its platen displacement (the problem is
+//! linear, and the field is scaled back), so that its forces stand well
+//! above the round-off of positions near 0.2 m in springs of 2e12 N/m;
+//! and at half the stable step, where local damping removes the highest
+//! modes that ring on at the full one.
 
 use std::time::Instant;
 
@@ -37,11 +41,46 @@ pub struct FdemField {
     pub seconds: f64,
     /// Unbalanced-force ratio reached.
     pub ratio: f64,
+    /// The factor the problem's displacements were relaxed at
+    /// ([`FLAW_LOAD_SCALE`] for `flaw`, else 1). `u` and `stress` are
+    /// divided by it; the forces of a simulation returned beside the field
+    /// ([`solve_keeping`]) are not.
+    pub load_scale: f64,
 }
 
 /// The relaxation tolerance (unbalanced-force ratio) of the comparisons
 /// under mesh refinement.
 pub const TOL: f64 = 1e-5;
+
+/// The factor on `flaw`'s platen displacement while it relaxes; the field
+/// and stresses returned are divided by it (the problem is linear: no
+/// breaking, no contact, strains of 3e-4 at this factor, where the
+/// corotational elements are linear to about 1e-7).
+///
+/// Why: at the problem's own 3e-8 m (3.2 kPa) the top-node reactions are
+/// about 1 N, and a bonded pair of copies whose positions near 0.2 m round
+/// apart by one unit in the last place (2.8e-17 m) pulls with 5.6e-5 N
+/// through a spring of `1e3 E t = 2e12` N/m. Measured on level 2 (856
+/// elements, half step): the ratio stops near 3.5e-4 (largest free force
+/// 6e-4 N, about ten such units) and the field 7e-3 from P1; at a
+/// thousand times the displacement it falls to 4e-6 and the field to
+/// 1.6e-4 from P1 in 200,000 steps.
+pub const FLAW_LOAD_SCALE: f64 = 1e3;
+
+/// The fraction of the stable step `flaw` relaxes at. Local damping takes
+/// the sign of the velocity half a step back; for the highest modes, whose
+/// phase advances by over 100 degrees a step at the full step, that sign is
+/// often the wrong one, and on `flaw`'s level 2, whose equalised masses put
+/// every node near the limit, they ring on: at the full step, even at
+/// [`FLAW_LOAD_SCALE`], the ratio stays near 1e-3 for 200,000 steps, the
+/// kinetic energy falling only from 1.3e-9 to 5e-10 J. At half the step it
+/// falls to 4e-6 (above).
+pub const FLAW_STEP: f64 = 0.5;
+
+/// The factor on the displacements a problem is relaxed at.
+fn load_scale(problem: &Problem) -> f64 {
+    if let Shape::Flaw { .. } = problem.shape { FLAW_LOAD_SCALE } else { 1.0 }
+}
 
 /// The local damping used to relax each problem: not the paper's 0.8,
 /// which takes up to 30 times more steps to the same static state (the
@@ -124,10 +163,11 @@ pub fn setup(problem: &Problem, mesh: &ConformingMesh, beta: f64, alpha: f64) ->
         }
     }
     if let Shape::Flaw { .. } = problem.shape {
+        let s = load_scale(problem);
         let n = &mut sim.model.nodes;
         for i in 0..n.len() {
             let u = problem.exact(n.pos0[i]).0;
-            n.pos[i] = [n.pos0[i][0] + u[0], n.pos0[i][1] + u[1]];
+            n.pos[i] = [n.pos0[i][0] + s * u[0], n.pos0[i][1] + s * u[1]];
         }
     }
     sim.model.nodes.force.copy_from_slice(&sim.model.nodes.ext);
@@ -207,7 +247,8 @@ fn release_pin(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64
         }
     }
     let nodes = &mut sim.model.nodes;
-    let shift = pinned.iter().map(|&i| nodes.displacement(i)[0] - problem.exact(nodes.pos0[i]).0[0]).sum::<f64>()
+    let s = load_scale(problem);
+    let shift = pinned.iter().map(|&i| nodes.displacement(i)[0] - s * problem.exact(nodes.pos0[i]).0[0]).sum::<f64>()
         / pinned.len().max(1) as f64;
     for i in 0..n {
         nodes.pos[i][0] -= shift;
@@ -218,10 +259,12 @@ fn release_pin(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64
     Ok(ratio)
 }
 
-/// Hold the components `bits` of node `i` at the exact displacement.
+/// Hold the components `bits` of node `i` at the exact displacement
+/// (times the problem's [`load_scale`]).
 fn hold(sim: &mut Simulation, problem: &Problem, i: usize, bits: u8) {
+    let s = load_scale(problem);
     let n = &mut sim.model.nodes;
-    let u = problem.exact(n.pos0[i]).0;
+    let u = problem.exact(n.pos0[i]).0.map(|c| s * c);
     for c in 0..2 {
         if bits & (1 << c) != 0 {
             n.pos[i][c] = n.pos0[i][c] + u[c];
@@ -260,6 +303,7 @@ pub fn solve_keeping(
     let mut ratio = f64::INFINITY;
     if let Shape::Flaw { .. } = problem.shape {
         equalise_masses(&mut sim);
+        sim.params.dt *= FLAW_STEP;
         let first = release_pin(&mut sim, problem, tol, max_steps)?;
         // The pinned body's ratio is known after its first step; if the
         // first stage used every step, report what it reached.
@@ -278,15 +322,21 @@ pub fn solve_keeping(
             mesh.triangles.len()
         ));
     }
+    Ok((field(&sim, problem, start, ratio), sim))
+}
+
+/// The relaxed field of `sim`, scaled back by the problem's [`load_scale`].
+fn field(sim: &Simulation, problem: &Problem, start: Instant, ratio: f64) -> FdemField {
     let n = &sim.model.nodes;
-    let field = FdemField {
-        u: (0..n.len()).map(|i| n.displacement(i)).collect(),
-        stress: sim.model.elements.stress.clone(),
+    let s = load_scale(problem);
+    FdemField {
+        u: (0..n.len()).map(|i| n.displacement(i).map(|c| c / s)).collect(),
+        stress: sim.model.elements.stress.iter().map(|t| t.map(|c| c / s)).collect(),
         steps: sim.step,
         seconds: start.elapsed().as_secs_f64(),
         ratio,
-    };
-    Ok((field, sim))
+        load_scale: s,
+    }
 }
 
 /// Steps over which a kinetic relaxation must lower its unbalanced-force
@@ -333,12 +383,5 @@ pub fn solve_kinetic(
             earlier = ratio;
         }
     }
-    let n = &sim.model.nodes;
-    Ok(FdemField {
-        u: (0..n.len()).map(|i| n.displacement(i)).collect(),
-        stress: sim.model.elements.stress.clone(),
-        steps: sim.step,
-        seconds: start.elapsed().as_secs_f64(),
-        ratio,
-    })
+    Ok(field(&sim, problem, start, ratio))
 }

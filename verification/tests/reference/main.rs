@@ -17,9 +17,9 @@
 //! * `single_flaw`: the paper's single-flaw specimen (its flaw an open
 //!   1 mm slot) under its platens below breaking: the problem against the
 //!   embedded scene, P1 below the scene's strength with the slot open, and
-//!   FDEM against P1 on the coarsest level, and on every level against
-//!   the fine P2 solution (heavy, run by `.ci/run`; not yet passing on the
-//!   finest level, see its docs).
+//!   FDEM against P1 and against the fine P2 solution on every level
+//!   (relaxed at a thousand times its load and half the stable step; see
+//!   its docs).
 //!
 //! Each comparison records its errors and wall times (FDEM, scikit-fem,
 //! dolfinx) under `CARGO_TARGET_TMPDIR/reference/` for the report.

@@ -24,48 +24,35 @@
 //!   difference below 1e-3 at beta = 1e3 (the spring compliance `C / beta`,
 //!   C about 0.8 on the other problems' meshes, plus what the relaxation
 //!   leaves), and the platen force within 2e-3 of P1's;
-//! * FDEM against the fine P2 solution on levels 0 and 1: its error within
-//!   5% of P1's on each, and the two-level rates within 0.3 of each other.
+//! * FDEM against the fine P2 solution on all three levels: its error
+//!   within 5% of P1's on each, and the fitted rates within 0.3 of each
+//!   other.
 //!
-//! Measured (beta = 1e3, relaxed to [`FLAW_TOL`], this machine):
+//! Relaxed at a thousand times the platen displacement and half the
+//! stable step (`fdem_run::FLAW_LOAD_SCALE` and `FLAW_STEP` say why; the
+//! field and forces are scaled back), to the other problems' tolerance
+//! 1e-5. Until session 13 it was relaxed at its own load and the full step
+//! to 2e-4 only, and level 2 did not relax at all (its ratio stayed at 5e-4
+//! to 2e-3 for millions of steps, the field 5e-3 to 4e-2 from P1), so
+//! FDEM's rate rested on two levels.
+//!
+//! Measured (beta = 1e3, relaxed to [`FLAW_TOL`], this machine, session
+//! 13):
 //!
 //! | level | h (m) | elements | FDEM steps, s | FDEM vs P1 | platen FDEM / P1 - 1 | springs | closure max |
 //! | --- | --- | --- | --- | --- | --- | --- | --- |
-//! | 0 | 0.04 | 230 | 11,000, 0.3-0.7 s | 2.9e-4 | -9.7e-4 | 0.185 | 3.9e-9 m |
-//! | 1 | 0.02 | 349 | 36,100, 1.2 s | 5.8e-4 | -9.3e-4 | 0.183 | 4.1e-9 m |
+//! | 0 | 0.04 | 230 | 48,300, 2.0 s | 2.1e-4 | -9.4e-4 | 0.185 | 3.9e-9 m |
+//! | 1 | 0.02 | 349 | 49,850, 2.3 s | 1.3e-4 | -9.5e-4 | 0.183 | 4.1e-9 m |
+//! | 2 | 0.01 | 856 | 68,700, 5.7 s | 1.3e-4 | -1.0e-3 | 0.196 | 4.3e-9 m |
 //!
 //! (springs: the largest utilisation of the envelope by an intact end
-//! spring; closure against the 1e-3 m aperture). P1's own figures on all
-//! three levels: interface utilisation by the element tractions 0.173,
-//! 0.182, 0.190 (it grows with refinement: the corners are singular);
-//! closure 3.9e-9, 4.1e-9, 4.3e-9 m; platen force -30.98, -30.96,
-//! -30.91 N against the fine P2 solution's -30.70 N and the uncracked
-//! -32.00 N.
-//!
-//! Status: the reference data, the P1 and analytical checks and the FDEM
-//! comparison on levels 0 and 1 pass. Level 2 (856 elements) does not relax
-//! to the tolerance, so FDEM is not compared there (P1 is, above). What
-//! was measured there,
-//! against the in-crate P1 solver `fdem_verification::p1` (the same
-//! problem):
-//!
-//! * with the stock relaxation (local damping 0.1, 0.2 or 0.8, or kinetic
-//!   damping) the ratio stays between 5e-4 and 2e-3 for 1 to 3 million
-//!   steps (100 to 180 s); the FDEM field is then 1e-2 to 4e-2 from P1 with
-//!   local damping, almost all of it a uniform x shift that decays by about
-//!   5% per 50,000 steps (the corner pin is the only x support: see
-//!   `fdem_run::release_pin`), and 4.7e-3 with kinetic damping, which then
-//!   stops falling (a bonded node pair beyond the slot's tip keeps ringing);
-//! * with the masses equalised and the pin released during the first stage
-//!   (what [`solve_keeping`] does for this problem), the first stage went on
-//!   for 300 s (over 2 million steps) without reaching 2e-4; with local
-//!   damping 0.5 (0.8) it reached 3.4e-4 (5.1e-4) in 1e6 steps; relaxed to
-//!   4e-4 it took 555,500 steps (44 s) at damping 0.2 and left the field
-//!   4.8e-3 from P1 (1.1e-2 at 0.5, 619,650 steps), and to 1e-3, 363,400
-//!   steps (69 s) and 9.2e-3.
-//!
-//! So something other than the pin keeps level 2 from relaxing; until it
-//! is found, FDEM's rate on this problem rests on two levels only.
+//! spring; closure against the 1e-3 m aperture). FDEM against the fine P2
+//! solution 1.733e-2, 1.442e-2, 9.772e-3 (rate 0.413), P1 1.725e-2,
+//! 1.442e-2, 9.762e-3 (rate 0.411: the slot's corners are singular). P1's
+//! own figures on the three levels: interface utilisation by the element
+//! tractions 0.173, 0.182, 0.190 (it grows with refinement); platen force
+//! -30.98, -30.96, -30.91 N against the fine P2 solution's -30.70 N and
+//! the uncracked -32.00 N.
 
 use fdem::interface::mohr_coulomb::{Envelope, Outcome, check};
 use fdem::mesh::ConformingMesh;
@@ -78,15 +65,12 @@ use crate::common::{Row, case, record};
 
 /// Spring stiffness factor of the comparisons.
 const BETA: f64 = 1e3;
-/// Relaxation tolerance (unbalanced-force ratio) of this problem: 2e-4,
-/// not the 1e-5 of the other problems. Its loads are 300 times smaller
-/// (3.2 kPa against 1 MPa), and the ratio has a floor of about 5e-5 to
-/// 8e-5 here: a spring of `1e3 E t = 2e12` N/m turns the spacing of
-/// doubles at 0.2 m (2.8e-17 m) into 5.6e-5 N, against top-node reactions
-/// of about 1 N (measured on the uncracked specimen, 42 elements: the
-/// ratio stays at 3e-5 to 7e-5 from step 50,000 to 600,000 while the
-/// field has converged, 2.4e-4 from P1).
-pub const FLAW_TOL: f64 = 2e-4;
+/// Relaxation tolerance (unbalanced-force ratio) of this problem: the
+/// other problems' 1e-5. Relaxed at its own 3.2 kPa it had a floor of 5e-5
+/// to 3.5e-4 (the round-off of positions near 0.2 m in springs of 2e12
+/// N/m) and needed 2e-4; it is now relaxed at a thousand times the load
+/// (`fdem_run::FLAW_LOAD_SCALE`), and at half the stable step.
+pub const FLAW_TOL: f64 = fdem_verification::reference::fdem_run::TOL;
 /// Steps allowed per relaxation.
 const MAX_STEPS: u64 = 1_000_000;
 
@@ -189,7 +173,9 @@ fn run(p: &Problem, mesh: &ConformingMesh) -> Run {
     let (field, sim) =
         solve_keeping(p, mesh, BETA, alpha(&p.name), FLAW_TOL, MAX_STEPS).unwrap_or_else(|e| panic!("{e}"));
     let top = sim.model.groups.iter().position(|g| g.name == "top").expect("group top");
-    let platen = sim.group_load(top).0[1];
+    // The simulation's forces are at the relaxation's load scale.
+    let s = field.load_scale;
+    let platen = sim.group_load(top).0[1] / s;
     let (ts, coh, mu) = strengths();
     let ifs = &sim.model.interfaces;
     let (mut utilisation, mut all_hold) = (0.0f64, true);
@@ -199,7 +185,7 @@ fn run(p: &Problem, mesh: &ConformingMesh) -> Run {
             if !ifs.state[i][k].is_intact() {
                 continue;
             }
-            let (fnor, fsh) = (ifs.normal[i][k], ifs.shear[i][k]);
+            let (fnor, fsh) = (ifs.normal[i][k] / s, ifs.shear[i][k] / s);
             all_hold &= check(&env, fnor, fsh) == Outcome::Holds;
             utilisation = utilisation.max(fnor / env.tension).max(fsh.abs() / env.shear_limit(fnor));
         }
@@ -262,20 +248,19 @@ fn single_flaw_p1_is_below_breaking_and_the_slot_stays_open() {
     }
 }
 
-/// FDEM against P1 on the two levels that relax, and against the fine P2
-/// solution there: FDEM's error tracks P1's on each level (within 5%:
-/// measured 1% and 3%), and the two-level rates agree within 0.3 (P1's is
-/// low, about 0.26 between these levels: the slot's corners are singular).
-/// Level 2 is left out: it does not relax (module docs).
+/// FDEM against P1 on every level, and against the fine P2 solution:
+/// FDEM's error tracks P1's on each level (within 5%: measured 0.5%, 0.0%
+/// and 0.1%), and the fitted rates agree within 0.3 (P1's is low, 0.41:
+/// the slot's corners are singular).
 #[test]
 fn single_flaw_fdem_tracks_p1_against_p2() {
-    let (hs, fdem, p1) = compare_levels(&[0, 1], "fdem-p2-single-flaw");
+    let (hs, fdem, p1) = compare_levels(&[0, 1, 2], "fdem-p2-single-flaw");
     for (k, (f, q)) in fdem.iter().zip(&p1).enumerate() {
         assert!((f / q - 1.0).abs() < 0.05, "level {k}: FDEM {f:.3e} from P2, P1 {q:.3e}");
     }
     let rf = fitted_slope(&hs, &fdem);
     let rp = fitted_slope(&hs, &p1);
-    println!("single-flaw: rates in h over levels 0-1: FDEM {rf:.3}, P1 {rp:.3}");
+    println!("single-flaw: rates in h over levels 0-2: FDEM {rf:.3}, P1 {rp:.3}");
     assert!((rf - rp).abs() < 0.3, "FDEM converges at rate {rf}, P1 at {rp}");
 }
 
