@@ -7,10 +7,22 @@
 //! ```
 //!
 //! with `F` the unbalanced force (N) and `alpha` in [0, 1) (0.8 by default).
-//! It always opposes the velocity, so its power `F_d v` is never positive:
-//! it only dissipates. It damps each node in proportion to how far it is
-//! from equilibrium, so it vanishes at the quasi-static solution and does
-//! not change it.
+//! It always opposes the velocity half a step back, so its power against
+//! that velocity is never positive. It damps each node in proportion to how
+//! far it is from equilibrium, so it vanishes at the quasi-static solution
+//! and does not change it.
+//!
+//! The velocity it opposes is half a step old. For the highest modes at
+//! the full stable step the phase advances by up to about 120 degrees a
+//! step (`2 asin(omega dt / 2)`, `omega dt` up to `0.9 * 2 / sqrt(1 +
+//! alpha)`), and that old sign is often not the sign of the motion the
+//! force acts on. With a small alpha those modes may then hardly be damped.
+//! Measured on a static relaxation (the verification harness's single-flaw
+//! specimen, 856 elements, masses equalised, alpha = 0.1): at the full step
+//! the unbalanced-force ratio stayed near 1e-3 for 200,000 steps; at half
+//! the step it fell to 4e-6. At the default alpha = 0.8, `omega dt` stays
+//! at 1.34 or below. A static relaxation at small alpha that stalls may do
+//! better at a smaller `[time] safety`.
 
 /// The velocity local damping measures motion against, m/s: an affine
 /// field of the reference position, `v_ref(X) = [x0 + xx X_x, y0 + yy X_y]`.

@@ -69,9 +69,11 @@ pub const FLAW_LOAD_SCALE: f64 = 1e3;
 
 /// The fraction of the stable step `flaw` relaxes at. Local damping takes
 /// the sign of the velocity half a step back; for the highest modes, whose
-/// phase advances by over 100 degrees a step at the full step, that sign is
-/// often the wrong one, and on `flaw`'s level 2, whose equalised masses put
-/// every node near the limit, they ring on: at the full step, even at
+/// phase advances by up to about 120 degrees a step at the full step
+/// (`2 asin(omega dt / 2)` with `omega dt` up to 0.9 * 2 / sqrt(1 + alpha)
+/// = 1.72 at alpha = 0.1), that sign is often the wrong one. That is the
+/// likely reading of what was measured on `flaw`'s level 2, whose
+/// equalised masses put every node near the limit: at the full step, even at
 /// [`FLAW_LOAD_SCALE`], the ratio stays near 1e-3 for 200,000 steps, the
 /// kinetic energy falling only from 1.3e-9 to 5e-10 J. At half the step it
 /// falls to 4e-6 (above).
