@@ -30,10 +30,18 @@ const MAX_STEPS: u64 = 2_000_000;
 pub struct Sweep {
     pub problem: String,
     pub runs: Vec<(usize, f64)>,
-    /// Relax by kinetic damping ([`solve_kinetic`]) instead of local
-    /// damping: for the slender cantilever, which local damping relaxes
-    /// too slowly.
-    pub kinetic: bool,
+    pub damping: Damping,
+}
+
+/// How a sweep's relaxations are damped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Damping {
+    /// Local damping [`alpha`] ([`solve`]).
+    Local,
+    /// Kinetic damping ([`solve_kinetic`]): for the slender cantilever,
+    /// which local damping relaxes too slowly.
+    Kinetic,
 }
 
 impl Sweep {
@@ -41,12 +49,12 @@ impl Sweep {
     fn grid(problem: &str, levels: &[usize], betas: &[f64], extra: &[(usize, f64)]) -> Sweep {
         let mut runs: Vec<(usize, f64)> = levels.iter().flat_map(|&l| betas.iter().map(move |&b| (l, b))).collect();
         runs.extend_from_slice(extra);
-        Sweep { problem: problem.into(), runs, kinetic: false }
+        Sweep { problem: problem.into(), runs, damping: Damping::Local }
     }
 
     /// [`Sweep::grid`] relaxed by kinetic damping.
     fn kinetic(problem: &str, levels: &[usize], betas: &[f64]) -> Sweep {
-        Sweep { kinetic: true, ..Sweep::grid(problem, levels, betas, &[]) }
+        Sweep { damping: Damping::Kinetic, ..Sweep::grid(problem, levels, betas, &[]) }
     }
 
     /// The committed report's sweeps, sized to run in about a minute on the
@@ -82,8 +90,7 @@ pub struct FdemPoint {
     pub h: f64,
     pub elements: usize,
     pub beta: f64,
-    /// `"local"` (damping [`alpha`]) or `"kinetic"`.
-    pub damping: String,
+    pub damping: Damping,
     /// Unbalanced-force ratio aimed at, and the one reached (below `tol`,
     /// or above it where a kinetic relaxation stalled).
     pub tol: f64,
@@ -237,10 +244,9 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
         let lv = &c.skfem.levels[level];
         let tol = sweep_tol(beta);
         let line;
-        let relaxed = if s.kinetic {
-            solve_kinetic(&c.problem, m, beta, tol, MAX_STEPS)
-        } else {
-            solve(&c.problem, m, beta, alpha(name), tol, MAX_STEPS)
+        let relaxed = match s.damping {
+            Damping::Kinetic => solve_kinetic(&c.problem, m, beta, tol, MAX_STEPS),
+            Damping::Local => solve(&c.problem, m, beta, alpha(name), tol, MAX_STEPS),
         };
         match relaxed {
             Ok(f) => {
@@ -258,7 +264,7 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
                     h: lv.h,
                     elements: m.triangles.len(),
                     beta,
-                    damping: if s.kinetic { "kinetic" } else { "local" }.into(),
+                    damping: s.damping,
                     tol,
                     ratio: f.ratio,
                     steps: f.steps,

@@ -9,6 +9,7 @@ use std::path::Path;
 
 use serde_json::Value;
 
+use super::elastic::Damping;
 use super::{Report, ReportError};
 
 /// How a cell shows its value (`null` shows as `-`, booleans as yes/no).
@@ -191,7 +192,7 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
         if !p.standing.is_empty() {
             let _ = writeln!(s, "<p>{}</p>", escape(&p.standing));
         }
-        if p.fdem.iter().any(|f| f.damping == "kinetic") {
+        if p.fdem.iter().any(|f| f.damping == Damping::Kinetic) {
             s += "<p class=\"note\">Relaxed by kinetic damping (every velocity zeroed at each peak of the kinetic \
                   energy): local damping does not relax this slender beam in a report's time. Where the ratio \
                   stops falling (by less than 5% over 100,000 steps) the relaxation ends above its tolerance, \

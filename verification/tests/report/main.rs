@@ -6,6 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
+use fdem_verification::report::elastic::Damping;
 use fdem_verification::report::{Config, Silent, generate, json};
 use serde_json::Value;
 
@@ -142,7 +143,7 @@ fn quick_report_links_existing_figures_and_shows_the_json_numbers() {
     // `tests/reference/cantilever.rs` asserts on every level.
     let cantilever = report.elastic.problems.iter().find(|p| p.name == "cantilever").expect("the cantilever");
     let point = cantilever.fdem.first().expect("the cantilever was relaxed");
-    assert_eq!(point.damping, "kinetic");
+    assert_eq!(point.damping, Damping::Kinetic);
     assert!(point.u_error_p1 < 2e-3, "the cantilever's FDEM field is {:.3e} from P1", point.u_error_p1);
     assert!(html.contains("cantilever-error-time.png"), "the cantilever has no error plot");
     // The scene with breaks has its crack section.
