@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The comparison report (issue 7): build and run the report command into a
+# The comparison report: build and run the report command into a
 # temporary folder, open the page in a headless browser (Debian's chromium)
 # and fail on console errors or failed loads, then check that its numbers
 # other than timings equal those of the committed reports/report.json.

@@ -2,8 +2,7 @@
 //! from its first step until the platen load has passed its peak and fallen
 //! to half of it (the scene's own stop, or `MAX_STEPS`), at the embedded
 //! scenes' quasi-static rate, on their own meshes (about 10,500 elements):
-//! the fracture issue's end-to-end performance figure (the single flaw)
-//! and the performance issue's "two paper scenes from start to end".
+//! the end-to-end performance figure of both paper scenes.
 //!
 //! A whole run takes most of a minute, too long for criterion's ten
 //! samples, so this is a plain harness: `cargo bench -p fdem-benches
@@ -15,29 +14,23 @@
 //! scenes (a comma-separated list of embedded names), and each run also
 //! reports when the peak came: its step and the wall time up to it.
 //!
-//! Measured (session 4, 2 threads, loaded machine, the `fdem` program):
-//! the peak, 1,176 N, comes at step 149,000; at step 380,000 the load is
-//! still 62% of it, and a run then ended at its cap of 400,000 steps.
-//! Session 5, this bench, 2 threads: the same peak at the same step after
-//! 89.4 s, the 400,000 steps in 338 s. Session 6, another machine (an AMD
-//! EPYC VM), 2 threads, the loop inside the thread pool: the peak after
-//! 44.4 s, the 400,000 steps in 180.4 s, the load then 705 N (60% of the
-//! peak). Session 7, the same machine: the load goes on falling slowly
-//! after step 400,000 (broken faces sliding) and first reads under half
-//! the peak at step 750,800 (586 N; the `fdem` program's history, every
-//! 50 steps, has it at 750,750). So the cap is now 1,000,000 steps, and
-//! a run stops at half the peak: 443.1 s, the peak after 44.7 s (one run).
-//! Session 9: the scenes damp against each node's mean motion and stop at
-//! half their peak themselves (`time.stop_below_peak`, which this loop
-//! reads as the `fdem` program does): the peak, 820 N, at step 108,050,
-//! half of it at step 131,400; 37.7, 38.6 and 41.4 s on two threads, the
-//! peak after 29.4 to 32.0 s (36.7 to 37.4 s in a quieter stretch). The
-//! en echelon pair, added then: 85,150 steps to half its peak (743 N on
-//! the bottom platen at step 62,700) in 26.6 to 27.7 s.
+//! The scenes damp against each node's mean motion and stop at half their
+//! peak themselves (`time.stop_below_peak`, which this loop reads as the
+//! `fdem` program does). Measured on 2026-12-17 on a 2 vCPU AMD EPYC VM
+//! (Zen 3, AVX2), shared host, two threads: the single flaw peaks at
+//! 820 N at step 108,050 and is under half of it at step 131,400, in
+//! 37.7, 38.6 and 41.4 s, the peak after 29.4 to 32.0 s (36.7 to 37.4 s
+//! in a quieter stretch); the en echelon pair takes 85,150 steps to half
+//! its peak (743 N on the bottom platen at step 62,700) in 26.6 to
+//! 27.7 s. `MAX_STEPS` leaves room for scenes that fall more slowly: damped
+//! against the uniaxial frame instead, the single flaw's load, past its
+//! peak (1,176 N at step 149,000), first read under half at step 750,800.
+//! `benches/README.md` has the figures by date and machine.
 
 use std::time::Instant;
 
-use fdem::run::{PeakWatch, build};
+use fdem::drive::{Flow, Rules, Stop, drive};
+use fdem::run::build;
 use fdem::scene::{Scene, builtin};
 
 /// A cap well beyond the scene's own (`time.steps`), which it stops before.
@@ -61,33 +54,25 @@ struct Outcome {
 
 fn run(scene: &Scene, max_steps: u64) -> Outcome {
     let (_, mut sim) = build(scene).expect("the embedded scene builds");
-    let platen = sim.platen.expect("the scene has a platen");
-    // The scene's own stop, read as the `fdem` program reads it: the
-    // platen's load at each history row.
-    let every = scene.output.history_every;
-    let mut watch = PeakWatch::new(scene.time.stop_below_peak.expect("the scene stops past its peak"));
-    watch.past_peak(sim.step, sim.group_load(platen).0[1]);
+    sim.platen.expect("the scene has a platen");
+    // The scene's own stops, as the `fdem` program's (past the peak on the
+    // platen's load read at each history row), capped at `max_steps`.
+    let mut rules = Rules::of_scene(scene, &sim, Some(max_steps));
     let start = Instant::now();
     let mut last = 0.0f64;
-    let mut post_peak = false;
     let mut seconds_to_peak = 0.0;
-    // On a worker of the thread pool, as the `fdem` program runs its loop:
-    // the step's parallel stages then start from inside the pool.
-    rayon::scope(|_| {
-        while sim.step < max_steps {
-            sim.step().expect("stable");
-            if sim.step.is_multiple_of(every) {
-                last = sim.group_load(platen).0[1].abs();
-                if watch.past_peak(sim.step, last) {
-                    post_peak = true;
-                    break;
-                }
-                if watch.peak_step == sim.step {
-                    seconds_to_peak = start.elapsed().as_secs_f64();
-                }
+    let mut timer = |sim: &mut fdem::Simulation, rules: &Rules| -> Result<Flow, fdem::SolverError> {
+        if rules.readings.load_now {
+            last = rules.readings.load.abs();
+            if rules.watch().is_some_and(|w| w.peak_step == sim.step) {
+                seconds_to_peak = start.elapsed().as_secs_f64();
             }
         }
-    });
+        Ok(Flow::Continue)
+    };
+    let stop = drive(&mut sim, &mut rules, &mut [&mut timer]).into_result().expect("stable");
+    let post_peak = matches!(stop, Stop::PastPeak { .. });
+    let watch = *rules.watch().expect("the scene stops past its peak");
     Outcome {
         seconds: start.elapsed().as_secs_f64(),
         steps: sim.step,

@@ -30,15 +30,13 @@ use fdem_benches::{broken, cracked, intact, memory, peak_memory, sizes};
 /// for the whole wall time.
 type Measure = fn(&StageTimes) -> Option<f64>;
 
-/// Step `iters` times on a worker of the pool; the time `measure` reads
+/// Step `iters` times (through the driver, on a worker of the pool); the time `measure` reads
 /// off the stage timers (or the whole wall time when it gives `None`).
 fn timed(sim: &mut Simulation, iters: u64, measure: Measure) -> Duration {
     rayon::scope(|_| {
         let before = sim.stage_times;
         let start = Instant::now();
-        for _ in 0..iters {
-            sim.step().expect("stable");
-        }
+        fdem::drive::steps(sim, iters).expect("stable");
         let wall = start.elapsed();
         let after = sim.stage_times;
         let delta = StageTimes {

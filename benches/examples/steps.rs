@@ -19,11 +19,7 @@ fn main() {
         _ => panic!("{usage}"),
     };
     let start = std::time::Instant::now();
-    rayon::scope(|_| {
-        for _ in 0..steps {
-            sim.step().expect("stable");
-        }
-    });
+    fdem::drive::steps(&mut sim, steps).expect("stable");
     let wall = start.elapsed().as_secs_f64();
     let per = |s: f64| 1e9 * s / (steps as f64 * sim.model.elements.len() as f64);
     let t = sim.stage_times;

@@ -2,7 +2,7 @@
 //!
 //! The method is that of Sun, Liu and Xue, "Application of combined
 //! finite-discrete element method for crack propagation" (the seed paper;
-//! equation numbers here are the paper's), restated in `shared/METHOD.md`:
+//! equation numbers here are the paper's), restated in `docs/method.md`:
 //! constant-strain triangles that each own their nodes
 //! ([`element::cst`]), joined across every interior edge by normal and
 //! shear springs ([`interface::spring`]), local non-viscous damping and
@@ -32,6 +32,7 @@
 pub mod analysis;
 pub mod checkpoint;
 pub mod contact;
+pub mod drive;
 pub mod dynamics;
 pub mod element;
 pub mod error;

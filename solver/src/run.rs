@@ -18,11 +18,12 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use crate::analysis::cracks::{Coalescence, Onset, Wing, analyse};
 use crate::checkpoint::{self, Fingerprint, RunState};
+use crate::drive::{Flow, Rules, drive};
 use crate::error::{SceneError, SolverError};
 use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
 use crate::model::SpringState;
@@ -43,46 +44,24 @@ pub fn build(scene: &Scene) -> Result<(ConformingMesh, Simulation), SceneError> 
     Ok((mesh, sim))
 }
 
-/// Why a run stopped.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub enum Stop {
-    /// It took `time.steps` steps.
-    Steps,
-    /// The unbalanced-force ratio fell below `time.stop_unbalanced_ratio`.
-    Converged,
-    /// The platen load fell below `fraction` (`time.stop_below_peak`) of
-    /// its highest value so far, `peak`: magnitudes in N, read at the
-    /// history rows.
-    PastPeak { load: f64, peak: f64, fraction: f64 },
-    /// The solver stopped with this error.
-    Error(String),
-    /// [`RunOptions::interrupt`] was set (a signal): a checkpoint was
-    /// written at the step it stopped at.
-    Interrupted,
-}
+pub use crate::drive::{PeakWatch, Stop};
 
-impl Stop {
-    /// The `# stop: ...` line of `history.csv` (without the `# `): the
-    /// variant's name, the step, and what it means.
-    pub fn note(&self, step: u64, ratio: f64, checkpoint: &Path) -> String {
-        let why = match self {
-            Stop::Steps => "all steps taken".to_string(),
-            Stop::Converged => format!("converged (unbalanced-force ratio {ratio:.3e})"),
-            Stop::PastPeak { load, peak, fraction } => {
-                format!("past the peak (platen load {load:.4e} N, under {fraction} of its peak {peak:.4e} N)")
-            }
-            Stop::Error(e) => e.clone(),
-            Stop::Interrupted => format!("interrupted; resume with `fdem run --resume {}`", checkpoint.display()),
-        };
-        let name = match self {
-            Stop::Steps => "Steps",
-            Stop::Converged => "Converged",
-            Stop::PastPeak { .. } => "PastPeak",
-            Stop::Error(_) => "Error",
-            Stop::Interrupted => "Interrupted",
-        };
-        format!("stop: {name} at step {step}: {why}")
-    }
+/// The `# stop: ...` line of `history.csv` (without the `# `): the stop's
+/// name, the step, and what it means.
+pub fn stop_note(stop: &Stop, step: u64, ratio: f64, checkpoint: &Path) -> String {
+    let why = match stop {
+        Stop::Steps => "all steps taken".to_string(),
+        Stop::Converged => format!("converged (unbalanced-force ratio {ratio:.3e})"),
+        Stop::PastPeak { load, peak, fraction } => {
+            format!("past the peak (platen load {load:.4e} N, under {fraction} of its peak {peak:.4e} N)")
+        }
+        Stop::Stalled { ratio, earlier } => {
+            format!("stalled (unbalanced-force ratio {ratio:.3e}, a window earlier {earlier:.3e})")
+        }
+        Stop::Observer(why) | Stop::Error(why) => why.clone(),
+        Stop::Interrupted => format!("interrupted; resume with `fdem run --resume {}`", checkpoint.display()),
+    };
+    format!("stop: {} at step {step}: {why}", stop.name())
 }
 
 /// What a run reports at its end, also written as `summary.json`.
@@ -143,39 +122,6 @@ impl RunOptions {
     }
 }
 
-/// Steps between convergence checks of a quasi-static run.
-const CHECK_EVERY: u64 = 10;
-
-/// The stop of `time.stop_below_peak`: the highest load magnitude read so
-/// far and the step it was read at, and whether a reading has fallen below
-/// `fraction` of it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PeakWatch {
-    pub fraction: f64,
-    /// The highest |load| read so far, N (0 before the first).
-    pub peak: f64,
-    /// The step of that reading (0 before the first).
-    pub peak_step: u64,
-}
-
-impl PeakWatch {
-    pub fn new(fraction: f64) -> PeakWatch {
-        PeakWatch { fraction, peak: 0.0, peak_step: 0 }
-    }
-
-    /// Take a reading of the load (N, either sign) at `step`; true when its
-    /// magnitude is below `fraction` of the highest one before it.
-    pub fn past_peak(&mut self, step: u64, load: f64) -> bool {
-        let load = load.abs();
-        if load > self.peak {
-            (self.peak, self.peak_step) = (load, step);
-            false
-        } else {
-            load < self.fraction * self.peak
-        }
-    }
-}
-
 /// Run a built simulation (or resume it from [`RunOptions::resume`]: then
 /// `sim` must be freshly built from `scene`). `progress(step, steps)` is
 /// called every few hundred steps. The returned summary is also on disk;
@@ -223,8 +169,6 @@ pub fn run(
         None => false,
     };
     let start = Instant::now();
-    let mut stop = Stop::Steps;
-    let mut result = Ok(());
     let save = |sim: &Simulation, history: &History, frames: &[(f64, String)]| {
         let state = RunState {
             steps,
@@ -235,8 +179,6 @@ pub fn run(
         };
         checkpoint::write(&checkpoint_file, sim, &fingerprint, &state)
     };
-    let interrupted = || opts.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
-
     let frame = |sim: &Simulation, frames: &mut Vec<(f64, String)>, history: &History| -> Result<(), SolverError> {
         if o.vtu {
             let name = format!("{:06}", sim.step);
@@ -253,77 +195,44 @@ pub fn run(
         history.record(&sim);
         frame(&sim, &mut frames, &history)?;
     }
-    // The platen's load column in the history, and the peak of the rows
-    // already there (a resumed run's), for `time.stop_below_peak`.
-    let mut watch = match (scene.time.stop_below_peak, sim.platen) {
-        (Some(fraction), Some(g)) => {
-            let name = format!("{}_fy", sim.model.groups[g].name);
-            let column = history.header.iter().position(|h| *h == name).expect("the history records every boundary");
-            let mut w = PeakWatch::new(fraction);
-            for row in &history.rows {
-                // Column 0 is the step.
-                w.past_peak(row[0] as u64, row[column]);
-            }
-            Some((w, column))
+    let mut rules = Rules::of_scene(scene, &sim, Some(steps)).interrupt(opts.interrupt.clone());
+    if let Some(p) = &mut rules.peak {
+        // The peak of the rows already there (a resumed run's): column 0 is
+        // the step, and each recorded group has four columns after the
+        // first four, its y force last.
+        let g = history.groups.iter().position(|&g| g == p.group).expect("the history records every boundary");
+        let column = 4 + 4 * g + 3;
+        for row in &history.rows {
+            p.watch.past_peak(row[0] as u64, row[column]);
         }
-        _ => None,
-    };
+    }
     let progress_every = (steps / 200).max(1);
-    // The loop runs on a worker of the thread pool, so that the step's
-    // parallel stages start from inside the pool: a job injected from
-    // outside would allocate now and then (a new block of rayon's queue).
-    rayon::scope(|_| {
-        while sim.step < steps {
-            if let Err(e) = sim.step() {
-                stop = Stop::Error(e.to_string());
-                result = Err(e);
-                break;
-            }
-            let s = sim.step;
-            if s.is_multiple_of(o.history_every) {
-                history.record(&sim);
-                if let Some((w, column)) = &mut watch {
-                    let load = history.rows.last().expect("just recorded")[*column];
-                    if w.past_peak(s, load) {
-                        stop = Stop::PastPeak { load: load.abs(), peak: w.peak, fraction: w.fraction };
-                        break;
-                    }
-                }
-            }
-            if let Some(tol) = scene.time.stop_unbalanced_ratio
-                && s.is_multiple_of(CHECK_EVERY)
-                && sim.unbalanced_ratio() < tol
-            {
-                stop = Stop::Converged;
-                break;
-            }
-            if s.is_multiple_of(o.every)
-                && let Err(e) = frame(&sim, &mut frames, &history)
-            {
-                stop = Stop::Error(e.to_string());
-                result = Err(e);
-                break;
-            }
-            if s.is_multiple_of(progress_every) {
-                progress(s, steps);
-            }
-            // (At the last step there is nothing left to resume.)
-            let interrupt = s < steps && interrupted();
-            if (interrupt || checkpoint_every.is_some_and(|n| s.is_multiple_of(n)))
-                && let Err(e) = save(&sim, &history, &frames)
-            {
-                stop = Stop::Error(e.to_string());
-                result = Err(e);
-                break;
-            }
-            if interrupt {
-                stop = Stop::Interrupted;
-                break;
-            }
+    let mut outputs = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
+        let s = sim.step;
+        if s.is_multiple_of(o.history_every) {
+            history.record(sim);
         }
-    });
+        if s.is_multiple_of(o.every) {
+            frame(sim, &mut frames, &history)?;
+        }
+        if s.is_multiple_of(progress_every) {
+            progress(s, steps);
+        }
+        if checkpoint_every.is_some_and(|n| s.is_multiple_of(n)) {
+            save(sim, &history, &frames)?;
+        }
+        Ok(Flow::Continue)
+    };
+    let outcome = drive(&mut sim, &mut rules, &mut [&mut outputs]);
+    let (mut stop, mut result) = (outcome.stop, outcome.error.map_or(Ok(()), Err));
+    if stop == Stop::Interrupted
+        && let Err(e) = save(&sim, &history, &frames)
+    {
+        stop = Stop::Error(e.to_string());
+        result = Err(e);
+    }
     let wall = wall_before + start.elapsed().as_secs_f64();
-    let note = stop.note(sim.step, sim.unbalanced_ratio(), &checkpoint_file);
+    let note = stop_note(&stop, sim.step, sim.unbalanced_ratio(), &checkpoint_file);
     let history_csv = out.join("history.csv");
     // The closing writes; after an error they are made as far as they can
     // be, and the error that stopped the run is the one returned.

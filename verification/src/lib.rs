@@ -9,6 +9,7 @@ pub mod stability;
 pub mod study;
 
 use fdem::Simulation;
+use fdem::drive::{Rules, Stop, drive_bare};
 use fdem::mesh::ConformingMesh;
 use fdem::mesh::explode::explode;
 use fdem::scene::{Material, Plane, Springs};
@@ -48,21 +49,15 @@ pub fn prescribe(sim: &mut Simulation, groups: &[&str], u: impl Fn([f64; 2]) -> 
     }
 }
 
-/// Step until the unbalanced-force ratio is below `tol` (checked every 50
-/// steps); returns the steps taken. Panics past `max_steps`: a relaxation
-/// that does not converge is a failed test.
+/// Step until the unbalanced-force ratio is below `tol` (read every 50
+/// steps from here); returns the steps taken. Panics past `max_steps`: a
+/// relaxation that does not converge is a failed test.
 pub fn relax(sim: &mut Simulation, tol: f64, max_steps: u64) -> u64 {
-    let start = sim.step;
-    loop {
-        sim.step().expect("stable relaxation");
-        let taken = sim.step - start;
-        if taken.is_multiple_of(50) && sim.unbalanced_ratio() < tol {
-            return taken;
-        }
-        assert!(
-            taken < max_steps,
-            "no convergence to {tol:e} in {max_steps} steps (ratio {:e})",
-            sim.unbalanced_ratio()
-        );
+    let mut rules = Rules::steps_from(sim, max_steps).converged(tol, 50);
+    let out = drive_bare(sim, &mut rules);
+    match out.stop {
+        Stop::Converged => out.steps,
+        Stop::Error(e) => panic!("stable relaxation: {e}"),
+        _ => panic!("no convergence to {tol:e} in {max_steps} steps (ratio {:e})", sim.unbalanced_ratio()),
     }
 }

@@ -1,4 +1,4 @@
-//! Numerical stability on stiff and extreme cases (issue 8). Each case
+//! Numerical stability on stiff and extreme cases (the stability suite). Each case
 //! group is a function that runs its cases and returns the measured
 //! figures; [`cases`] turns them all into the rows of the report's
 //! stability table ([`StabilityRow`]), and `verification/tests/stability`
@@ -151,10 +151,11 @@
 
 use std::time::Instant;
 
-use fdem::Simulation;
+use fdem::drive::{Flow, Rules, Stop, drive};
 use fdem::mesh::generate::structured;
 use fdem::mesh::{ConformingMesh, EdgeGroup};
 use fdem::scene::{Material, Plane};
+use fdem::{Simulation, SolverError};
 
 use crate::p1;
 use crate::reference::data::{displacement_error, fitted_slope, per_vertex, read, stress_error};
@@ -199,26 +200,47 @@ pub fn displacements(sim: &Simulation) -> Vec<[f64; 2]> {
     (0..n.len()).map(|i| n.displacement(i)).collect()
 }
 
-/// Step until the unbalanced-force ratio is below `tol` (checked every 50
-/// steps); the steps taken, or why it stopped.
+/// Step until the unbalanced-force ratio is below `tol` (read every 50
+/// steps from here); the steps taken, or why it stopped.
 pub fn relax_to(sim: &mut Simulation, tol: f64, max_steps: u64) -> Result<u64, String> {
-    let start = sim.step;
-    loop {
-        sim.step().map_err(|e| e.to_string())?;
-        let taken = sim.step - start;
-        if taken.is_multiple_of(50) {
-            let r = sim.unbalanced_ratio();
-            if r < tol {
-                return Ok(taken);
-            }
-            if !r.is_finite() || !all_finite(sim) {
-                return Err(format!("a non-finite value at step {}", sim.step));
-            }
-        }
-        if taken >= max_steps {
-            return Err(format!("no convergence to {tol:e} in {max_steps} steps (ratio {:e})", sim.unbalanced_ratio()));
-        }
+    let mut rules = Rules::steps_from(sim, max_steps).converged(tol, 50);
+    // A non-finite state at a reading that has not converged stops it.
+    let mut finite = |sim: &mut Simulation, rules: &Rules| -> Result<Flow, SolverError> {
+        let r = rules.readings;
+        Ok(if r.ratio_now && (!r.ratio.is_finite() || (r.ratio >= tol && !all_finite(sim))) {
+            Flow::Stop(format!("a non-finite value at step {}", sim.step))
+        } else {
+            Flow::Continue
+        })
+    };
+    let out = drive(sim, &mut rules, &mut [&mut finite]);
+    match out.stop {
+        Stop::Converged => Ok(out.steps),
+        Stop::Observer(why) | Stop::Error(why) => Err(why),
+        _ => Err(format!("no convergence to {tol:e} in {max_steps} steps (ratio {:e})", sim.unbalanced_ratio())),
     }
+}
+
+/// Step `sim` to step `steps`, calling `probe` after every step whose state
+/// is finite: whether every state was finite, and what the run did ("ran N
+/// steps", or why it stopped).
+pub fn run_finite(sim: &mut Simulation, steps: u64, mut probe: impl FnMut(&Simulation) + Send) -> (bool, String) {
+    let mut finite = true;
+    let mut observe = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
+        if !all_finite(sim) {
+            finite = false;
+            return Ok(Flow::Stop(format!("non-finite state at step {}", sim.step)));
+        }
+        probe(sim);
+        Ok(Flow::Continue)
+    };
+    let out = drive(sim, &mut Rules::until(steps), &mut [&mut observe]);
+    let outcome = match out.stop {
+        Stop::Error(e) => format!("stopped: {e}"),
+        Stop::Observer(why) => why,
+        _ => format!("ran {steps} steps"),
+    };
+    (finite, outcome)
 }
 
 /// Recompute the automatic step after the masses were changed by hand
@@ -692,26 +714,27 @@ pub fn mesh_quality(quick: bool) -> Vec<MeshRun> {
     undamped.params.alpha = 0.0;
     let (mut worst, mut peak) = (0.0f64, 0.0f64);
     let steps = if quick { 20_000 } else { 100_000 };
-    for _ in 0..steps {
-        if let Err(e) = undamped.step() {
-            run.error = Some(format!("undamped: {e}"));
-            break;
-        }
-        let n = &undamped.model.nodes;
+    let mut conserved = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
+        let n = &sim.model.nodes;
         // energies() describes the state the last forces were computed
         // from (time - dt): the work term uses the positions before the
         // last update.
-        let en = undamped.energies();
+        let en = sim.energies();
         let work: f64 = (0..n.len())
             .map(|i| {
                 let d = n.displacement(i);
                 let v = n.vel[i];
-                let before = [d[0] - v[0] * undamped.params.dt, d[1] - v[1] * undamped.params.dt];
+                let before = [d[0] - v[0] * sim.params.dt, d[1] - v[1] * sim.params.dt];
                 n.ext[i][0] * before[0] + n.ext[i][1] * before[1]
             })
             .sum();
         peak = peak.max(en.strain + en.spring);
         worst = worst.max((en.kinetic + en.strain + en.spring - work).abs());
+        Ok(Flow::Continue)
+    };
+    let mut rules = Rules::steps_from(&undamped, steps);
+    if let Some(e) = drive(&mut undamped, &mut rules, &mut [&mut conserved]).error {
+        run.error = Some(format!("undamped: {e}"));
     }
     run.energy_drift = Some(worst / peak);
     out.push(run);
@@ -911,15 +934,14 @@ pub fn units(quick: bool, alpha: f64) -> Units {
     // E t W for a force.
     let (l, e, f) = ([0.1, 100.0], [20e9, 20e9 / 1e6], 20e9 * 0.1 * 0.05);
     let key = |s: &Simulation| s.breaks.iter().map(|k| (k.step, k.interface, k.end, k.mode)).collect::<Vec<_>>();
-    while a.step < steps {
-        if let Err(err) = a.step().and_then(|_| b.step()) {
-            out.error = Some(err.to_string());
-            break;
-        }
-        if a.breaks.len() != b.breaks.len() || key(&a) != key(&b) {
+    let mut u_after = 0.0f64;
+    // `b` steps with `a`, in lock-step.
+    let mut lockstep = |a: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
+        b.step()?;
+        if a.breaks.len() != b.breaks.len() || key(a) != key(&b) {
             // The runs have taken different breaks: from here on they are
             // different runs, and nothing more is compared.
-            break;
+            return Ok(Flow::Stop("different breaks".into()));
         }
         // Every step until the first break, then every `every` steps.
         if a.breaks.is_empty() || a.step.is_multiple_of(every) {
@@ -940,10 +962,15 @@ pub fn units(quick: bool, alpha: f64) -> Units {
                     }
                 }
             } else {
-                out.u_difference_after = out.u_difference_after.max(d);
+                u_after = u_after.max(d);
             }
         }
+        Ok(Flow::Continue)
+    };
+    if let Some(err) = drive(&mut a, &mut Rules::until(steps), &mut [&mut lockstep]).error {
+        out.error = Some(err.to_string());
     }
+    out.u_difference_after = u_after;
     out.steps = a.step;
     out.breaks = [a.breaks.len(), b.breaks.len()];
     let (ka, kb) = (key(&a), key(&b));
@@ -1023,19 +1050,7 @@ pub fn load_run(factor: f64, steps: u64) -> LoadRun {
     let reference = p1::solve_like(&mesh, &m, &sim);
     let top_nodes: Vec<u32> = mesh.group("top").expect("top").edges.iter().flatten().copied().collect();
     let p1_top = top_nodes.iter().map(|&v| reference.u[v as usize][1]).sum::<f64>() / top_nodes.len() as f64;
-    let mut finite = true;
-    let mut outcome = format!("ran {steps} steps");
-    while sim.step < steps {
-        if let Err(e) = sim.step() {
-            outcome = format!("stopped: {e}");
-            break;
-        }
-        if !all_finite(&sim) {
-            finite = false;
-            outcome = format!("non-finite state at step {}", sim.step);
-            break;
-        }
-    }
+    let (mut finite, mut outcome) = run_finite(&mut sim, steps, |_| {});
     if finite && factor.abs() < 1.0 && sim.breaks.is_empty() {
         // Below the strength: relax on to the static state, as far as the
         // positions can resolve it.
@@ -1131,18 +1146,8 @@ pub fn platen_run(speed: f64) -> PlatenRun {
     let transit = h / c;
     let z = m.density * c * w * m.thickness * v;
     let steps = (1.5 * transit / sim.params.dt).ceil() as u64;
-    let (mut finite, mut outcome) = (true, format!("ran {steps} steps"));
     let (mut near, mut n_near, mut far_early, mut arrival) = (0.0, 0, 0.0f64, None);
-    while sim.step < steps {
-        if let Err(e) = sim.step() {
-            outcome = format!("stopped: {e}");
-            break;
-        }
-        if !all_finite(&sim) {
-            finite = false;
-            outcome = format!("non-finite state at step {}", sim.step);
-            break;
-        }
+    let (finite, outcome) = run_finite(&mut sim, steps, |sim| {
         // The loads of the positions at time - dt.
         let t = (sim.time - sim.params.dt) / transit;
         // Compression is a negative y force on the top, positive on the bottom.
@@ -1157,7 +1162,7 @@ pub fn platen_run(speed: f64) -> PlatenRun {
         if arrival.is_none() && ffar >= z {
             arrival = Some(t);
         }
-    }
+    });
     PlatenRun {
         speed,
         wave_speed: c,
@@ -1241,13 +1246,9 @@ pub fn drift(steps: u64) -> Drift {
     out.dt_ratio = sim.params.dt / sim.params.dt_limit;
     let window = (steps / 100).max(1);
     let (mut head, mut tail, mut n_head, mut n_tail) = (0.0, 0.0, 0u64, 0u64);
+    // The central velocity of the step before, for the shadow energy.
     let mut before = sim.model.nodes.vel.clone();
-    while sim.step < steps {
-        before.copy_from_slice(&sim.model.nodes.vel);
-        if let Err(e) = sim.step() {
-            out.error = Some(e.to_string());
-            break;
-        }
+    let mut record = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
         let en = sim.energies();
         let n = &sim.model.nodes;
         let cross: f64 =
@@ -1269,6 +1270,11 @@ pub fn drift(steps: u64) -> Drift {
             n_tail += 1;
         }
         out.last = e;
+        before.copy_from_slice(&n.vel);
+        Ok(Flow::Continue)
+    };
+    if let Some(e) = drive(&mut sim, &mut Rules::until(steps), &mut [&mut record]).error {
+        out.error = Some(e.to_string());
     }
     out.drift = ((tail / n_tail.max(1) as f64) / (head / n_head.max(1) as f64) - 1.0).abs();
     out.steps = sim.step;
@@ -1315,11 +1321,7 @@ pub fn balance_run(name: &str, mut sim: Simulation, steps: u64, every: u64) -> B
     };
     let (mut scale, mut last) = (0.0f64, [0.0f64; 3]);
     let mut residuals = Vec::new();
-    while sim.step < steps {
-        if let Err(e) = sim.step() {
-            out.error = Some(e.to_string());
-            break;
-        }
+    let mut sample = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
         if sim.step.is_multiple_of(every) || sim.step == steps {
             let e = sim.energies();
             let d = [e.damped, e.friction, e.broken];
@@ -1331,6 +1333,10 @@ pub fn balance_run(name: &str, mut sim: Simulation, steps: u64, every: u64) -> B
             residuals.push(e.balance_residual());
             out.energies = e;
         }
+        Ok(Flow::Continue)
+    };
+    if let Some(e) = drive(&mut sim, &mut Rules::until(steps), &mut [&mut sample]).error {
+        out.error = Some(e.to_string());
     }
     out.worst = residuals.iter().fold(0.0f64, |m, r| m.max(r.abs())) / scale;
     out.end = out.energies.balance_residual().abs() / scale;
@@ -1436,7 +1442,7 @@ pub const IMPEDANCE_TOL: f64 = 0.05;
 pub const FAR_EARLY_TOL: f64 = 1e-3;
 /// Arrival of the far-platen force at `rho c A v`, in transit times.
 pub const ARRIVAL: (f64, f64) = (0.9, 1.1);
-/// The issue's energy drift (0.1%) and balance (1%) tolerances.
+/// The required energy drift (0.1%) and balance (1%) tolerances.
 pub const DRIFT_TOL: f64 = 1e-3;
 pub const BALANCE_TOL: f64 = 1e-2;
 

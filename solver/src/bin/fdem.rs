@@ -153,7 +153,10 @@ fn main() -> Result<()> {
                         "past the peak: the platen load fell to {load:.1} N, under {fraction} of its peak {peak:.1} N"
                     )
                 }
-                Stop::Error(e) => e.clone(),
+                Stop::Stalled { ratio, earlier } => {
+                    format!("stalled: unbalanced-force ratio {ratio:.2e}, a window earlier {earlier:.2e}")
+                }
+                Stop::Observer(e) | Stop::Error(e) => e.clone(),
                 Stop::Interrupted => format!(
                     "interrupted; checkpoint written, resume with `fdem run --resume {}`",
                     out.join(checkpoint::FILE_NAME).display()

@@ -1,5 +1,5 @@
 //! Semi-spring contact, reduced to 2D (Feng, Li and Liu 2011; Feng, Li,
-//! Liu and Zhang 2014; seed section 2.2, fig. 3; METHOD.md section 3).
+//! Liu and Zhang 2014; seed section 2.2, fig. 3; `docs/method.md` section 5).
 //!
 //! Every active edge `i -> j` carries two semi-springs, at the points
 //!

@@ -28,7 +28,7 @@
 //! acts on it: the boundary supplies the reaction `-(F - F_ext)` to the
 //! internal force there, and that reaction's work enters the body. With
 //! them the balance `work_in = d(kinetic + potential) + damped` holds
-//! step by step up to `O(dt^2)` (issue 8's energy balance).
+//! step by step up to `O(dt^2)` (the energy balance of the stability suite).
 
 use super::damping::{DampingFrame, local_damping};
 use crate::model::Nodes;
@@ -350,7 +350,7 @@ mod avx2 {
 /// Near a flaw the quasi-static motion departs steadily from any frame
 /// of the intact specimen; against such a frame the relative velocity
 /// hardly changes sign there, and the damping becomes a drag that carries
-/// part of the load (README, "The paper's cases"). Against the node's own
+/// part of the load (`docs/results.md`, "The paper's cases"). Against the node's own
 /// mean motion only the departures from it are damped. As with a moving
 /// frame, the damping then opposes the motion relative to the mean, not
 /// the velocity itself, so its work may have either sign in a step; the

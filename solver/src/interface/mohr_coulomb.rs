@@ -1,5 +1,5 @@
 //! Breaking of a bonded end spring: Mohr-Coulomb with a tension cut-off
-//! (seed eq. 7, as restated in METHOD.md section 3).
+//! (seed eq. 7, as restated in `docs/method.md` section 4).
 //!
 //! An end spring stands for half its edge, the area `A_s = t L / 2` (m^2).
 //! With its normal force `Fn` (N, tension positive) and shear force `Fs`:

@@ -2,9 +2,11 @@
 //! global allocator (this test binary's own) counts heap allocations
 //! across steps.
 //!
-//! Steps run on a worker of the thread pool (as `fdem::run::run` runs
-//! them): a parallel stage started from outside the pool injects a job
-//! into rayon's queue, which allocates a new block every 63 jobs.
+//! Steps run through the driver (`fdem::drive`), as every run does: on a
+//! worker of the thread pool (a parallel stage started from outside the
+//! pool injects a job into rayon's queue, which allocates a new block
+//! every 63 jobs); what is counted is a step with the driver's own work
+//! around it.
 //!
 //! * An intact mesh under platen loading: not one allocation in 200 steps
 //!   after a few warm-up steps (which start the thread pool).
@@ -17,6 +19,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use fdem::Simulation;
+use fdem::drive::{Flow, Rules, drive};
 
 struct Counting;
 
@@ -51,12 +54,39 @@ fn scene(element_size: &str, speed: &str) -> Simulation {
     fdem::run::build(&scene).unwrap().1
 }
 
-#[test]
-fn steps_do_not_allocate() {
-    rayon::scope(|_| steps_do_not_allocate_in_the_pool());
+/// Drive `sim` to step `until`, and list the steps after the drive's first
+/// `warm` (which start the thread pool's workers on it) that allocated
+/// among those `judge(breaks grew, candidates rebuilt)` says must not, with
+/// the count; also the number of steps judged. What is counted between two
+/// calls of the observer is one step and the driver's own work around it.
+fn allocating_steps(
+    sim: &mut Simulation,
+    warm: u64,
+    until: u64,
+    judge: fn(bool, bool) -> bool,
+) -> (Vec<(u64, usize)>, u64) {
+    let first = sim.step + warm;
+    let (mut offending, mut judged) = (Vec::with_capacity(100_000), 0u64);
+    let (mut breaks, mut builds, mut last) = (sim.breaks.len(), sim.contacts.builds, allocations());
+    let mut watch = |sim: &mut Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
+        let now = allocations();
+        let grew = now.saturating_sub(last);
+        if sim.step > first && judge(sim.breaks.len() > breaks, sim.contacts.builds > builds) {
+            judged += 1;
+            if grew > 0 {
+                offending.push((sim.step, grew));
+            }
+        }
+        (breaks, builds) = (sim.breaks.len(), sim.contacts.builds);
+        last = allocations();
+        Ok(Flow::Continue)
+    };
+    drive(sim, &mut Rules::until(until), &mut [&mut watch]).into_result().unwrap();
+    (offending, judged)
 }
 
-fn steps_do_not_allocate_in_the_pool() {
+#[test]
+fn steps_do_not_allocate() {
     // The intact part of the story: no flaw, so no contact at all.
     let text = fdem::scene::builtin::text("single-flaw").unwrap();
     let start = text.find("[[geometry.flaw]]").unwrap();
@@ -65,37 +95,14 @@ fn steps_do_not_allocate_in_the_pool() {
         format!("{}{}", &text[..start], &text[end..]).replacen("element_size = 0.0026", "element_size = 0.004", 1);
     let intact = fdem::scene::Scene::from_toml(&intact, "single-flaw (no flaw)", std::path::Path::new(".")).unwrap();
     let (_, mut sim) = fdem::run::build(&intact).unwrap();
-    for _ in 0..5 {
-        sim.step().unwrap();
-    }
-    let mut offending = Vec::new();
-    for _ in 0..200 {
-        let before = allocations();
-        sim.step().unwrap();
-        if allocations() > before {
-            offending.push((sim.step, allocations() - before));
-        }
-    }
+    let (offending, judged) = allocating_steps(&mut sim, 10, 210, |_, _| true);
+    assert_eq!(judged, 200, "every step after the first ten of the drive is judged");
     assert!(offending.is_empty(), "steps of an intact mesh allocated (step, allocations): {offending:?}");
 
     // With fracture and contact: only steps that break a spring or rebuild
     // the candidate list may allocate (a list grows).
     let mut sim = scene("element_size = 0.004", "vy = -8e-5");
-    for _ in 0..5 {
-        sim.step().unwrap();
-    }
-    let (mut quiet, mut offending) = (0, Vec::new());
-    while sim.step < 12_000 {
-        let (breaks, builds, before) = (sim.breaks.len(), sim.contacts.builds, allocations());
-        sim.step().unwrap();
-        let grew = allocations() - before;
-        if sim.breaks.len() == breaks && sim.contacts.builds == builds {
-            quiet += 1;
-            if grew > 0 {
-                offending.push((sim.step, grew));
-            }
-        }
-    }
+    let (offending, quiet) = allocating_steps(&mut sim, 10, 12_000, |broke, rebuilt| !broke && !rebuilt);
     assert!(sim.breaks.len() > 50, "the specimen should be cracking: {} breaks", sim.breaks.len());
     assert!(quiet > 10_000, "too few quiet steps to judge: {quiet}");
     let shown = &offending[..offending.len().min(10)];

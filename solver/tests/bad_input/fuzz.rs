@@ -24,7 +24,7 @@
 //! `FDEM_FUZZ_REPORT=1` to print the counts of each outcome. Failures are
 //! kept in `fuzz.proptest-regressions` next to this file and re-run first.
 //!
-//! ## The long pass (issue 8: at least a million inputs)
+//! ## The long pass (at least a million inputs)
 //!
 //! `FDEM_FUZZ_CASES=500000 FDEM_FUZZ_REPORT=1 cargo test -p fdem --test
 //! bad_input fuzz -- --nocapture --test-threads 1`, once, on the shared

@@ -1,4 +1,4 @@
-//! Bad input (issue 8): every way a user is likely to get a scene file or a
+//! Bad input: every way a user is likely to get a scene file or a
 //! gmsh file wrong gives an `Err`, never a panic or a hang, and its message
 //! names the file, the line or the key, and the reason.
 //!

@@ -1,4 +1,4 @@
-//! Issue 8, "nothing lost": checkpoints and resuming, and what a run that
+//! Nothing lost: checkpoints and resuming, and what a run that
 //! stops leaves on disk.
 //!
 //! The scene is the built-in single flaw on a coarse mesh (4 mm, about
@@ -363,9 +363,7 @@ fn bad_checkpoints_give_typed_errors_naming_the_file() {
     let dir = temp("bad");
     let scene = scene();
     let (_, mut sim) = build(&scene).unwrap();
-    for _ in 0..20 {
-        sim.step().unwrap();
-    }
+    fdem::drive::steps(&mut sim, 20).unwrap();
     let good = dir.join("good.bin");
     let state = RunState { steps: 40, ..Default::default() };
     checkpoint::write(&good, &sim, &Fingerprint::of(&scene, &sim), &state).unwrap();

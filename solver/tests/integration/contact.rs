@@ -5,6 +5,7 @@
 //! structured meshes of separate bodies, damping off, nothing breaking.
 
 use fdem::Simulation;
+use fdem::drive::{Flow, Rules, drive, drive_bare};
 use fdem::mesh::ConformingMesh;
 use fdem::mesh::explode::explode;
 use fdem::mesh::generate::structured;
@@ -71,11 +72,14 @@ fn incline(psi_deg: f64, mu: f64) -> (f64, f64) {
     let x0 = mean(&sim, block.clone(), 0);
     let t_end = 0.25;
     let mut worst_normal = f64::NEG_INFINITY;
-    while sim.time < t_end {
-        sim.step().unwrap();
+    let mut watch = |sim: &mut Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
         for c in sim.contacts.list() {
             worst_normal = worst_normal.max(c.normal);
         }
+        Ok(if sim.time < t_end { Flow::Continue } else { Flow::Stop("t_end".into()) })
+    };
+    if sim.time < t_end {
+        drive(&mut sim, &mut Rules::until(u64::MAX), &mut [&mut watch]).into_result().unwrap();
     }
     let dx = mean(&sim, block, 0) - x0;
     (2.0 * dx / (sim.time * sim.time), worst_normal)
@@ -135,8 +139,7 @@ fn head_on_impacts_conserve_energy() {
     let e0 = sim.energies().total();
     // An impact starts when contact returns after at least 2 ms apart.
     let (mut impacts, mut last_touch, mut worst, mut tensile) = (0, -1.0, 0.0f64, f64::NEG_INFINITY);
-    while impacts < 10 {
-        sim.step().unwrap();
+    let mut watch = |sim: &mut Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
         if sim.contacts.contact_count() > 0 {
             if sim.time - last_touch > 2e-3 {
                 impacts += 1;
@@ -149,7 +152,9 @@ fn head_on_impacts_conserve_energy() {
             tensile = tensile.max(c.normal);
         }
         assert!(sim.time < 2.0, "only {impacts} impacts in 2 s");
-    }
+        Ok(if impacts < 10 { Flow::Continue } else { Flow::Stop("ten impacts".into()) })
+    };
+    drive(&mut sim, &mut Rules::until(u64::MAX), &mut [&mut watch]).into_result().unwrap();
     println!("{impacts} impacts in {:.3} s ({} steps): largest energy error {worst:.2e}", sim.time, sim.step);
     assert!(worst < 1e-3, "energy drifted by {worst:e}");
     assert!(tensile <= 0.0, "a tensile contact force {tensile} N");
@@ -177,9 +182,7 @@ fn neighbour_list_finds_what_the_grid_finds_before_separation() {
     assert_eq!(sim.contacts.broad, Method::Auto);
     let mut checked = 0;
     for stop in [1000, 6000, 11000, 16000] {
-        while sim.step < stop {
-            sim.step().unwrap();
-        }
+        drive_bare(&mut sim, &mut Rules::until(stop)).into_result().unwrap();
         let c = &sim.contacts;
         let pos = &sim.model.nodes.pos;
         let m = sim.params.contact_margin;

@@ -17,9 +17,7 @@ fn run(threads: usize, steps: u64) -> Simulation {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let (_, mut sim) = fdem::run::build(&scene).unwrap();
-        while sim.step < steps {
-            sim.step().unwrap();
-        }
+        fdem::drive::drive_bare(&mut sim, &mut fdem::drive::Rules::until(steps)).into_result().unwrap();
         sim
     })
 }

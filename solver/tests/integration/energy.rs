@@ -36,9 +36,7 @@ fn balance(sim: &mut fdem::Simulation, checks: u32, every: u32) -> (f64, f64) {
     let mut worst = 0.0f64;
     let mut without_damping = 0.0f64;
     for check in 1..=checks {
-        for _ in 0..every {
-            sim.step().unwrap();
-        }
+        fdem::drive::steps(sim, every.into()).unwrap();
         let e = sim.energies();
         for (name, v) in [("damped", e.damped), ("friction", e.friction), ("broken", e.broken)] {
             assert!(v >= 0.0, "step {}: {name} dissipation {v:e} J is negative", sim.step);

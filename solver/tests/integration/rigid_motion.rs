@@ -20,7 +20,7 @@ fn rigid_motion_gives_no_force() {
         for p in sim.model.nodes.pos.iter_mut() {
             *p = [c * p[0] - s * p[1] + shift[0], s * p[0] + c * p[1] + shift[1]];
         }
-        sim.step().unwrap();
+        fdem::drive::steps(&mut sim, 1).unwrap();
         let fmax = sim.model.nodes.force.iter().flatten().fold(0.0f64, |m, f| m.max(f.abs()));
         let imax = sim
             .model
@@ -42,7 +42,7 @@ fn rigid_motion_gives_no_force() {
     for p in sim.model.nodes.pos.iter_mut() {
         p[0] *= 1.0 + 1e-6;
     }
-    sim.step().unwrap();
+    fdem::drive::steps(&mut sim, 1).unwrap();
     let fmax = sim.model.nodes.force.iter().flatten().fold(0.0f64, |m, f| m.max(f.abs()));
     assert!(fmax > 1e-7 * scale, "a stretch of 1e-6 gave only {fmax:e} N");
 }

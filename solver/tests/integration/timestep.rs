@@ -13,6 +13,7 @@
 use crate::paper;
 use fdem::Simulation;
 use fdem::SolverError;
+use fdem::drive::{Flow, Rules, drive};
 use fdem::mesh::explode::explode;
 
 fn setup() -> Simulation {
@@ -42,13 +43,15 @@ fn run(factor: f64, steps: u64) -> Result<(f64, f64), SolverError> {
     sim.params.dt = factor * sim.params.dt_limit;
     let e0 = sim.energies().total();
     let mut worst = [1.0f64; 2];
-    for k in 0..steps {
-        sim.step()?;
-        if k % 10 == 0 || k + 1 == steps {
+    let mut record = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
+        let k = sim.step - 1;
+        if k.is_multiple_of(10) || k + 1 == steps {
             let half = (2 * k / steps) as usize;
             worst[half] = worst[half].max(sim.energies().total() / e0);
         }
-    }
+        Ok(Flow::Continue)
+    };
+    drive(&mut sim, &mut Rules::until(steps), &mut [&mut record]).into_result()?;
     Ok((worst[0], worst[1]))
 }
 

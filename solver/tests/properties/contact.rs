@@ -1,4 +1,4 @@
-//! Semi-spring contact (seed eq. 8, METHOD.md section 3), on the kernels
+//! Semi-spring contact (seed eq. 8, `docs/method.md` section 5), on the kernels
 //! [`detect`] and [`apply`], for two triangles.
 //!
 //! Element 0 (nodes 0, 1, 2) and element 1 (nodes 3, 4, 5); every edge is
@@ -16,7 +16,9 @@
 //! And whole steps of [`fdem::Simulation`] on a small free block with
 //! flaws, jolted so that springs break and faces touch, for momentum.
 
+use fdem::Simulation;
 use fdem::contact::semi_spring::{Contact, ContactParams, INDENT, apply, detect, detect_and_apply};
+use fdem::drive::{Flow, Rules, drive};
 use proptest::prelude::*;
 
 use crate::{EPS, angles, config, log_uniform, norm, rotate, triangle};
@@ -669,10 +671,11 @@ fn assemblies_break_and_touch() {
         let a = assembly().new_tree(&mut runner).unwrap().current();
         let mut sim = simulation_of(&a);
         let mut contact = false;
-        for _ in 0..20 {
-            sim.step().unwrap();
+        let mut watch = |sim: &mut Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
             contact |= sim.contacts.contact_count() > 0;
-        }
+            Ok(Flow::Continue)
+        };
+        drive(&mut sim, &mut Rules::until(20), &mut [&mut watch]).into_result().unwrap();
         broke += usize::from(!sim.breaks.is_empty());
         touched += usize::from(contact);
     }

@@ -1,5 +1,5 @@
 //! The failure criterion of the bonded springs: Mohr-Coulomb with a
-//! tension cut-off (seed eq. 7, METHOD.md section 3), on the kernel
+//! tension cut-off (seed eq. 7, `docs/method.md` section 4), on the kernel
 //! [`check`] and through [`add_spring_forces`].
 //!
 //! The envelope of an end spring, in force units (N, tension positive):

@@ -1,4 +1,4 @@
-//! Mesh sensitivity of the single-flaw case (the fracture issue's study):
+//! Mesh sensitivity of the single-flaw case:
 //! the embedded `single-flaw` scene, unchanged but for its mesh, on four
 //! element sizes (4.0, 3.2, 2.6 and 2.1 mm, each about 1.24 times the
 //! next; the scene's own is 2.6 mm) and three meshes per size (the nominal
@@ -29,21 +29,21 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use fdem::analysis::cracks::{CrackReport, analyse, mean_length, spine};
+use fdem::drive::{Flow, Rules, drive};
 use fdem::interface::Break;
 use fdem::model::SpringState;
-use fdem::run::{PeakWatch, build};
+use fdem::run::build;
 use fdem::scene::Scene;
+use fdem::{Simulation, SolverError};
 use fdem_verification::study::{edited_builtin, range, step_bar, within_band};
 
 /// Wing length at which the wings are measured, m (the 3 cm flaw's).
 const REACH: f64 = 0.03;
 const MAX_STEPS: u64 = 250_000;
-/// The band of the fracture issue's angle checks, degrees.
+/// The band of the fracture tests' angle checks, degrees.
 const BAND: f64 = 15.0;
-/// Steps between crack analyses.
+/// Steps between crack analyses (and the checks of both stops).
 const CHECK_EVERY: u64 = 1000;
-/// Steps between readings of the platen load (a divisor of `CHECK_EVERY`).
-const LOAD_EVERY: u64 = 100;
 
 #[derive(Debug, serde::Serialize)]
 struct Case {
@@ -57,7 +57,7 @@ struct Case {
     second_tip_step: Option<u64>,
     first_shear_step: Option<u64>,
     reach_step: Option<u64>,
-    /// The highest platen load (N, read every `LOAD_EVERY` steps), its
+    /// The highest platen load (N, read at the scene's history rows), its
     /// step, and the first step after it with the load under half of it.
     peak_load: f64,
     peak_step: u64,
@@ -197,31 +197,39 @@ fn scene(size: f64) -> Result<Scene, String> {
 
 fn run(nominal: f64, size: f64, out: &Path) -> Result<Case, Box<dyn std::error::Error>> {
     let start = std::time::Instant::now();
-    let (_, mut sim) = build(&scene(size)?)?;
+    let scene = scene(size)?;
+    let (_, mut sim) = build(&scene)?;
     let platen = sim.platen.ok_or("the single-flaw scene has no platen")?;
     let mut report: CrackReport = analyse(&sim.model, &sim.breaks);
-    let mut reach_step = None;
-    let (mut watch, mut half_step) = (PeakWatch::new(0.5), None);
+    let (mut reach_step, mut half_step) = (None, None);
+    // The scene's peak rule (its platen load at each history row), watched
+    // without stopping: the run goes on until the wings reach their length.
+    let fraction = scene.time.stop_below_peak.ok_or("the single-flaw scene has no stop_below_peak")?;
+    let mut rules = Rules::until(MAX_STEPS).watch_peak(platen, fraction, scene.output.history_every);
     let bar = step_bar(MAX_STEPS);
-    while sim.step < MAX_STEPS && (reach_step.is_none() || half_step.is_none()) {
+    let mut probe = |sim: &mut Simulation, rules: &Rules| -> Result<Flow, SolverError> {
+        if rules.readings.past_peak {
+            half_step = half_step.or(Some(sim.step));
+        }
+        if !sim.step.is_multiple_of(CHECK_EVERY) {
+            return Ok(Flow::Continue);
+        }
         bar.set_position(sim.step);
-        bar.set_message(format!("peak {:.0} N", watch.peak));
-        for _ in 0..CHECK_EVERY / LOAD_EVERY {
-            for _ in 0..LOAD_EVERY {
-                sim.step()?;
-            }
-            if watch.past_peak(sim.step, sim.group_load(platen).0[1]) {
-                half_step = half_step.or(Some(sim.step));
+        bar.set_message(format!("peak {:.0} N", rules.watch().map_or(0.0, |w| w.peak)));
+        if reach_step.is_none() {
+            report = analyse(&sim.model, &sim.breaks);
+            if report.wings.len() == 2 && report.wings.iter().all(|w| w.length >= REACH) {
+                reach_step = Some(sim.step);
             }
         }
-        if reach_step.is_some() {
-            continue;
-        }
-        report = analyse(&sim.model, &sim.breaks);
-        if report.wings.len() == 2 && report.wings.iter().all(|w| w.length >= REACH) {
-            reach_step = Some(sim.step);
-        }
-    }
+        Ok(if reach_step.is_some() && half_step.is_some() {
+            Flow::Stop("both wings at their length and the load past half its peak".into())
+        } else {
+            Flow::Continue
+        })
+    };
+    drive(&mut sim, &mut rules, &mut [&mut probe]).into_result()?;
+    let watch = *rules.watch().expect("a peak rule");
     bar.finish_and_clear();
     let onset = report.onset;
     let h = mean_length(&sim.model);

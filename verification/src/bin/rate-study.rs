@@ -9,8 +9,8 @@
 //! peak load and the travel at it, and the wings' initiation angles and
 //! end orientations (`fdem::analysis::cracks`), and writes them to
 //! `reports/rate-sensitivity.json` and `.md` with the figure
-//! `reports/figures/rate-sensitivity.png`. The quasi-static check of the
-//! fracture issue is on the onset load (`verification/tests/fracture`);
+//! `reports/figures/rate-sensitivity.png`. The fracture tests' quasi-static
+//! check is on the onset load (`verification/tests/fracture`);
 //! this shows what happens after it. The five default speeds take about
 //! 13 minutes on two cores.
 //!
@@ -20,7 +20,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use fdem::analysis::cracks::analyse;
-use fdem::run::{PeakWatch, build};
+use fdem::drive::{Flow, Rules, Stop, drive};
+use fdem::run::build;
+use fdem::{Simulation, SolverError};
 use fdem_verification::study::{edited_builtin, range, step_bar};
 
 /// The scene's platen speed line and its speed, m/s.
@@ -74,26 +76,40 @@ fn run(factor: f64) -> Result<Speed, Box<dyn std::error::Error>> {
     let scene = edited_builtin("single-flaw", &[(SPEED_LINE, format!("vy = {:e}", -SPEED * factor))])?;
     let (_, mut sim) = build(&scene)?;
     let platen = sim.platen.ok_or("the single-flaw scene has no platen")?;
-    let mut watch = PeakWatch::new(scene.time.stop_below_peak.ok_or("the single-flaw scene has no stop_below_peak")?);
-    let (mut travel, mut load, mut peak_travel, mut half_peak) = (vec![0.0], vec![0.0], 0.0, false);
+    if scene.output.history_every != LOAD_EVERY {
+        return Err(format!(
+            "the scene's history rows are every {} steps, the study's readings every {LOAD_EVERY}",
+            scene.output.history_every
+        )
+        .into());
+    }
+    let fraction = scene.time.stop_below_peak.ok_or("the single-flaw scene has no stop_below_peak")?;
+    // The scene's own stop past the peak, its load read at each history row.
+    let mut rules = Rules::until(cap).past_peak(platen, fraction, scene.output.history_every);
+    let (mut travel, mut load, mut peak_travel) = (vec![0.0], vec![0.0], 0.0);
     let bar = step_bar(cap);
-    while sim.step < cap && !half_peak {
-        for _ in 0..LOAD_EVERY {
-            sim.step()?;
+    let mut curve = |sim: &mut Simulation, rules: &Rules| -> Result<Flow, SolverError> {
+        if rules.readings.load_now {
+            let (f, u) = sim.group_load(platen);
+            let (t, l) = (-u[1], -f[1]);
+            if rules.watch().is_some_and(|w| w.peak_step == sim.step) {
+                peak_travel = t;
+            }
+            travel.push(t);
+            load.push(l);
         }
-        let (f, u) = sim.group_load(platen);
-        let (t, l) = (-u[1], -f[1]);
-        half_peak = watch.past_peak(sim.step, f[1]);
-        if watch.peak_step == sim.step {
-            peak_travel = t;
-        }
-        travel.push(t);
-        load.push(l);
         if sim.step.is_multiple_of(1000) {
             bar.set_position(sim.step);
-            bar.set_message(format!("load {l:.0} N, peak {:.0} N", watch.peak));
+            bar.set_message(format!(
+                "load {:.0} N, peak {:.0} N",
+                load.last().unwrap_or(&0.0),
+                rules.watch().map_or(0.0, |w| w.peak)
+            ));
         }
-    }
+        Ok(Flow::Continue)
+    };
+    let half_peak = matches!(drive(&mut sim, &mut rules, &mut [&mut curve]).into_result()?, Stop::PastPeak { .. });
+    let watch = *rules.watch().expect("a peak rule");
     bar.finish_and_clear();
     let every = travel.len().div_ceil(CURVE_POINTS).max(1);
     let curve = travel.iter().zip(&load).step_by(every).map(|(&t, &l)| [t, l]).collect();

@@ -1,4 +1,4 @@
-//! The comparison report (issue 7): runs the elastic reference problems and
+//! The comparison report: runs the elastic reference problems and
 //! the paper's scenes and writes `reports/index.html` with its figures and
 //! `reports/report.json`; or compares the non-timing numbers of two
 //! `report.json` files (what CI checks against the committed report).

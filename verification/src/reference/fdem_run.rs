@@ -23,8 +23,9 @@
 
 use std::time::Instant;
 
-use fdem::Simulation;
+use fdem::drive::{Flow, Rules, drive, drive_bare};
 use fdem::mesh::ConformingMesh;
+use fdem::{Simulation, SolverError};
 
 use super::problem::{Condition, Problem, Shape};
 use crate::simulation;
@@ -227,9 +228,9 @@ fn release_pin(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64
     for &i in &pinned {
         sim.model.nodes.fixed[i] &= !1;
     }
-    let mut ratio = f64::INFINITY;
-    while sim.step < max_steps && ratio >= tol {
-        sim.step().map_err(|e| format!("{}: {e}", problem.name))?;
+    // No x momentum: the mean x velocity of the free components is
+    // removed after every step.
+    let mut no_drift = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
         let nodes = &mut sim.model.nodes;
         let (mut mv, mut mass) = (0.0, 0.0);
         for i in 0..n {
@@ -244,10 +245,11 @@ fn release_pin(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64
                 nodes.vel[i][0] -= v;
             }
         }
-        if sim.step.is_multiple_of(50) {
-            ratio = sim.unbalanced_ratio();
-        }
-    }
+        Ok(Flow::Continue)
+    };
+    let mut rules = Rules::until(max_steps).converged(tol, 50);
+    drive(sim, &mut rules, &mut [&mut no_drift]).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
+    let ratio = rules.readings.ratio;
     let nodes = &mut sim.model.nodes;
     let s = load_scale(problem);
     let shift = pinned.iter().map(|&i| nodes.displacement(i)[0] - s * problem.exact(nodes.pos0[i]).0[0]).sum::<f64>()
@@ -311,11 +313,10 @@ pub fn solve_keeping(
         // first stage used every step, report what it reached.
         ratio = if sim.step >= max_steps { first } else { f64::INFINITY };
     }
-    while sim.step < max_steps && ratio >= tol {
-        sim.step().map_err(|e| format!("{}: {e}", problem.name))?;
-        if sim.step.is_multiple_of(50) {
-            ratio = sim.unbalanced_ratio();
-        }
+    if sim.step < max_steps {
+        let mut rules = Rules::until(max_steps).converged(tol, 50);
+        drive_bare(&mut sim, &mut rules).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
+        ratio = rules.readings.ratio;
     }
     if ratio >= tol {
         return Err(format!(
@@ -372,18 +373,8 @@ pub fn solve_kinetic(
     let start = Instant::now();
     let mut sim = setup(problem, mesh, beta, 0.0)?;
     sim.params.kinetic_damping = true;
-    let (mut ratio, mut earlier) = (f64::INFINITY, f64::INFINITY);
-    while sim.step < max_steps && ratio >= tol {
-        for _ in 0..50 {
-            sim.step().map_err(|e| format!("{}: {e}", problem.name))?;
-        }
-        ratio = sim.unbalanced_ratio();
-        if sim.step.is_multiple_of(KINETIC_WINDOW) {
-            if ratio > KINETIC_STALL * earlier {
-                break;
-            }
-            earlier = ratio;
-        }
-    }
+    let mut rules = Rules::until(max_steps).converged(tol, 50).stall(KINETIC_WINDOW, KINETIC_STALL);
+    drive_bare(&mut sim, &mut rules).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
+    let ratio = rules.readings.ratio;
     Ok(field(&sim, problem, start, ratio))
 }

@@ -1,4 +1,4 @@
-//! The comparison report (issue 7): runs the elastic reference problems
+//! The comparison report: runs the elastic reference problems
 //! and the paper's scenes and writes `reports/` as one HTML page with PNG
 //! figures, plus the same numbers as JSON.
 //!
@@ -7,7 +7,7 @@
 //!   dolfinx's P1 (error against wall time; convergence slopes);
 //! * [`scenes`]: the paper's two crack cases, stepped by hand with
 //!   snapshots of the crack pattern and the displacement field;
-//! * [`stability`]: the stiff and extreme cases of issue 8, where present;
+//! * [`stability`]: the stiff and extreme cases of the stability suite, where present;
 //! * [`bench`](mod@bench): the latest criterion results, where present;
 //! * [`plots`] and [`fields`] draw the figures (plotters, text from the
 //!   font bundled in `verification/assets/`, so nothing depends on the
@@ -40,7 +40,7 @@ pub use error::ReportError;
 
 /// Reports progress of the long stages (the binary draws bars; tests
 /// ignore it).
-pub trait Progress {
+pub trait Progress: Sync {
     /// A new stage of `total` units (steps or runs).
     fn start(&self, what: &str, total: u64);
     /// `done` units of the current stage are done.

@@ -13,8 +13,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use fdem::analysis::cracks::analyse;
+use fdem::drive::{Flow, Rules, Stop, drive};
 use fdem::model::SpringState;
-use fdem::run::{PeakWatch, build};
+use fdem::run::build;
 use fdem::scene::{MeshSource, Scene, builtin};
 use serde::Serialize;
 
@@ -287,15 +288,11 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         }
     };
     history.push(record(&sim, 0, 0));
-    // The scene's own stop past the peak, read as the `fdem` program reads
-    // it: the platen's load at each of its history rows.
-    let mut watch = scene.time.stop_below_peak.zip(sim.platen).map(|(f, g)| (PeakWatch::new(f), g));
-    if let Some((w, g)) = &mut watch {
-        w.past_peak(sim.step, sim.group_load(*g).0[1]);
-    }
+    // The scene's own stops, as the `fdem` program's: past the peak on the
+    // platen's load read at each of its history rows.
+    let mut rules = Rules::of_scene(&scene, &sim, Some(steps));
     progress.start(&format!("scene {name} ({} elements)", sim.model.elements.len()), steps);
-    while sim.step < steps {
-        sim.step().map_err(|e| scene_err(&name, e))?;
+    let mut observe = |sim: &mut fdem::Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
         for b in &sim.breaks[counted..] {
             if b.mode == SpringState::Tension {
                 nt += 1;
@@ -305,7 +302,7 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         }
         counted = sim.breaks.len();
         if sim.step.is_multiple_of(HISTORY_EVERY) || sim.step == steps {
-            history.push(record(&sim, nt, ns));
+            history.push(record(sim, nt, ns));
             max_contacts = max_contacts.max(sim.contacts.contact_count());
         }
         if snap_steps.binary_search(&sim.step).is_ok() {
@@ -318,15 +315,14 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         if sim.step.is_multiple_of(500) {
             progress.set(sim.step);
         }
-        if let Some((w, g)) = &mut watch
-            && sim.step.is_multiple_of(scene.output.history_every)
-            && w.past_peak(sim.step, sim.group_load(*g).0[1])
-        {
-            if history.last().map(|r| r.step) != Some(sim.step) {
-                history.push(record(&sim, nt, ns));
-            }
-            break;
-        }
+        Ok(Flow::Continue)
+    };
+    let outcome = drive(&mut sim, &mut rules, &mut [&mut observe]);
+    if let Some(e) = outcome.error {
+        return Err(scene_err(&name, e));
+    }
+    if matches!(outcome.stop, Stop::PastPeak { .. }) && history.last().map(|r| r.step) != Some(sim.step) {
+        history.push(record(&sim, nt, ns));
     }
     let wall = start.elapsed().as_secs_f64();
     let report = analyse(&sim.model, &sim.breaks);

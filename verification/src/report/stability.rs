@@ -1,8 +1,8 @@
-//! The stiff and extreme cases of the robustness issue (issue 8), as a
+//! The stiff and extreme cases of the stability suite, as a
 //! table: case, setting, time step used against the computed limit,
 //! energy drift, outcome.
 //!
-//! The cases themselves live in [`crate::stability`] (issue 8);
+//! The cases themselves live in [`crate::stability`];
 //! `rows` is the one place that calls them. The full report runs their
 //! quick subset (`cases(true)`, the tests' small meshes and short runs,
 //! about a minute on two cores; the larger set takes several minutes); the
@@ -26,7 +26,7 @@ pub struct StabilityResult {
 /// which runs none).
 fn rows(quick: bool) -> Result<Vec<Row>, String> {
     if quick {
-        return Err("quick mode: the stiff and extreme cases (issue 8) are not run".into());
+        return Err("quick mode: the stiff and extreme cases of the stability suite are not run".into());
     }
     Ok(crate::stability::cases(true))
 }

@@ -20,6 +20,7 @@ use std::path::Path;
 
 use fdem::Simulation;
 use fdem::analysis::cracks::{CrackReport, analyse};
+use fdem::drive::{Flow, Rules, drive};
 use fdem::model::SpringState;
 use fdem::run::build;
 use fdem::scene::{Scene, builtin};
@@ -48,13 +49,15 @@ fn run_until(
     scene: &Scene,
     every: u64,
     max: u64,
-    mut done: impl FnMut(&Simulation) -> bool,
+    mut done: impl FnMut(&Simulation) -> bool + Send,
 ) -> (Simulation, CrackReport) {
     let (_, mut sim) = build(scene).unwrap();
-    while !done(&sim) && sim.step < max {
-        for _ in 0..every {
-            sim.step().unwrap();
-        }
+    // `done` is asked before the first step and every `every` steps after.
+    if !done(&sim) {
+        let mut ask = |sim: &mut Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
+            Ok(if sim.step.is_multiple_of(every) && done(sim) { Flow::Stop("done".into()) } else { Flow::Continue })
+        };
+        drive(&mut sim, &mut Rules::until(max.next_multiple_of(every)), &mut [&mut ask]).into_result().unwrap();
     }
     let report = analyse(&sim.model, &sim.breaks);
     (sim, report)
@@ -131,9 +134,9 @@ fn onset_load(scene: &Scene) -> (f64, f64, u64) {
 /// The single flaw as embedded, on its own mesh (2.6 mm, about 10,500
 /// elements), at the scene's platen speed and at a half and a quarter of
 /// it: each halving moves the wing-onset load by less than 3% (the
-/// issue's check, and the reason the scenes damp against each node's mean
+/// quasi-static check, and the reason the scenes damp against each node's mean
 /// motion: against the uniaxial frame the same halvings moved it by 3.5
-/// to 6.1% on this mesh, README "The paper's cases"), and the two platens
+/// to 6.1% on this mesh, `docs/results.md` "The paper's cases"), and the two platens
 /// carry the same load to 1%.
 #[test]
 fn onset_load_is_quasi_static() {

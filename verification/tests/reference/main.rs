@@ -1,5 +1,5 @@
 //! Comparisons with the reference elastic solutions of scikit-fem and
-//! FEniCSx (dolfinx), issue 4. The tests read only the committed files in
+//! FEniCSx (dolfinx). The tests read only the committed files in
 //! `verification/data/reference/` (no Python needed); `.ci/run`
 //! regenerates those files with both libraries and checks they have not
 //! drifted.

@@ -192,7 +192,7 @@ pub fn tip_value(mesh: &fdem::mesh::ConformingMesh, u: &[[f64; 2]], x: f64, y: f
 /// polygon of 101 sides a quarter: its corners perturb the stress next to
 /// the boundary), and the exact stress at the probe within 1% of the
 /// values at the hole itself. So the P2 hoop stress at the side is within
-/// 2% of `3 S`, inside the 5% the issue asks (asserted).
+/// 2% of `3 S`, inside the required 5% (asserted).
 #[test]
 fn kirsch_hoop_stress_is_three_times_the_remote_stress() {
     let c = case("kirsch");

@@ -1,5 +1,5 @@
 //! The paper's single-flaw specimen under its platens, before any spring
-//! breaks and before the flaw faces touch (issue 4's last problem): the
+//! breaks and before the flaw faces touch (the last reference problem): the
 //! embedded scene's 0.1 m x 0.2 m specimen, E = 20 GPa, nu = 0.25, plane
 //! strain, 0.1 m thick, with its 3 cm flaw at 45 degrees cut as an open
 //! slot 1 mm wide (lab flaws are cut about that wide), the bottom held in
@@ -31,13 +31,13 @@
 //! Relaxed at a thousand times the platen displacement and half the
 //! stable step (`fdem_run::FLAW_LOAD_SCALE` and `FLAW_STEP` say why; the
 //! field and forces are scaled back), to the other problems' tolerance
-//! 1e-5. Until session 13 it was relaxed at its own load and the full step
+//! 1e-5. Until 2026-12-17 it was relaxed at its own load and the full step
 //! to 2e-4 only, and level 2 did not relax at all (its ratio stayed at 5e-4
 //! to 2e-3 for millions of steps, the field 5e-3 to 4e-2 from P1), so
 //! FDEM's rate rested on two levels.
 //!
-//! Measured (beta = 1e3, relaxed to [`FLAW_TOL`], this machine, session
-//! 13):
+//! Measured (beta = 1e3, relaxed to [`FLAW_TOL`]; 2026-12-17, a 2 vCPU AMD
+//! EPYC VM (Zen 3, AVX2), shared host):
 //!
 //! | level | h (m) | elements | FDEM steps, s | FDEM vs P1 | platen FDEM / P1 - 1 | springs | closure max |
 //! | --- | --- | --- | --- | --- | --- | --- | --- |

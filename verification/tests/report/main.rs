@@ -1,4 +1,4 @@
-//! The comparison report (issue 7): every figure the page links exists
+//! The comparison report: every figure the page links exists
 //! and is a non-empty PNG, and every number in the page's tables is the
 //! number `report.json` holds at the row's JSON pointer and the cell's key
 //! (to the digits shown). Checked on a quick report written to a temporary
@@ -152,8 +152,8 @@ fn quick_report_links_existing_figures_and_shows_the_json_numbers() {
     assert!(scene.breaks_tension + scene.breaks_shear > 0, "the quick scene broke no spring");
     assert_eq!(json.pointer("/scenes/0/breaks_tension").and_then(Value::as_u64), Some(scene.breaks_tension as u64));
     // A report drawn again over an old one removes the old report's
-    // figures but keeps the study programs' (the report regenerated in
-    // session 12 deleted `mesh-sample-wings.png`).
+    // figures but keeps the study programs' (a report that deleted them
+    // once lost `mesh-sample-wings.png`).
     let again_figures = dir.join("again").join("figures");
     std::fs::create_dir_all(&again_figures).unwrap();
     let png = std::fs::read(dir.join("figures").join("single-flaw-cracks.png")).unwrap();

@@ -1,4 +1,4 @@
-//! Snapshot tests of crack paths (issue 5): a refactor that moves a crack,
+//! Snapshot tests of crack paths: a refactor that moves a crack,
 //! or changes when one starts, fails here and has to be accepted on purpose
 //! (`cargo insta review`, or `INSTA_UPDATE=always` and a look at the diff).
 //!
@@ -72,9 +72,7 @@ fn scene(name: &str, edits: &[(String, String)]) -> Scene {
 /// Build `scene` and take `steps` steps; the crack report at the end.
 fn run(scene: &Scene, steps: u64) -> (Simulation, CrackReport) {
     let (_, mut sim) = build(scene).unwrap();
-    while sim.step < steps {
-        sim.step().unwrap();
-    }
+    fdem::drive::drive_bare(&mut sim, &mut fdem::drive::Rules::until(steps)).into_result().unwrap();
     let report = analyse(&sim.model, &sim.breaks);
     (sim, report)
 }

@@ -1,4 +1,4 @@
-//! Numerical stability on stiff and extreme cases (issue 8): one test per
+//! Numerical stability on stiff and extreme cases (the stability suite): one test per
 //! case group of [`fdem_verification::stability`], which documents each
 //! case, its expected value, the source of that value and the tolerance.
 //! The tests run the groups in their quick form and assert the physics;
