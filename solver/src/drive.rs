@@ -107,7 +107,7 @@ impl Stop {
 
 /// The highest load magnitude read so far and the step it was read at,
 /// and whether a reading has fallen below `fraction` of it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PeakWatch {
     pub fraction: f64,
     /// The highest |load| read so far, N (0 before the first).
@@ -165,7 +165,7 @@ pub struct Stall {
 }
 
 /// What the rules read at the last step they read something.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Readings {
     /// The last unbalanced-force ratio read (infinite before the first).
     pub ratio: f64,

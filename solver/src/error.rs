@@ -110,7 +110,10 @@ pub enum CheckpointError {
     #[error("{file}: not an fdem checkpoint (it does not start with the bytes \"FDEMCKPT\")")]
     NotACheckpoint { file: PathBuf },
     /// Written by a build with another format version.
-    #[error("{file}: checkpoint format version {found}; this fdem reads version {supported} only")]
+    #[error(
+        "{file}: checkpoint format version {found}; this fdem reads version {supported} only{}",
+        if found < supported { " (the checkpoint was written by an older fdem: resume it with that build, or run the scene again)" } else { " (the checkpoint was written by a newer fdem)" }
+    )]
     Version { file: PathBuf, found: u32, supported: u32 },
     /// Shorter than its header says.
     #[error("{file}: truncated checkpoint: {reason}")]

@@ -46,6 +46,7 @@ pub mod pipeline;
 pub mod run;
 pub mod scene;
 pub mod simd;
+pub mod state;
 pub mod timing;
 
 #[cfg(test)]

@@ -73,7 +73,7 @@ impl Elements {
 }
 
 /// State of one end spring of an interface. Breaking never heals.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[repr(u8)]
 pub enum SpringState {
     /// Bonded: carries normal and shear spring forces.

@@ -145,6 +145,7 @@ pub fn run(
     let fingerprint = Fingerprint::of(scene, &sim);
     let mut steps = opts.steps.unwrap_or(scene.time.steps);
     let mut wall_before = 0.0;
+    let mut peak = None;
     let resumed = match &opts.resume {
         Some(path) => {
             let state = checkpoint::read(path, scene, &mut sim)?;
@@ -164,18 +165,20 @@ pub fn run(
             wall_before = state.wall_seconds;
             steps = opts.steps.unwrap_or(state.steps);
             checkpoint_every = opts.checkpoint_every.or(state.checkpoint_every);
+            peak = state.peak;
             true
         }
         None => false,
     };
     let start = Instant::now();
-    let save = |sim: &Simulation, history: &History, frames: &[(f64, String)]| {
+    let save = |sim: &Simulation, rules: &Rules, history: &History, frames: &[(f64, String)]| {
         let state = RunState {
             steps,
             checkpoint_every,
             history: history.rows.clone(),
             frames: frames.to_vec(),
             wall_seconds: wall_before + start.elapsed().as_secs_f64(),
+            peak: rules.watch().copied(),
         };
         checkpoint::write(&checkpoint_file, sim, &fingerprint, &state)
     };
@@ -196,18 +199,12 @@ pub fn run(
         frame(&sim, &mut frames, &history)?;
     }
     let mut rules = Rules::of_scene(scene, &sim, Some(steps)).interrupt(opts.interrupt.clone());
-    if let Some(p) = &mut rules.peak {
-        // The peak of the rows already there (a resumed run's): column 0 is
-        // the step, and each recorded group has four columns after the
-        // first four, its y force last.
-        let g = history.groups.iter().position(|&g| g == p.group).expect("the history records every boundary");
-        let column = 4 + 4 * g + 3;
-        for row in &history.rows {
-            p.watch.past_peak(row[0] as u64, row[column]);
-        }
+    // A resumed run's peak so far.
+    if let (Some(p), Some(watch)) = (&mut rules.peak, peak) {
+        p.watch = watch;
     }
     let progress_every = (steps / 200).max(1);
-    let mut outputs = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
+    let mut outputs = |sim: &mut Simulation, rules: &Rules| -> Result<Flow, SolverError> {
         let s = sim.step;
         if s.is_multiple_of(o.history_every) {
             history.record(sim);
@@ -219,14 +216,14 @@ pub fn run(
             progress(s, steps);
         }
         if checkpoint_every.is_some_and(|n| s.is_multiple_of(n)) {
-            save(sim, &history, &frames)?;
+            save(sim, rules, &history, &frames)?;
         }
         Ok(Flow::Continue)
     };
     let outcome = drive(&mut sim, &mut rules, &mut [&mut outputs]);
     let (mut stop, mut result) = (outcome.stop, outcome.error.map_or(Ok(()), Err));
     if stop == Stop::Interrupted
-        && let Err(e) = save(&sim, &history, &frames)
+        && let Err(e) = save(&sim, &rules, &history, &frames)
     {
         stop = Stop::Error(e.to_string());
         result = Err(e);

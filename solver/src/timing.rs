@@ -19,7 +19,7 @@
 use std::time::Instant;
 
 /// Seconds spent in each stage of the step, summed over the steps.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageTimes {
     pub elements: f64,
     pub springs: f64,

@@ -20,7 +20,7 @@
 //! interface, and the grid from then on.
 
 /// Broad-phase method.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Method {
     #[default]
     Auto,

@@ -63,7 +63,7 @@ use crate::geometry::signed_area;
 pub const INDENT: f64 = 0.05;
 
 /// One semi-spring in contact with a target edge.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Contact {
     /// `2 * edge + end`: end 0 at `xi = INDENT`, end 1 at `1 - INDENT`.
     pub spring: u32,

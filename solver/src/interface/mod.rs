@@ -10,7 +10,7 @@ mod spring_avx2;
 use crate::model::SpringState;
 
 /// One spring that broke.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Break {
     /// The step in which it broke (the step count after that step).
     pub step: u64,

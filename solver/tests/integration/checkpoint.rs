@@ -348,16 +348,6 @@ fn killed_and_resumed_program_writes_the_uninterrupted_files() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Replace the payload checksum after an edit of the payload.
-fn reseal(bytes: &mut [u8]) {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in &bytes[28..] {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    bytes[20..28].copy_from_slice(&h.to_le_bytes());
-}
-
 #[test]
 fn bad_checkpoints_give_typed_errors_naming_the_file() {
     let dir = temp("bad");
@@ -399,8 +389,9 @@ fn bad_checkpoints_give_typed_errors_naming_the_file() {
     assert!(matches!(e, CheckpointError::Truncated { .. }));
     let mut v1 = bytes.clone();
     v1[8] = 1;
-    let (e, _) = read("version.bin", Some(&v1), &scene);
-    assert!(matches!(e, CheckpointError::Version { found: 1, supported: 2, .. }));
+    let (e, msg) = read("version.bin", Some(&v1), &scene);
+    assert!(matches!(e, CheckpointError::Version { found: 1, supported: checkpoint::VERSION, .. }));
+    assert!(msg.contains("older fdem"), "{msg}");
     let mut flipped = bytes.clone();
     flipped[size / 2] ^= 0x10;
     let (e, msg) = read("flipped.bin", Some(&flipped), &scene);
@@ -409,13 +400,23 @@ fn bad_checkpoints_give_typed_errors_naming_the_file() {
     longer.push(0);
     let (e, _) = read("longer.bin", Some(&longer), &scene);
     assert!(matches!(e, CheckpointError::Corrupt { .. }));
-    // An inconsistent field under a valid checksum: the contact list's
-    // `stale` flag (9 bytes from the end) set to 7.
-    let mut flag = bytes.clone();
-    flag[size - 9] = 7;
-    reseal(&mut flag);
-    let (e, msg) = read("flag.bin", Some(&flag), &scene);
-    assert!(matches!(e, CheckpointError::Corrupt { .. }) && msg.contains("flag of value 7"), "{msg}");
+    // Inconsistent fields under a valid checksum: an active edge beyond
+    // the mesh's, and one array too short.
+    let mut payload = checkpoint::unseal(&bytes, &good).unwrap();
+    payload.state.contact.active.push(u32::MAX);
+    let (e, msg) = read("edge.bin", Some(&checkpoint::seal(&payload)), &scene);
+    assert!(matches!(e, CheckpointError::Corrupt { .. }) && msg.contains("active edge 4294967295"), "{msg}");
+    let mut payload = checkpoint::unseal(&bytes, &good).unwrap();
+    payload.state.vel.pop();
+    let (e, msg) = read("short.bin", Some(&checkpoint::seal(&payload)), &scene);
+    assert!(matches!(e, CheckpointError::Corrupt { .. }) && msg.contains("velocities"), "{msg}");
+    // A payload that does not decode as a checkpoint, under a valid checksum.
+    let mut junk = bytes[..checkpoint::HEADER].to_vec();
+    junk.extend_from_slice(&[0xff; 8]);
+    junk[12..20].copy_from_slice(&8u64.to_le_bytes());
+    junk[20..24].copy_from_slice(&crc32fast::hash(&[0xff; 8]).to_le_bytes());
+    let (e, msg) = read("junk.bin", Some(&junk), &scene);
+    assert!(matches!(e, CheckpointError::Corrupt { .. }) && msg.contains("does not decode"), "{msg}");
 
     // Another scene: a different cohesion.
     let text = scene_text();
