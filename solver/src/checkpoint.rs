@@ -120,6 +120,9 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     h
 }
 
+/// An edge group borrowed: its name, nodes and edges.
+type GroupView<'a> = (&'a str, &'a [u32], &'a [[u32; 2]]);
+
 /// The constants of a model that a step reads and never writes, borrowed
 /// for the model fingerprint.
 #[derive(Serialize)]
@@ -136,7 +139,7 @@ struct ModelView<'a> {
     b: &'a [[u32; 2]],
     length: &'a [f64],
     flaw: &'a [u32],
-    groups: Vec<(&'a str, &'a [u32], &'a [[u32; 2]])>,
+    groups: Vec<GroupView<'a>>,
     flaw_edge: &'a [bool],
     platen: Option<usize>,
     /// Every constant of the run, new ones included, through their JSON
