@@ -105,7 +105,7 @@ fn steps(c: &mut Criterion) {
 fn broad_phase(c: &mut Criterion) {
     for (label, n) in sizes() {
         let sim = cracked(n, 5);
-        let (pos, active, margin) = (&sim.model.nodes.pos, &sim.contacts.active, sim.params.contact_margin);
+        let (pos, active, margin) = (&sim.model.nodes.pos, &sim.contacts.active, sim.params().margins.contact);
         let mut scratch = Scratch::default();
         let mut pairs = Vec::new();
         let mut g = c.benchmark_group("broad_phase/grid");

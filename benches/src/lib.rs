@@ -49,7 +49,7 @@ pub fn intact(n: usize) -> Simulation {
     let springs =
         Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, flaw_friction: 0.2 };
     let mut sim = Simulation::from_model(explode(&mesh), &mat, &springs, 0.8, 1e6);
-    sim.params.fracture = false;
+    sim.set_fracture(false);
     let top = sim.model.group("top").unwrap().nodes.clone();
     for i in top {
         sim.model.nodes.fixed[i as usize] |= 0b10;

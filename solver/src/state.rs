@@ -44,7 +44,7 @@ use crate::pipeline::Simulation;
 use crate::timing::StageTimes;
 
 /// The energy that has flowed in and out since the start, J
-/// ([`crate::pipeline::Energies`]).
+/// ([`crate::measure::Energies`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Accounts {
     pub friction: f64,

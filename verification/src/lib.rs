@@ -31,7 +31,7 @@ pub fn springs(m: &Material, beta: f64) -> Springs {
 /// breaking: the elastic problems check the bonded field.
 pub fn simulation(mesh: &ConformingMesh, m: &Material, beta: f64, alpha: f64) -> Simulation {
     let mut sim = Simulation::from_model(explode(mesh), m, &springs(m, beta), alpha, 1.0);
-    sim.params.fracture = false;
+    sim.set_fracture(false);
     sim
 }
 

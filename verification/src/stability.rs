@@ -247,11 +247,7 @@ pub fn run_finite(sim: &mut Simulation, steps: u64, mut probe: impl FnMut(&Simul
 /// (the solver's own rule: Gershgorin limit over `sqrt(1 + alpha)`, 0.9 of
 /// it in use).
 pub fn retime(sim: &mut Simulation) {
-    let p = sim.params;
-    let (dt, node) = fdem::dynamics::timestep::stable_step(&sim.model, p.lame, p.thickness, p.kn, p.ks);
-    sim.params.dt_limit = dt / (1.0 + p.alpha).sqrt();
-    sim.params.dt_node = node;
-    sim.params.dt = 0.9 * sim.params.dt_limit;
+    sim.retime(0.9);
 }
 
 /// The smallest inner angle (degrees) and the largest ratio of the longest
@@ -345,8 +341,8 @@ pub fn stiffness(quick: bool) -> Stiffness {
             elements: m.triangles.len(),
             steps: sim.step,
             seconds: start.elapsed().as_secs_f64(),
-            dt: sim.params.dt,
-            dt_limit: sim.params.dt_limit,
+            dt: sim.params().step.dt,
+            dt_limit: sim.params().step.limit,
             u_error: displacement_error(&m, &u, &p1u).0,
             stress_error: stress_error(&m, &sim.model.elements.stress, &lv.stress).0,
             error: got.err(),
@@ -443,8 +439,8 @@ pub fn poisson(quick: bool) -> Vec<PoissonRun> {
             beta: POISSON_BETA,
             steps: sim.step,
             seconds: start.elapsed().as_secs_f64(),
-            dt: sim.params.dt,
-            dt_limit: sim.params.dt_limit,
+            dt: sim.params().step.dt,
+            dt_limit: sim.params().step.limit,
             fdem_vs_p1: displacement_error(&m, &u, &p1u).0,
             p1_vs_exact: displacement_error(&m, &p1u, &exu).0,
             fdem_vs_exact: displacement_error(&m, &u, &exu).0,
@@ -615,14 +611,14 @@ fn mesh_run(
     MeshRun {
         name: name.into(),
         elements: mesh.triangles.len(),
-        beta: sim.params.kn / (m.youngs_modulus * m.thickness),
+        beta: sim.params().springs.kn / (m.youngs_modulus * m.thickness),
         min_angle,
         aspect,
         size_ratio,
         steps: sim.step,
         seconds: start.elapsed().as_secs_f64(),
-        dt: sim.params.dt,
-        dt_limit: sim.params.dt_limit,
+        dt: sim.params().step.dt,
+        dt_limit: sim.params().step.limit,
         fdem_vs_p1: displacement_error(mesh, &u, &p1u).0,
         stress_vs_p1: max_stress_dev(&sim.model.elements.stress, &reference.stress),
         p1_vs_exact: displacement_error(mesh, &p1u, &per_vertex(mesh, &ex)).0,
@@ -700,7 +696,7 @@ pub fn mesh_quality(quick: bool) -> Vec<MeshRun> {
         sim.model.nodes.force.copy_from_slice(&sim.model.nodes.ext);
         sim
     };
-    let light = build(1.0).params.dt_limit;
+    let light = build(1.0).params().step.limit;
     let sim = build(1000.0);
     let mut undamped = sim.clone();
     // The uniaxial-strain field is not exact here (the base is fixed):
@@ -711,7 +707,7 @@ pub fn mesh_quality(quick: bool) -> Vec<MeshRun> {
     run.light_dt_limit = Some(light);
     // The same block undamped, suddenly loaded: the conserved quantity of
     // central differences is kinetic + strain + spring - f_ext . u.
-    undamped.params.alpha = 0.0;
+    undamped.set_damping(fdem::dynamics::damping::Damping::Off);
     let (mut worst, mut peak) = (0.0f64, 0.0f64);
     let steps = if quick { 20_000 } else { 100_000 };
     let mut conserved = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
@@ -724,7 +720,7 @@ pub fn mesh_quality(quick: bool) -> Vec<MeshRun> {
             .map(|i| {
                 let d = n.displacement(i);
                 let v = n.vel[i];
-                let before = [d[0] - v[0] * sim.params.dt, d[1] - v[1] * sim.params.dt];
+                let before = [d[0] - v[0] * sim.params().step.dt, d[1] - v[1] * sim.params().step.dt];
                 n.ext[i][0] * before[0] + n.ext[i][1] * before[1]
             })
             .sum();
@@ -911,7 +907,7 @@ pub fn units(quick: bool, alpha: f64) -> Units {
         steps: 0,
         same_topology,
         mesh_difference,
-        dt_difference: (a.params.dt / b.params.dt - 1.0).abs(),
+        dt_difference: (a.params().step.dt / b.params().step.dt - 1.0).abs(),
         breaks: [0, 0],
         same_breaks: false,
         first_mismatch: None,
@@ -920,7 +916,7 @@ pub fn units(quick: bool, alpha: f64) -> Units {
         u_difference: 0.0,
         load_difference: 0.0,
         stress_difference: 0.0,
-        dt_ratio: a.params.dt / a.params.dt_limit,
+        dt_ratio: a.params().step.dt / a.params().step.limit,
         seconds: 0.0,
         error: None,
     };
@@ -1031,7 +1027,7 @@ pub fn load_run(factor: f64, steps: u64) -> LoadRun {
     let mesh = structured(0.1, 0.2, 4, 8);
     let mut sim =
         Simulation::from_model(fdem::mesh::explode::explode(&mesh), &m, &crate::springs(&m, PAPER_BETA), 0.8, 1.0);
-    let strength = sim.params.tensile_strength;
+    let strength = sim.params().springs.tensile_strength;
     for &i in &sim.model.group("bottom").expect("bottom").nodes.clone() {
         sim.model.nodes.fixed[i as usize] |= 0b10;
     }
@@ -1071,7 +1067,7 @@ pub fn load_run(factor: f64, steps: u64) -> LoadRun {
         factor,
         steps: sim.step,
         seconds: start.elapsed().as_secs_f64(),
-        dt_ratio: sim.params.dt / sim.params.dt_limit,
+        dt_ratio: sim.params().step.dt / sim.params().step.limit,
         finite,
         breaks: sim.breaks.len(),
         tensile_breaks: sim.breaks.iter().filter(|b| b.mode == fdem::model::SpringState::Tension).count(),
@@ -1145,11 +1141,11 @@ pub fn platen_run(speed: f64) -> PlatenRun {
     }
     let transit = h / c;
     let z = m.density * c * w * m.thickness * v;
-    let steps = (1.5 * transit / sim.params.dt).ceil() as u64;
+    let steps = (1.5 * transit / sim.params().step.dt).ceil() as u64;
     let (mut near, mut n_near, mut far_early, mut arrival) = (0.0, 0, 0.0f64, None);
     let (finite, outcome) = run_finite(&mut sim, steps, |sim| {
         // The loads of the positions at time - dt.
-        let t = (sim.time - sim.params.dt) / transit;
+        let t = (sim.time - sim.params().step.dt) / transit;
         // Compression is a negative y force on the top, positive on the bottom.
         let (fnear, ffar) = (-sim.group_load(top).0[1], sim.group_load(bottom).0[1]);
         if (0.5..=1.0).contains(&t) {
@@ -1169,7 +1165,7 @@ pub fn platen_run(speed: f64) -> PlatenRun {
         transit,
         steps: sim.step,
         seconds: start.elapsed().as_secs_f64(),
-        dt_ratio: sim.params.dt / sim.params.dt_limit,
+        dt_ratio: sim.params().step.dt / sim.params().step.limit,
         finite,
         near_over_impedance: near / n_near.max(1) as f64 / z,
         far_early: far_early / z,
@@ -1243,7 +1239,7 @@ pub fn drift(steps: u64) -> Drift {
         seconds: 0.0,
         error: None,
     };
-    out.dt_ratio = sim.params.dt / sim.params.dt_limit;
+    out.dt_ratio = sim.params().step.dt / sim.params().step.limit;
     let window = (steps / 100).max(1);
     let (mut head, mut tail, mut n_head, mut n_tail) = (0.0, 0.0, 0u64, 0u64);
     // The central velocity of the step before, for the shadow energy.
@@ -1315,7 +1311,7 @@ pub fn balance_run(name: &str, mut sim: Simulation, steps: u64, every: u64) -> B
         worst: 0.0,
         end: 0.0,
         dissipation_ok: true,
-        dt_ratio: sim.params.dt / sim.params.dt_limit,
+        dt_ratio: sim.params().step.dt / sim.params().step.limit,
         seconds: 0.0,
         error: None,
     };
@@ -1363,7 +1359,7 @@ pub fn balances(quick: bool) -> Vec<Balance> {
             sim.model.nodes.fixed[i] |= 0b01;
         }
     }
-    let traction = 0.4 * sim.params.tensile_strength;
+    let traction = 0.4 * sim.params().springs.tensile_strength;
     for &[i, j] in &sim.model.group("top").expect("top").edges.clone() {
         for v in [i, j] {
             sim.model.nodes.ext[v as usize][1] += 0.5 * traction * 0.025 * m.thickness;
@@ -1414,7 +1410,7 @@ pub fn given_dt() -> GivenDt {
     let start = Instant::now();
     let load = |extra: &str| Scene::from_toml(&units_scene(1.0, extra), "given-dt", std::path::Path::new("."));
     let (_, auto) = build(&load("").expect("valid")).expect("builds");
-    let limit = auto.params.dt_limit;
+    let limit = auto.params().step.limit;
     let asked = 1.5 * limit;
     let refused = match load(&format!("dt = {asked:e}\n")).map(|s| build(&s)) {
         Ok(Ok(_)) => None,
@@ -1423,7 +1419,7 @@ pub fn given_dt() -> GivenDt {
     let clamped = load(&format!("dt = {asked:e}\nunstable_dt = \"clamp\"\n"))
         .ok()
         .and_then(|s| build(&s).ok())
-        .map(|(_, sim)| sim.params.dt);
+        .map(|(_, sim)| sim.params().step.dt);
     GivenDt { limit, asked, refused, clamped, safety: 0.9, seconds: start.elapsed().as_secs_f64() }
 }
 

@@ -93,7 +93,7 @@ fn main() -> Result<()> {
             };
             let (mesh, sim) = build(&scene)?;
             let st = mesh.stats();
-            let p = sim.params;
+            let p = sim.params().step;
             eprintln!(
                 "{}: {} elements, {} interfaces ({} on flaws), min angle {:.1} deg, dt {:.3e} s ({:.2} of the computed limit {:.3e} s)",
                 scene.name,
@@ -102,8 +102,8 @@ fn main() -> Result<()> {
                 sim.model.interfaces.flaw.iter().filter(|&&f| f != u32::MAX).count(),
                 st.min_angle_deg,
                 p.dt,
-                p.dt / p.dt_limit,
-                p.dt_limit
+                p.dt / p.limit,
+                p.limit
             );
             if check {
                 return Ok(());

@@ -24,6 +24,72 @@
 //! at 1.34 or below. A static relaxation at small alpha that stalls may do
 //! better at a smaller `[time] safety`.
 
+/// How a simulation is damped: one of three kinds.
+///
+/// * `Off`: undamped central differences (they conserve energy up to
+///   `O(dt^2)`).
+/// * `Local`: the local non-viscous damping above, with coefficient
+///   `alpha` in [0, 1), of each node's motion relative to a reference
+///   ([`Against`]). It lowers the stable step by `1 / sqrt(1 + alpha)`
+///   ([`crate::dynamics::timestep`]).
+/// * `Kinetic`: for static relaxation (Cundall's kinetic damping of
+///   dynamic relaxation; Underwood 1983): each time the kinetic energy
+///   falls from one step to the next, a peak has been passed, and every
+///   free velocity is set to zero. It takes the whole body to rest near
+///   each maximum of its kinetic energy, which removes the slow modes that
+///   local damping leaves ringing (the bending of a slender beam); the
+///   static solution is the same. No local damping acts with it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub enum Damping {
+    Off,
+    Local { alpha: f64, against: Against },
+    Kinetic,
+}
+
+/// The motion local damping measures each node's velocity against.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub enum Against {
+    /// An affine velocity field of the reference position (at rest by
+    /// default; the uniaxial motion between two platens when a scene
+    /// starts on it).
+    Frame(DampingFrame),
+    /// Each node's own mean velocity, a moving average over about `steps`
+    /// steps ([`crate::dynamics::integrate::integrate`]'s equation).
+    MeanMotion { steps: f64 },
+}
+
+impl Damping {
+    /// Local damping with coefficient `alpha` against the frame at rest.
+    pub fn local(alpha: f64) -> Damping {
+        Damping::Local { alpha, against: Against::Frame(DampingFrame::default()) }
+    }
+
+    /// The local damping coefficient (0 when there is no local damping).
+    pub fn alpha(&self) -> f64 {
+        match self {
+            Damping::Local { alpha, .. } => *alpha,
+            _ => 0.0,
+        }
+    }
+
+    /// The frame local damping measures against (at rest unless it is one).
+    pub fn frame(&self) -> DampingFrame {
+        match self {
+            Damping::Local { against: Against::Frame(f), .. } => *f,
+            _ => DampingFrame::default(),
+        }
+    }
+
+    /// The averaging length of the mean motion local damping measures
+    /// against, steps; 0 when it measures against a frame or is off.
+    pub fn mean_steps(&self) -> f64 {
+        match self {
+            Damping::Local { against: Against::MeanMotion { steps }, .. } => *steps,
+            _ => 0.0,
+        }
+    }
+}
+
 /// The velocity local damping measures motion against, m/s: an affine
 /// field of the reference position, `v_ref(X) = [x0 + xx X_x, y0 + yy X_y]`.
 ///

@@ -366,6 +366,7 @@ pub fn integrate(
     max_travel: f64,
     partials: &mut [Partial],
 ) -> IntegrateOut {
+    use rayon::iter::Either;
     use rayon::prelude::*;
     let max2 = max_travel * max_travel;
     let (mass, fixed, vel_bc, force, ext, pos0) =
@@ -396,17 +397,17 @@ pub fn integrate(
             let m = if by_mean { means.next().expect("a mean per node") } else { &mut [] };
             *part = kernel(chunk, pos, vel, m);
         }
-    } else if by_mean {
-        let (pos, vel) = (nodes.pos.par_chunks_mut(CHUNK), nodes.vel.par_chunks_mut(CHUNK));
-        (pos, vel, mean.par_chunks_mut(CHUNK), partials.par_iter_mut())
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(chunk, (pos, vel, mean, part))| *part = kernel(chunk, pos, vel, mean));
     } else {
-        (nodes.pos.par_chunks_mut(CHUNK), nodes.vel.par_chunks_mut(CHUNK), partials.par_iter_mut())
+        // A chunk of mean velocities per chunk of nodes, or none.
+        let means = if by_mean {
+            Either::Left(mean.par_chunks_mut(CHUNK).map(Some))
+        } else {
+            Either::Right((0..partials.len()).into_par_iter().map(|_| None))
+        };
+        (nodes.pos.par_chunks_mut(CHUNK), nodes.vel.par_chunks_mut(CHUNK), means, partials.par_iter_mut())
             .into_par_iter()
             .enumerate()
-            .for_each(|(chunk, (pos, vel, part))| *part = kernel(chunk, pos, vel, &mut []));
+            .for_each(|(chunk, (pos, vel, mean, part))| *part = kernel(chunk, pos, vel, mean.unwrap_or(&mut [])));
     }
     let kinetic: f64 = partials.iter().map(|p| p.kinetic).sum();
     let damped: f64 = partials.iter().map(|p| p.damped).sum();

@@ -23,7 +23,29 @@
 //! above the computed step.
 
 use crate::element::cst::linear_stiffness;
+use crate::error::SolverError;
 use crate::model::Model;
+use crate::scene::{TimeControl, UnstableDt};
+
+/// The time step in use and its limit, s, and the node whose limit is the
+/// smallest.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TimeStep {
+    pub dt: f64,
+    /// The computed stability limit: the Gershgorin bound divided by
+    /// `sqrt(1 + alpha)` for local damping ([`damped_limit`]), before any
+    /// safety factor.
+    pub limit: f64,
+    pub node: u32,
+}
+
+/// The limit `free` (s) of an undamped step lowered for local damping of
+/// coefficient `alpha`: the damping adds up to `alpha |F|` to a
+/// decelerating node's force, which acts as a stiffness up to
+/// `(1 + alpha)` times the elastic one.
+pub fn damped_limit(free: f64, alpha: f64) -> f64 {
+    free / (1.0 + alpha).sqrt()
+}
 
 /// Per-node Gershgorin limits `2 sqrt(m_i / k_i)`, s.
 pub fn nodal_limits(model: &Model, lame: (f64, f64), t: f64, kn: f64, ks: f64) -> Vec<f64> {
@@ -56,6 +78,40 @@ pub fn nodal_limits(model: &Model, lame: (f64, f64), t: f64, kn: f64, ks: f64) -
             2.0 * (model.nodes.mass[i] / k).sqrt()
         })
         .collect()
+}
+
+/// The smallest nodal limit when each node also carries the stiffness
+/// `extra[i]` (N/m, added to its Gershgorin row sum `k_i = 4 m_i / dt_i^2`),
+/// s: the contact of free faces.
+pub fn limit_with_extra(model: &Model, lame: (f64, f64), t: f64, kn: f64, ks: f64, extra: &[f64]) -> f64 {
+    let lim = nodal_limits(model, lame, t, kn, ks);
+    let mut best = f64::INFINITY;
+    for (i, &d) in lim.iter().enumerate() {
+        let k = 4.0 * model.nodes.mass[i] / (d * d) + extra[i];
+        best = best.min(2.0 * (model.nodes.mass[i] / k).sqrt());
+    }
+    best
+}
+
+/// A scene's step (s) for the limit `limit`: its `time.dt` where it gives
+/// one (above the limit an error, or `safety` times the limit with a
+/// warning when `time.unstable_dt = "clamp"`), else `safety` times the
+/// limit.
+pub fn scene_dt(time: &TimeControl, limit: f64) -> Result<f64, SolverError> {
+    match time.dt {
+        Some(dt) if dt > limit => match time.unstable_dt {
+            UnstableDt::Error => Err(SolverError::UnstableTimeStep { dt, limit }),
+            UnstableDt::Clamp => {
+                eprintln!(
+                    "warning: time.dt = {dt:e} s is above the stability limit {limit:e} s; using {:e} s",
+                    time.safety * limit
+                );
+                Ok(time.safety * limit)
+            }
+        },
+        Some(dt) => Ok(dt),
+        None => Ok(time.safety * limit),
+    }
 }
 
 /// The smallest nodal limit and the node it belongs to.

@@ -6,7 +6,7 @@
 //! per constrained or loaded edge group `G`: `G_ux, G_uy` (mean displacement
 //! of its nodes, m) and `G_fx, G_fy` (force of the boundary on the body, N;
 //! compression on the top platen is negative `G_fy`). Then the energy
-//! balance ([`crate::pipeline::Energies`], J): `strain_energy`,
+//! balance ([`crate::measure::Energies`], J): `strain_energy`,
 //! `spring_energy`, `contact_energy`, `work_in`, `damped`, `friction`,
 //! `broken`; and the wall time spent so far in each stage of the step
 //! ([`crate::timing::StageTimes`], s): `seconds_elements`,

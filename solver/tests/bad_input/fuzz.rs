@@ -465,12 +465,12 @@ fn scene_case(text: &str, base: &Path) -> Result<(), TestCaseError> {
                 match fdem::run::build(&scene) {
                     Ok((_, sim)) => {
                         t.count("valid, meshed and built");
-                        let p = &sim.params;
+                        let p = sim.params().step;
                         prop_assert!(
-                            p.dt > 0.0 && p.dt.is_finite() && p.dt_limit > 0.0 && p.dt_limit.is_finite(),
+                            p.dt > 0.0 && p.dt.is_finite() && p.limit > 0.0 && p.limit.is_finite(),
                             "a scene that builds has the time step {:e} s (limit {:e} s)",
                             p.dt,
-                            p.dt_limit
+                            p.limit
                         );
                     }
                     Err(e) => {
@@ -525,12 +525,12 @@ fn gmsh_case(bytes: &[u8], scene: &Scene) -> Result<(), TestCaseError> {
             match Simulation::new(scene, &mesh) {
                 Ok(sim) => {
                     t.count("read and built");
-                    let p = &sim.params;
+                    let p = sim.params().step;
                     prop_assert!(
-                        p.dt > 0.0 && p.dt.is_finite() && p.dt_limit > 0.0 && p.dt_limit.is_finite(),
+                        p.dt > 0.0 && p.dt.is_finite() && p.limit > 0.0 && p.limit.is_finite(),
                         "a mesh that builds has the time step {:e} s (limit {:e} s)",
                         p.dt,
-                        p.dt_limit
+                        p.limit
                     );
                 }
                 Err(e) => {

@@ -455,7 +455,7 @@ fn diverged_run_leaves_readable_files_that_say_why() {
     let text = text.replacen("stop_below_peak = 0.5\n", "", 1);
     let scene = Scene::from_toml(&text, "diverging", Path::new(".")).unwrap();
     let (mesh, mut sim) = build(&scene).unwrap();
-    sim.params.dt = 3.0 * sim.params.dt_limit;
+    sim.set_dt(3.0 * sim.params().step.limit);
     let out = temp("diverged");
     let err = run(&scene, &mesh, sim, &RunOptions::new(&out), &mut |_, _| ()).expect_err("diverges");
     assert!(matches!(err, SolverError::Diverged { .. } | SolverError::InvertedElement { .. }), "{err}");

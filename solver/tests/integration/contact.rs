@@ -23,7 +23,7 @@ fn springs(friction: f64) -> Springs {
 
 fn simulation(mesh: &ConformingMesh, friction: f64) -> Simulation {
     let mut sim = Simulation::from_model(explode(mesh), &material(), &springs(friction), 0.0, 1.0);
-    sim.params.fracture = false;
+    sim.set_fracture(false);
     sim.enable_boundary_contact();
     sim
 }
@@ -127,7 +127,7 @@ fn head_on_impacts_conserve_energy() {
     let nb = mesh.triangles.len();
     mesh.append(&wall, [0.56, 0.0], "wall2");
     let mut sim = simulation(&mesh, 0.0);
-    sim.params.dt = DT_FRACTION * sim.params.dt_limit;
+    sim.set_dt(DT_FRACTION * sim.params().step.limit);
     fix_body(&mut sim, 0, nw);
     fix_body(&mut sim, nb, mesh.triangles.len() - nb);
     for e in nw..nb {
@@ -185,7 +185,7 @@ fn neighbour_list_finds_what_the_grid_finds_before_separation() {
         drive_bare(&mut sim, &mut Rules::until(stop)).into_result().unwrap();
         let c = &sim.contacts;
         let pos = &sim.model.nodes.pos;
-        let m = sim.params.contact_margin;
+        let m = sim.params().margins.contact;
         let (mut grid, mut all, mut near) = (Vec::new(), Vec::new(), Vec::new());
         let mut scratch = Scratch::default();
         candidates(Method::Grid, pos, &c.active, m, &mut scratch, &mut grid);

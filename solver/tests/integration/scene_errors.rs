@@ -108,7 +108,7 @@ fn line_of(text: &str, needle: &str) -> usize {
 fn base_limit() -> f64 {
     let scene = load(BASE).expect("the base scene is valid");
     let (_, sim) = build(&scene).unwrap_or_else(|e| panic!("the base scene builds: {e}"));
-    sim.params.dt_limit
+    sim.params().step.limit
 }
 
 /// Validate and build; the error of whichever stage fails.
@@ -175,8 +175,8 @@ fn base_scene_validates_and_builds() {
     for edge in ["bottom", "right", "top", "left"] {
         assert!(names.contains(&edge), "no edge group `{edge}` in {names:?}");
     }
-    assert!(sim.params.dt_limit.is_finite() && sim.params.dt_limit > 0.0);
-    assert_eq!(sim.params.dt, 0.9 * sim.params.dt_limit);
+    assert!(sim.params().step.limit.is_finite() && sim.params().step.limit > 0.0);
+    assert_eq!(sim.params().step.dt, 0.9 * sim.params().step.limit);
 }
 
 #[test]
@@ -424,16 +424,16 @@ fn dt_above_the_stability_limit() {
     let half = 0.5 * limit;
     let text = edited("steps = 100", &format!("steps = 100\ndt = {half:e}"));
     let sim = load_and_build(&text).unwrap_or_else(|e| panic!("dt = {half:e} is stable: {e}"));
-    assert_eq!(sim.params.dt, half);
+    assert_eq!(sim.params().step.dt, half);
 }
 
 #[test]
 fn dt_above_the_stability_limit_clamped() {
     let text = edited("steps = 100", "steps = 100\ndt = 1.0\nunstable_dt = \"clamp\"");
     let sim = load_and_build(&text).unwrap_or_else(|e| panic!("`clamp` must accept the scene: {e}"));
-    let p = sim.params;
-    assert!(p.dt > 0.0 && p.dt <= p.dt_limit, "dt {:e} s, limit {:e} s", p.dt, p.dt_limit);
-    assert_eq!(p.dt_limit, base_limit());
+    let p = sim.params().step;
+    assert!(p.dt > 0.0 && p.dt <= p.limit, "dt {:e} s, limit {:e} s", p.dt, p.limit);
+    assert_eq!(p.limit, base_limit());
 }
 
 #[test]

@@ -23,7 +23,7 @@ fn setup() -> Simulation {
     let mat = paper::material();
     let springs = paper::springs();
     let mut sim = Simulation::from_model(explode(&mesh), &mat, &springs, 0.0, 1.0);
-    sim.params.fracture = false;
+    sim.set_fracture(false);
     // Deterministic pseudo-random velocities of 1 mm/s.
     let mut state = 0x2545_f491_4f6c_dd1du64;
     for v in sim.model.nodes.vel.iter_mut().flatten() {
@@ -40,7 +40,7 @@ fn setup() -> Simulation {
 /// of the run, or the error that stopped it.
 fn run(factor: f64, steps: u64) -> Result<(f64, f64), SolverError> {
     let mut sim = setup();
-    sim.params.dt = factor * sim.params.dt_limit;
+    sim.set_dt(factor * sim.params().step.limit);
     let e0 = sim.energies().total();
     let mut worst = [1.0f64; 2];
     let mut record = |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {

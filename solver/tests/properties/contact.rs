@@ -639,7 +639,7 @@ proptest! {
             sim.step().map_err(|e| TestCaseError::fail(format!("step {step}: {e}")))?;
             let (after, size) = momentum(&sim);
             let forces: f64 = sim.model.nodes.force.iter().map(|f| norm(*f)).sum();
-            let round = 64.0 * EPS * (forces * sim.params.dt + size);
+            let round = 64.0 * EPS * (forces * sim.params().step.dt + size);
             drift += round;
             let change = norm([after[0] - before[0], after[1] - before[1]]);
             prop_assert!(

@@ -186,8 +186,14 @@ pub fn setup(problem: &Problem, mesh: &ConformingMesh, beta: f64, alpha: f64) ->
 /// size, so without scaling they set a step ten times shorter than the
 /// rest of the mesh needs.
 pub fn equalise_masses(sim: &mut Simulation) {
-    let p = sim.params;
-    let lim = fdem::dynamics::timestep::nodal_limits(&sim.model, p.lame, p.thickness, p.kn, p.ks);
+    let p = *sim.params();
+    let lim = fdem::dynamics::timestep::nodal_limits(
+        &sim.model,
+        p.elastic.lame,
+        p.elastic.thickness,
+        p.springs.kn,
+        p.springs.ks,
+    );
     let (lo, hi) = lim.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
     if !(lo > 0.0 && hi.is_finite()) {
         return;
@@ -195,8 +201,7 @@ pub fn equalise_masses(sim: &mut Simulation) {
     for (i, &l) in lim.iter().enumerate() {
         sim.model.nodes.mass[i] *= (hi / l).powi(2);
     }
-    sim.params.dt *= hi / lo;
-    sim.params.dt_limit *= hi / lo;
+    sim.scale_time_step(hi / lo);
 }
 
 /// The first stage of a `flaw` relaxation. The corner pin (0, 0) is the
@@ -307,7 +312,8 @@ pub fn solve_keeping(
     let mut ratio = f64::INFINITY;
     if let Shape::Flaw { .. } = problem.shape {
         equalise_masses(&mut sim);
-        sim.params.dt *= FLAW_STEP;
+        let dt = sim.params().step.dt;
+        sim.set_dt(dt * FLAW_STEP);
         let first = release_pin(&mut sim, problem, tol, max_steps)?;
         // The pinned body's ratio is known after its first step; if the
         // first stage used every step, report what it reached.
@@ -350,7 +356,7 @@ pub const KINETIC_WINDOW: u64 = 100_000;
 pub const KINETIC_STALL: f64 = 0.95;
 
 /// Relax `problem` on `mesh` (springs `beta E t`) by kinetic damping
-/// ([`fdem::pipeline::Params::kinetic_damping`]: every velocity zeroed at
+/// ([`fdem::dynamics::damping::Damping::Kinetic`]: every velocity zeroed at
 /// each peak of the kinetic energy, no local damping) until the
 /// unbalanced-force ratio is below `tol` (checked every 50 steps), or it
 /// falls by less than 5% over [`KINETIC_WINDOW`] steps, or `max_steps`.
@@ -372,7 +378,7 @@ pub fn solve_kinetic(
 ) -> Result<FdemField, String> {
     let start = Instant::now();
     let mut sim = setup(problem, mesh, beta, 0.0)?;
-    sim.params.kinetic_damping = true;
+    sim.set_damping(fdem::dynamics::damping::Damping::Kinetic);
     let mut rules = Rules::until(max_steps).converged(tol, 50).stall(KINETIC_WINDOW, KINETIC_STALL);
     drive_bare(&mut sim, &mut rules).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
     let ratio = rules.readings.ratio;

@@ -343,7 +343,7 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         .collect();
     let peak = history.iter().max_by(|a, b| a.stress_kpa.total_cmp(&b.stress_kpa)).copied().expect("history");
     let flaws = iface_flaw.iter().any(|&f| f);
-    let fracture = sim.params.fracture && (flaws || !sim.breaks.is_empty());
+    let fracture = sim.params().springs.fracture && (flaws || !sim.breaks.is_empty());
 
     // Wings, labelled by the tip's end of its flaw.
     let mut wings = Vec::new();
@@ -484,8 +484,8 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         interfaces: sim.model.interfaces.len(),
         flaw_interfaces: iface_flaw.iter().filter(|&&f| f).count(),
         steps: sim.step,
-        dt: sim.params.dt,
-        dt_limit: sim.params.dt_limit,
+        dt: sim.params().step.dt,
+        dt_limit: sim.params().step.limit,
         width_m: width,
         height_m: height,
         fracture,
