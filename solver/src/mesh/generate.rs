@@ -101,10 +101,32 @@ pub fn specimen(s: &Specimen) -> Result<ConformingMesh, MeshError> {
         faces.push((code, vs.map(|v| v.fix().index()), p));
     }
     faces.sort_by_key(|f| (f.0, f.1));
-    let mut index = vec![u32::MAX; cdt.num_vertices()];
-    let mut points = Vec::with_capacity(cdt.num_vertices());
-    let mut triangles = Vec::with_capacity(faces.len());
-    for (_, vs, p) in faces {
+    let (points, triangles) = numbered(faces.into_iter().map(|(_, vs, p)| (vs, p)), cdt.num_vertices());
+    // The refinement aims for the angle but does not promise it (spade:
+    // above about 20.7 degrees Ruppert refinement may not terminate, and
+    // features closer than an element size pin some triangles), so check.
+    let worst = triangles.iter().map(|t| smallest_angle(t.map(|v| points[v as usize]))).fold(180.0, f64::min);
+    if worst < s.min_angle - 1e-9 {
+        return Err(MeshError::AngleNotReached { reached: worst, asked: s.min_angle });
+    }
+    let eps = 1e-9 * w.max(ht);
+    let mut mesh = ConformingMesh { points, triangles, groups: Vec::new(), flaw_edges: Vec::new() };
+    classify_edges(&mut mesh, eps, &outlines, Some((w, ht)));
+    mesh.check()?;
+    Ok(mesh)
+}
+
+/// Triangles of a triangulation, given in order as their vertices' indices
+/// there (below `vertices`) and positions, as a mesh's points and
+/// triangles: the points numbered in order of first use, every triangle
+/// counter-clockwise.
+pub fn numbered(
+    faces: impl IntoIterator<Item = ([usize; 3], [[f64; 2]; 3])>,
+    vertices: usize,
+) -> (Vec<[f64; 2]>, Vec<[u32; 3]>) {
+    let mut index = vec![u32::MAX; vertices];
+    let (mut points, mut triangles) = (Vec::with_capacity(vertices), Vec::new());
+    for (vs, p) in faces {
         let mut t = [0u32; 3];
         for k in 0..3 {
             let vi = vs[k];
@@ -119,18 +141,7 @@ pub fn specimen(s: &Specimen) -> Result<ConformingMesh, MeshError> {
         }
         triangles.push(t);
     }
-    // The refinement aims for the angle but does not promise it (spade:
-    // above about 20.7 degrees Ruppert refinement may not terminate, and
-    // features closer than an element size pin some triangles), so check.
-    let worst = triangles.iter().map(|t| smallest_angle(t.map(|v| points[v as usize]))).fold(180.0, f64::min);
-    if worst < s.min_angle - 1e-9 {
-        return Err(MeshError::AngleNotReached { reached: worst, asked: s.min_angle });
-    }
-    let eps = 1e-9 * w.max(ht);
-    let mut mesh = ConformingMesh { points, triangles, groups: Vec::new(), flaw_edges: Vec::new() };
-    classify_edges(&mut mesh, eps, &outlines, Some((w, ht)));
-    mesh.check()?;
-    Ok(mesh)
+    (points, triangles)
 }
 
 /// The smallest inner angle of a triangle, degrees.

@@ -23,53 +23,9 @@ use fdem::{Scene, Simulation};
 const ORIGIN: &str = "bad.toml";
 
 /// A small valid scene: `single-flaw.toml` with `element_size = 0.01`
-/// (about 700 triangles) and 100 steps.
-const BASE: &str = r#"name = "base"
-description = "single-flaw, coarse"
-
-[geometry]
-width = 0.1
-height = 0.2
-element_size = 0.01
-min_angle = 25.0
-
-[[geometry.flaw]]
-center = [0.05, 0.1]
-length = 0.03
-angle = 45.0
-
-[material]
-youngs_modulus = 20e9
-poisson_ratio = 0.25
-density = 2700.0
-thickness = 0.1
-plane = "strain"
-
-[interface]
-normal_stiffness = { value = 100e9 }
-shear_stiffness = { value = 100e9 }
-tensile_strength = 20e3
-cohesion = 100e3
-friction = 0.2
-
-[[boundary]]
-edge = "bottom"
-kind = "roller"
-fix = "y"
-
-[[boundary]]
-edge = "top"
-kind = "velocity"
-vy = -1e-5
-
-[damping]
-alpha = 0.8
-
-[time]
-steps = 100
-safety = 0.9
-density_scale = 1e6
-"#;
+/// (about 700 triangles) and 100 steps; the same base as the bad-input
+/// suite's scene cases and scene fuzzing.
+const BASE: &str = include_str!("../bad_input/corpus/base.toml");
 
 /// The `[geometry]` section of [`BASE`] with its flaw, to swap for `[gmsh]`.
 const GEOMETRY: &str = r#"[geometry]

@@ -23,8 +23,8 @@
 
 use std::collections::BTreeMap;
 
-use fdem::geometry::{point_in_polygon, point_segment_distance, signed_area};
-use fdem::mesh::generate::specimen;
+use fdem::geometry::{point_in_polygon, point_segment_distance};
+use fdem::mesh::generate::{numbered, specimen};
 use fdem::mesh::{ConformingMesh, EdgeGroup, edge_key};
 use fdem::scene::{Flaw, Specimen};
 use serde::{Deserialize, Serialize};
@@ -134,30 +134,13 @@ pub fn polygon(parts: &[Part], h: f64, min_angle: f64) -> Result<ConformingMesh,
     if !result.refinement_complete {
         return Err(format!("refinement stopped at its vertex budget ({} vertices)", cdt.num_vertices()));
     }
-    let mut index = vec![u32::MAX; cdt.num_vertices()];
-    let mut points = Vec::new();
-    let mut triangles = Vec::new();
-    for face in cdt.inner_faces() {
+    let inside = cdt.inner_faces().filter_map(|face| {
         let vs = face.vertices();
         let p = vs.map(|v| [v.position().x, v.position().y]);
         let c = [(p[0][0] + p[1][0] + p[2][0]) / 3.0, (p[0][1] + p[1][1] + p[2][1]) / 3.0];
-        if !point_in_polygon(c, &loop_pts) {
-            continue;
-        }
-        let mut t = [0u32; 3];
-        for k in 0..3 {
-            let vi = vs[k].fix().index();
-            if index[vi] == u32::MAX {
-                index[vi] = points.len() as u32;
-                points.push(p[k]);
-            }
-            t[k] = index[vi];
-        }
-        if signed_area(p[0], p[1], p[2]) < 0.0 {
-            t.swap(1, 2);
-        }
-        triangles.push(t);
-    }
+        point_in_polygon(c, &loop_pts).then(|| (vs.map(|v| v.fix().index()), p))
+    });
+    let (points, triangles) = numbered(inside, cdt.num_vertices());
     let mut mesh = ConformingMesh { points, triangles, groups: Vec::new(), flaw_edges: Vec::new() };
     let eps = 1e-9 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
     let on = |p: [f64; 2], part: &Part| part.points.windows(2).any(|w| point_segment_distance(p, w[0], w[1]) < eps);
