@@ -9,6 +9,10 @@
 //!   names the scene and the mesh file): inverted, degenerate and duplicate
 //!   triangles, missing or unreferenced physical groups, other versions,
 //!   binary and empty files, absurd headers.
+//! - [`gmsh_reader`]: the gmsh reader called directly on variants of the
+//!   corpus meshes: what it builds from them (node order, orientation, edge
+//!   groups, flaw edges, the surfaces taken) and the cases it refuses that
+//!   [`mesh_files`] does not read through a scene.
 //! - [`truncated`]: the valid files of [`corpus`](self) cut at every byte.
 //! - [`fuzz`]: proptest over mutated copies of the corpus files (byte flips,
 //!   deletions, insertions, truncations, duplicated lines, numbers replaced
@@ -22,6 +26,7 @@
 #[path = "../common/errors.rs"]
 mod errors;
 mod fuzz;
+mod gmsh_reader;
 mod mesh_files;
 mod scene_files;
 #[path = "../common/seed.rs"]
