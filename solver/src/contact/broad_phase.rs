@@ -90,7 +90,7 @@ pub struct Scratch {
 /// The box of edge `e` (nodes `3e/3*3 + k`, `+ (k+1)%3`) grown by `margin`.
 #[inline]
 fn edge_box(pos: &[[f64; 2]], edge: u32, margin: f64) -> [f64; 4] {
-    let (a, b) = crate::contact::semi_spring::edge_nodes(edge);
+    let (a, b) = super::pair::edge_nodes(edge);
     let (p, q) = (pos[a as usize], pos[b as usize]);
     [p[0].min(q[0]) - margin, p[1].min(q[1]) - margin, p[0].max(q[0]) + margin, p[1].max(q[1]) + margin]
 }
@@ -109,7 +109,7 @@ fn facing(pos: &[[f64; 2]], e1: u32, e2: u32) -> bool {
         return false;
     }
     let dir = |e: u32| {
-        let (a, b) = crate::contact::semi_spring::edge_nodes(e);
+        let (a, b) = super::pair::edge_nodes(e);
         let (p, q) = (pos[a as usize], pos[b as usize]);
         [q[0] - p[0], q[1] - p[1]]
     };

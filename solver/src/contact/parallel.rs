@@ -21,14 +21,13 @@
 //! an appended pair cannot change which range first acts on a node that
 //! already has an owner.
 
-use super::semi_spring::{self, ContactParams, ForceSink, edge_nodes};
-use super::{Contacts, clear_runs};
-use crate::ownership::{Kept, NONE, RangeWriter, SharedForce, add_kept, claim};
+pub use super::semi_spring::RANGE;
 
-/// Candidate pairs per range. Fixed, not derived from the thread count,
-/// so that which range owns a node, and with it every sum, is the same on
-/// any number of threads. About 0.1 ms of work on this machine.
-pub const RANGE: usize = 1024;
+use super::budgets::{Budgets, skips};
+use super::pair::{ContactParams, ForceSink, PairInputs, edge_nodes};
+use super::semi_spring;
+use super::state::{Contacts, clear_runs};
+use crate::ownership::{Kept, NONE, RangeWriter, SharedForce, add_kept, claim};
 
 /// The parallel contact stage's ownership and per-range buffers (kept from
 /// step to step, so that a step does not allocate once they have grown).
@@ -46,7 +45,7 @@ pub struct ContactStage {
     /// contact order), J.
     work: Vec<f64>,
     /// Per candidate pair: how far the nodes may drift before it can touch
-    /// ([`semi_spring::Budgets`]), for the list of broad-phase build
+    /// ([`Budgets`]), for the list of broad-phase build
     /// `budgets_for`, its first `budgets.len()` pairs.
     budgets: Vec<f64>,
     budgets_for: Option<u64>,
@@ -71,7 +70,7 @@ impl ContactStage {
     ///
     /// `drift` bounds how far any node of `pos` is from its reference
     /// position (m; infinite if unknown): pairs that cannot touch within it
-    /// are skipped (`semi_spring::Budgets`), with the same result.
+    /// are skipped (`budgets::Budgets`), with the same result.
     #[allow(clippy::too_many_arguments)]
     pub fn run(
         &mut self,
@@ -87,7 +86,7 @@ impl ContactStage {
         if c.pairs.len() < 2 * RANGE || rayon::current_num_threads() == 1 {
             let Contacts { active, flaw_edge, pairs, pair_shear, lists, .. } = c;
             let list = &mut clear_runs(lists, 1)[0];
-            let inp = semi_spring::PairInputs { pos, vel, active, flaw_edge, p, drift };
+            let inp = PairInputs { pos, vel, active, flaw_edge, p, drift };
             self.skipped += self.countable(drift);
             return semi_spring::detect_and_apply_skipping(&inp, pairs, pair_shear, &mut self.budgets, force, list);
         }
@@ -103,7 +102,7 @@ impl ContactStage {
         assert_eq!(self.owner.len(), force.len(), "ownership for this model's nodes");
         let shared = SharedForce::new(force);
         let owner = &self.owner;
-        let inp = semi_spring::PairInputs { pos, vel, active, flaw_edge, p, drift };
+        let inp = PairInputs { pos, vel, active, flaw_edge, p, drift };
         self.skipped += self.countable(drift);
         (
             pairs.par_chunks(RANGE),
@@ -134,13 +133,13 @@ impl ContactStage {
             self.budgets.clear();
             self.budgets_for = Some(builds);
         }
-        self.budgets.resize(pairs, semi_spring::Budgets::FRESH);
+        self.budgets.resize(pairs, Budgets::FRESH);
     }
 
     /// The pairs a step at `drift` skips: those whose budget exceeds it
     /// (counted in the crate's tests only).
     fn countable(&self, drift: f64) -> u64 {
-        if cfg!(test) { self.budgets.iter().filter(|&&b| semi_spring::skips(b, drift)).count() as u64 } else { 0 }
+        if cfg!(test) { self.budgets.iter().filter(|&&b| skips(b, drift)).count() as u64 } else { 0 }
     }
 
     /// Bring the ownership up to date for the candidate list `pairs` (of
@@ -169,7 +168,7 @@ impl ContactStage {
 mod tests {
     use super::*;
     use crate::contact::broad_phase::Neighbours;
-    use crate::contact::edge_of;
+    use crate::contact::pair::edge_of;
     use crate::mesh::explode::explode;
     use crate::mesh::generate::structured;
     use crate::model::Model;

@@ -5,8 +5,9 @@
 //! decision: it rejects only semi-springs that the exact test certainly
 //! rejects, by signs that need no square root and no division. The pairs
 //! with a semi-spring left (a small share of them in a crushed specimen) then
-//! go through the scalar loop's own code, [`super::semi_spring::one_pair`],
-//! lane by lane in pair order; the rest have no contact and carry no shear.
+//! go through the scalar loop's own code,
+//! [`super::semi_spring_scalar::one_pair`], lane by lane in pair order; the
+//! rest have no contact and carry no shear.
 //! So the contacts, forces and carried shear are the scalar loop's, bit for
 //! bit. A tail of fewer than four pairs runs the scalar loop.
 //!
@@ -32,9 +33,9 @@
 
 use std::arch::x86_64::*;
 
-use super::semi_spring::{
-    Contact, ForceSink, INDENT, PairInputs, edge_nodes, one_pair, pair_forces_scalar, skips, update_budget,
-};
+use super::budgets::{skips, update_budget};
+use super::pair::{Contact, ForceSink, INDENT, PairInputs, edge_nodes};
+use super::semi_spring_scalar::{one_pair, pair_forces_scalar};
 use crate::simd::gather;
 
 /// `a - b` beyond `1e-12 (|a| + |b|) > 1e-290`, lane by lane: `a > b`
@@ -100,7 +101,7 @@ pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
         let (d1x, d1y) = (_mm256_sub_pd(y1x, x1x), _mm256_sub_pd(y1y, x1y));
         let (d2x, d2y) = (_mm256_sub_pd(y2x, x2x), _mm256_sub_pd(y2y, x2y));
         // The exact test's first step: n_1 . n_2 >= 0 by the sign of
-        // d_1 . d_2 with its margin (semi_spring::test_both).
+        // d_1 . d_2 with its margin (narrow_phase::test_both).
         let (p0, p1) = (_mm256_mul_pd(d1x, d2x), _mm256_mul_pd(d1y, d2y));
         let q = _mm256_add_pd(p0, p1);
         let margin = _mm256_mul_pd(tiny, _mm256_add_pd(_mm256_and_pd(p0, abs), _mm256_and_pd(p1, abs)));
@@ -160,7 +161,7 @@ pub(super) unsafe fn pair_forces<S: ForceSink + ?Sized>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::semi_spring::{ContactParams, pair_forces_scalar, sub};
+    use super::super::pair::{ContactParams, sub};
     use super::*;
 
     /// The AVX2 loop gives the scalar loop's contacts, forces, carried
