@@ -1,8 +1,8 @@
 //! The force of a semi-spring in contact (Feng, Li and Liu 2011; seed
 //! section 2.2; METHOD.md section 3). A semi-spring at `p`, at `xi` along
 //! its edge `i -> j`, that has entered its target edge `a -> b` of length
-//! `L` (`narrow_phase`: the gap `g < 0` along the target's outward normal
-//! `n`, the foot point at `s` along its unit tangent `t`) carries
+//! `L` ([`super::narrow_phase`]: the gap `g < 0` along the target's outward
+//! normal `n`, the foot point at `s` along its unit tangent `t`) carries
 //! (seed eq. 8, the sign convention of the crate: the normal force is
 //! reported tension positive, so never above zero)
 //!

@@ -24,8 +24,8 @@
 
 pub mod broad_phase;
 mod budgets;
-mod force_law;
-mod narrow_phase;
+pub mod force_law;
+pub mod narrow_phase;
 mod pair;
 pub mod parallel;
 pub mod semi_spring;

@@ -30,7 +30,7 @@
 //! several per cent of an edge and injects energy).
 //!
 //! The forces that the semi-springs in contact carry are the force law's
-//! (`force_law`).
+//! ([`super::force_law`]).
 
 use super::pair::{Contact, Frame, dot, edge_nodes, semi_spring_point, sub};
 

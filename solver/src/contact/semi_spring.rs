@@ -3,13 +3,13 @@
 //! the candidate pairs of a step.
 //!
 //! Which semi-springs have entered a target element is the narrow phase
-//! ([`detect`]; the module `narrow_phase`), the forces they then carry the
-//! force law ([`apply`]; `force_law`), and the pairs that cannot touch yet
-//! are skipped by their budgets (`budgets`). [`detect_and_apply`] runs them
-//! over a list of candidate pairs, through `pair_forces`, which picks at
-//! run time ([`crate::simd`]) the scalar kernel (`semi_spring_scalar`, one
-//! pair at a time) or, where the processor has it, the AVX2 kernel
-//! (`semi_spring_avx2`, four pairs at a time): the same bits.
+//! ([`detect`]; [`super::narrow_phase`]), the forces they then carry the
+//! force law ([`apply`]; [`super::force_law`]), and the pairs that cannot
+//! touch yet are skipped by their budgets (`budgets`). [`detect_and_apply`]
+//! runs them over a list of candidate pairs, through `pair_forces`, which
+//! picks at run time ([`crate::simd`]) the scalar kernel
+//! (`semi_spring_scalar`, one pair at a time) or, where the processor has it,
+//! the AVX2 kernel (`semi_spring_avx2`, four pairs at a time): the same bits.
 
 pub use super::force_law::apply;
 pub use super::narrow_phase::detect;
