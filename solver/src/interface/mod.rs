@@ -2,10 +2,13 @@
 //! Mohr-Coulomb with a tension cut-off (eq. 7). A broken spring's interface
 //! becomes a frictional contact ([`crate::contact`]).
 
+pub mod force_law;
 pub mod mohr_coulomb;
+mod rows;
 pub mod spring;
 #[cfg(target_arch = "x86_64")]
 mod spring_avx2;
+mod spring_scalar;
 
 use crate::model::SpringState;
 

@@ -1,238 +1,21 @@
-//! Bonded interface springs (seed eq. 6, fig. 1).
+//! Bonded interface springs (seed eq. 6, fig. 1): the spring stage of a
+//! step.
 //!
-//! An interface joins edge `a0 a1` of one element with the coincident edge
-//! `b0 b1` of its neighbour. In the current configuration its unit tangent
-//! and normal are
-//!
-//! ```text
-//! tau = normalise((x_a1 - x_a0) + (x_b1 - x_b0))
-//! n   = (tau_y, -tau_x)          (outward from element a, towards b)
-//! ```
-//!
-//! and at each end k the relative displacement `d = x_bk - x_ak` (m) of the
-//! two coincident nodes splits into `dn = d.n` and `ds = d.tau`. The end
-//! spring carries
-//!
-//! ```text
-//! Fn = kn dn        (N, tension positive: dn > 0 opens the interface)
-//! Fs = ks ds        (N)
-//! ```
-//!
-//! and pulls the nodes together: `+(Fn n + Fs tau)` on `a_k`, the opposite
-//! on `b_k` (the seed's `F = -K dd` as the restoring force on `b_k`): equal
-//! and opposite, so momentum is conserved. A rigid motion keeps the node
-//! pairs coincident and gives no force. Springs that are not intact carry
-//! no spring force.
-//!
-//! With `fracture` given, each intact end spring is then checked against
-//! its Mohr-Coulomb envelope ([`super::mohr_coulomb`], area `t L / 2`); one
-//! that breaks carries only what the criterion leaves it this step, turns
-//! into [`SpringState::Tension`] or [`SpringState::Shear`] for good, and is
-//! reported in `breaks`.
+//! The force of an interface's two end springs, and their breaking by
+//! Mohr-Coulomb, is the force law ([`super::force_law`]). Here
+//! [`add_spring_forces`] applies it to every interface in order, through
+//! `run_rows`, which picks at run time ([`crate::simd`]) the scalar kernel
+//! (`spring_scalar`, one interface at a time) or, where the processor has
+//! it, the AVX2 kernel (`spring_avx2`, four at a time): the same bits. The
+//! step runs the parallel [`SpringStage`], bit-identical to it on any number
+//! of threads.
 
 use super::Break;
-use super::mohr_coulomb::{Envelope, Outcome, check};
-use crate::model::{Interfaces, SpringState};
+pub use super::force_law::{Fracture, spring_energy};
+use super::rows::{Direct, Rows, Sink};
+use super::spring_scalar::run_rows_range;
+use crate::model::Interfaces;
 use crate::ownership::{Kept, NONE, RangeWriter, SharedForce, add_kept, claim};
-
-/// Strengths for breaking: tensile strength and cohesion in Pa, friction
-/// coefficient, thickness in m.
-#[derive(Debug, Clone, Copy)]
-pub struct Fracture {
-    pub tensile_strength: f64,
-    pub cohesion: f64,
-    pub friction: f64,
-    pub thickness: f64,
-}
-
-/// What one interface's springs did this step.
-#[derive(Debug, Clone, Copy, Default)]
-struct Ends {
-    /// Force on the side-a node of each end, N (its opposite acts on the
-    /// side-b node).
-    force: [[f64; 2]; 2],
-    /// Bit k set: end k broke this step.
-    broke: u8,
-    /// Normal and shear force of each end just before it broke, N.
-    before: [[f64; 2]; 2],
-}
-
-/// The current unit normal and tangent of an interface, and the spring
-/// forces `[Fn, Fs]` its two ends would carry if intact, N.
-#[inline(always)]
-fn trial_forces(a: [u32; 2], b: [u32; 2], pos: &[[f64; 2]], kn: f64, ks: f64) -> ([f64; 2], [f64; 2], [[f64; 2]; 2]) {
-    let [a0, a1] = a;
-    let [b0, b1] = b;
-    let (xa0, xa1, xb0, xb1) = (pos[a0 as usize], pos[a1 as usize], pos[b0 as usize], pos[b1 as usize]);
-    let tx = (xa1[0] - xa0[0]) + (xb1[0] - xb0[0]);
-    let ty = (xa1[1] - xa0[1]) + (xb1[1] - xb0[1]);
-    let inv = 1.0 / (tx * tx + ty * ty).sqrt();
-    let (tx, ty) = (tx * inv, ty * inv);
-    let (nx, ny) = (ty, -tx);
-    let mut trial = [[0.0; 2]; 2];
-    for (k, (xa, xb)) in [(xa0, xb0), (xa1, xb1)].into_iter().enumerate() {
-        let (dx, dy) = (xb[0] - xa[0], xb[1] - xa[1]);
-        trial[k] = [kn * (dx * nx + dy * ny), ks * (dx * tx + dy * ty)];
-    }
-    ([nx, ny], [tx, ty], trial)
-}
-
-/// Both end springs of interface `i`: their forces, breaking, and the
-/// stored `normal`, `shear` and `state`.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn interface_ends(
-    a: [u32; 2],
-    b: [u32; 2],
-    length: f64,
-    state: &mut [SpringState; 2],
-    normal: &mut [f64; 2],
-    shear: &mut [f64; 2],
-    pos: &[[f64; 2]],
-    kn: f64,
-    ks: f64,
-    fracture: Option<&Fracture>,
-) -> Ends {
-    let mut out = Ends::default();
-    if !state[0].is_intact() && !state[1].is_intact() {
-        *normal = [0.0; 2];
-        *shear = [0.0; 2];
-        return out;
-    }
-    let ([nx, ny], [tx, ty], trial) = trial_forces(a, b, pos, kn, ks);
-    for k in 0..2 {
-        if state[k] != SpringState::Intact {
-            normal[k] = 0.0;
-            shear[k] = 0.0;
-            continue;
-        }
-        let [mut fnor, mut fsh] = trial[k];
-        if let Some(fr) = fracture {
-            let env = Envelope::new(fr.tensile_strength, fr.cohesion, fr.friction, 0.5 * fr.thickness * length);
-            if let Outcome::Breaks { mode, normal, shear } = check(&env, fnor, fsh) {
-                state[k] = mode;
-                out.broke |= 1 << k;
-                out.before[k] = [fnor, fsh];
-                fnor = normal;
-                fsh = shear;
-            }
-        }
-        out.force[k] = [fnor * nx + fsh * tx, fnor * ny + fsh * ty];
-        normal[k] = fnor;
-        shear[k] = fsh;
-    }
-    out
-}
-
-/// The record of end `k` of interface `i` breaking (step, time, position
-/// and platen load are the caller's).
-fn record(i: usize, k: usize, mode: SpringState, before: [f64; 2]) -> Break {
-    Break {
-        step: 0,
-        time: 0.0,
-        interface: i as u32,
-        end: k as u8,
-        mode,
-        pos: [0.0; 2],
-        normal: before[0],
-        shear: before[1],
-        platen_load: f64::NAN,
-    }
-}
-
-/// The rows of a run of consecutive interfaces, `first..first + a.len()`.
-pub(super) struct Rows<'a> {
-    pub first: usize,
-    pub a: &'a [[u32; 2]],
-    pub b: &'a [[u32; 2]],
-    pub length: &'a [f64],
-    pub state: &'a mut [[SpringState; 2]],
-    pub normal: &'a mut [[f64; 2]],
-    pub shear: &'a mut [[f64; 2]],
-}
-
-impl<'a> Rows<'a> {
-    /// Every interface.
-    fn all(ifs: &'a mut Interfaces) -> Rows<'a> {
-        Rows {
-            first: 0,
-            a: &ifs.a,
-            b: &ifs.b,
-            length: &ifs.length,
-            state: &mut ifs.state,
-            normal: &mut ifs.normal,
-            shear: &mut ifs.shear,
-        }
-    }
-
-    pub fn len(&self) -> usize {
-        self.a.len()
-    }
-}
-
-/// Where the end forces go: node `n` takes `+f` (the side-a node of an end)
-/// or `-f` (the side-b node).
-pub(super) trait Sink {
-    fn add(&mut self, n: usize, f: [f64; 2]);
-    fn sub(&mut self, n: usize, f: [f64; 2]);
-
-    /// Which of the nodes that interfaces `first..first + 4` (global
-    /// indices, `first` a multiple of 4) act on may be written straight
-    /// away, with [`Sink::add_owned`] and [`Sink::sub_owned`]: bit
-    /// `4 l + 2 k` for the side-a node of end k of interface `first + l`,
-    /// the next bit for its side-b node ([`ALL_OWNED`]: every one).
-    fn block_owned(&self, first: usize) -> u16;
-
-    /// [`Sink::add`] for a node that [`Sink::block_owned`] said is owned.
-    fn add_owned(&mut self, n: usize, f: [f64; 2]);
-    fn sub_owned(&mut self, n: usize, f: [f64; 2]);
-
-    /// [`Sink::add`] for a node that [`Sink::block_owned`] said is not
-    /// owned: kept for after the pass.
-    fn keep(&mut self, n: usize, f: [f64; 2]);
-}
-
-/// [`Sink::block_owned`] of a block whose nodes are all owned.
-pub(super) const ALL_OWNED: u16 = u16::MAX;
-
-/// Straight into the force array.
-struct Direct<'a>(&'a mut [[f64; 2]]);
-
-impl Sink for Direct<'_> {
-    #[inline(always)]
-    fn add(&mut self, n: usize, f: [f64; 2]) {
-        let x = &mut self.0[n];
-        x[0] += f[0];
-        x[1] += f[1];
-    }
-
-    #[inline(always)]
-    fn sub(&mut self, n: usize, f: [f64; 2]) {
-        let x = &mut self.0[n];
-        x[0] -= f[0];
-        x[1] -= f[1];
-    }
-
-    #[inline(always)]
-    fn block_owned(&self, _first: usize) -> u16 {
-        ALL_OWNED
-    }
-
-    #[inline(always)]
-    fn keep(&mut self, n: usize, f: [f64; 2]) {
-        self.add(n, f);
-    }
-
-    #[inline(always)]
-    fn add_owned(&mut self, n: usize, f: [f64; 2]) {
-        self.add(n, f);
-    }
-
-    #[inline(always)]
-    fn sub_owned(&mut self, n: usize, f: [f64; 2]) {
-        self.sub(n, f);
-    }
-}
 
 /// Add the forces of all intact springs to `force`, and store each end
 /// spring's normal and shear force in `ifs.normal`, `ifs.shear`. With
@@ -272,51 +55,6 @@ fn run_rows<S: Sink>(
     }
     let all = 0..rows.len();
     run_rows_range(all, rows, pos, kn, ks, fracture, sink, breaks);
-}
-
-/// Rows `range` of `rows`, one interface at a time (the reference loop).
-#[allow(clippy::too_many_arguments)]
-pub(super) fn run_rows_range<S: Sink>(
-    range: std::ops::Range<usize>,
-    rows: &mut Rows,
-    pos: &[[f64; 2]],
-    kn: f64,
-    ks: f64,
-    fracture: Option<&Fracture>,
-    sink: &mut S,
-    breaks: &mut Vec<Break>,
-) {
-    for j in range {
-        one_interface(j, rows, pos, kn, ks, fracture, sink, breaks);
-    }
-}
-
-/// Row `j` of `rows`: its end forces, breaking, and the forces added to its
-/// four nodes (side a then side b, end 0 then end 1).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(super) fn one_interface<S: Sink>(
-    j: usize,
-    rows: &mut Rows,
-    pos: &[[f64; 2]],
-    kn: f64,
-    ks: f64,
-    fracture: Option<&Fracture>,
-    sink: &mut S,
-    breaks: &mut Vec<Break>,
-) {
-    let (a, b) = (rows.a[j], rows.b[j]);
-    let (state, normal, shear) = (&mut rows.state[j], &mut rows.normal[j], &mut rows.shear[j]);
-    let e = interface_ends(a, b, rows.length[j], state, normal, shear, pos, kn, ks, fracture);
-    for k in 0..2 {
-        if e.broke & (1 << k) != 0 {
-            breaks.push(record(rows.first + j, k, state[k], e.before[k]));
-        }
-        if state[k].is_intact() || e.broke & (1 << k) != 0 {
-            sink.add(a[k] as usize, e.force[k]);
-            sink.sub(b[k] as usize, e.force[k]);
-        }
-    }
 }
 
 /// Interfaces per range of the parallel stage. Fixed, not derived from the
@@ -489,24 +227,13 @@ impl SpringStage {
     }
 }
 
-/// Elastic energy `(Fn^2/kn + Fs^2/ks) / 2` stored in the intact springs, J.
-pub fn spring_energy(ifs: &Interfaces, kn: f64, ks: f64) -> f64 {
-    let mut e = 0.0;
-    for i in 0..ifs.len() {
-        for k in 0..2 {
-            if ifs.state[i][k].is_intact() {
-                e += 0.5 * (ifs.normal[i][k].powi(2) / kn + ifs.shear[i][k].powi(2) / ks);
-            }
-        }
-    }
-    e
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::interface::rows::ALL_OWNED;
     use crate::mesh::explode::explode;
     use crate::mesh::generate::structured;
+    use crate::model::SpringState;
 
     /// The parallel stage gives the serial loop's forces, states, stored
     /// forces and break records bit for bit, on a jumbled mesh where many

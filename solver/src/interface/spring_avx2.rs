@@ -10,7 +10,9 @@
 use std::arch::x86_64::*;
 
 use super::Break;
-use super::spring::{ALL_OWNED, Fracture, Rows, Sink, run_rows_range};
+use super::force_law::Fracture;
+use super::rows::{ALL_OWNED, Rows, Sink};
+use super::spring_scalar::run_rows_range;
 use crate::simd::LANE_MASKS as LANES;
 use crate::simd::gather;
 
