@@ -2,7 +2,10 @@
 
 use std::path::Path;
 
-use super::raw::{RawBoundaryKind, RawScene, RawStiffness};
+use super::raw::{
+    RawBoundary, RawBoundaryKind, RawDamping, RawGeometry, RawGmsh, RawInterface, RawMaterial, RawOutput, RawScene,
+    RawStiffness, RawTime,
+};
 use super::{
     Axis, Boundary, BoundaryKind, Flaw, InitialVelocity, Material, MeshSource, OutputControl, Plane, Scene, Specimen,
     Springs, TimeControl, UnstableDt,
@@ -85,124 +88,163 @@ impl Check<'_> {
 /// errors; `base` is the folder a relative gmsh path starts from.
 pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, SceneError> {
     let c = Check { origin };
+    let mesh = mesh(&c, &raw, base)?;
+    let material = material(&c, &raw.material)?;
+    let springs = springs(&c, &raw.interface, &material)?;
+    let boundaries = boundaries(&c, &raw.boundary, &mesh)?;
+    let (damping, damping_mean_steps) = damping(&c, raw.damping.as_ref())?;
+    let time = time(&c, &raw.time, &material, &boundaries)?;
+    let output = output(&c, raw.output.as_ref(), &time)?;
 
-    let mesh = match (&raw.geometry, &raw.gmsh) {
-        (Some(_), Some(_)) => {
-            return Err(c.err("geometry / gmsh", "give either [geometry] or [gmsh], not both"));
-        }
-        (None, None) => {
+    Ok(Scene {
+        name: raw.name.unwrap_or_else(|| "scene".to_string()),
+        description: raw.description.unwrap_or_default(),
+        origin: origin.to_string(),
+        mesh,
+        material,
+        springs,
+        boundaries,
+        damping,
+        damping_mean_steps,
+        time,
+        output,
+    })
+}
+
+/// `[geometry]` (the built-in specimen) or `[gmsh]` (a mesh file): exactly
+/// one of them.
+fn mesh(c: &Check, raw: &RawScene, base: &Path) -> Result<MeshSource, SceneError> {
+    match (&raw.geometry, &raw.gmsh) {
+        (Some(_), Some(_)) => Err(c.err("geometry / gmsh", "give either [geometry] or [gmsh], not both")),
+        (None, None) => Err(c.err(
+            "geometry / gmsh",
+            "missing: give a [geometry] section (built-in rectangle) or a [gmsh] section (mesh file)",
+        )),
+        (Some(g), None) => geometry(c, g),
+        (None, Some(gm)) => gmsh(c, gm, base),
+    }
+}
+
+/// `[geometry]`: the built-in specimen's size and element size, and its
+/// flaws.
+fn geometry(c: &Check, g: &RawGeometry) -> Result<MeshSource, SceneError> {
+    let width = c.in_range("geometry.width", g.width, SPECIMEN_SIZE, " m")?;
+    let height = c.in_range("geometry.height", g.height, SPECIMEN_SIZE, " m")?;
+    let h = c.positive("geometry.element_size", g.element_size)?;
+    let estimate = width * height / (3f64.sqrt() / 4.0 * h * h);
+    // An infinite estimate (h * h underflows) is refused too.
+    if !estimate.is_finite() || estimate > MAX_GENERATED_ELEMENTS || h > width.min(height) {
+        return Err(c.err(
+            "geometry.element_size",
+            format!(
+                "must lie in [{:.3e}, {:.3e}] m for this specimen (at most {MAX_GENERATED_ELEMENTS:e} elements, at least one element across), got {}",
+                (width * height / (3f64.sqrt() / 4.0 * MAX_GENERATED_ELEMENTS)).sqrt(),
+                width.min(height),
+                short(h)
+            ),
+        ));
+    }
+    let min_angle = c.within("geometry.min_angle", g.min_angle.unwrap_or(25.0), 0.0, 30.0, true)?;
+    let flaws = flaws(c, g, width, height, h)?;
+    Ok(MeshSource::Generated(Specimen { width, height, element_size: h, min_angle, flaws }))
+}
+
+/// `[[geometry.flaw]]`: each flaw inside the specimen (of `width` by
+/// `height`, elements of size `h`) and apart from the flaws before it.
+fn flaws(c: &Check, g: &RawGeometry, width: f64, height: f64, h: f64) -> Result<Vec<Flaw>, SceneError> {
+    let mut flaws = Vec::with_capacity(g.flaw.len());
+    for (i, f) in g.flaw.iter().enumerate() {
+        let key = |k: &str| format!("geometry.flaw[{i}].{k}");
+        let center = [c.finite(&key("center"), f.center[0])?, c.finite(&key("center"), f.center[1])?];
+        let length = c.positive(&key("length"), f.length)?;
+        if length < h {
             return Err(c.err(
-                "geometry / gmsh",
-                "missing: give a [geometry] section (built-in rectangle) or a [gmsh] section (mesh file)",
+                key("length"),
+                format!(
+                    "must be at least the element size {} m (a flaw needs one element edge), got {}",
+                    num(h),
+                    num(length)
+                ),
             ));
         }
-        (Some(g), None) => {
-            let width = c.in_range("geometry.width", g.width, SPECIMEN_SIZE, " m")?;
-            let height = c.in_range("geometry.height", g.height, SPECIMEN_SIZE, " m")?;
-            let h = c.positive("geometry.element_size", g.element_size)?;
-            let estimate = width * height / (3f64.sqrt() / 4.0 * h * h);
-            // An infinite estimate (h * h underflows) is refused too.
-            if !estimate.is_finite() || estimate > MAX_GENERATED_ELEMENTS || h > width.min(height) {
+        let angle = c.finite(&key("angle"), f.angle)?.to_radians();
+        let fw = c.non_negative(&key("width"), f.width.unwrap_or(0.0))?;
+        if fw >= length {
+            return Err(c.err(key("width"), format!("must be below the flaw length {}, got {}", num(length), num(fw))));
+        }
+        if fw > 0.0 && fw < 0.1 * h {
+            return Err(c.err(
+                key("width"),
+                format!(
+                    "a slot must be at least a tenth of the element size ({} m) wide, or 0 for a slit; got {}",
+                    num(0.1 * h),
+                    num(fw)
+                ),
+            ));
+        }
+        let flaw = Flaw { center, length, angle, width: fw };
+        for p in flaw.outline() {
+            let margin = 0.25 * h;
+            if !(p[0] > margin && p[0] < width - margin && p[1] > margin && p[1] < height - margin) {
                 return Err(c.err(
-                    "geometry.element_size",
+                    format!("geometry.flaw[{i}]"),
                     format!(
-                        "must lie in [{:.3e}, {:.3e}] m for this specimen (at most {MAX_GENERATED_ELEMENTS:e} elements, at least one element across), got {}",
-                        (width * height / (3f64.sqrt() / 4.0 * MAX_GENERATED_ELEMENTS)).sqrt(),
-                        width.min(height),
-                        short(h)
+                        "the flaw reaches ({:.4}, {:.4}), outside the specimen (0, {width}) x (0, {height}) or within a quarter element size ({} m) of its edge",
+                        p[0],
+                        p[1],
+                        num(margin)
                     ),
                 ));
             }
-            let min_angle = c.within("geometry.min_angle", g.min_angle.unwrap_or(25.0), 0.0, 30.0, true)?;
-            let mut flaws = Vec::with_capacity(g.flaw.len());
-            for (i, f) in g.flaw.iter().enumerate() {
-                let key = |k: &str| format!("geometry.flaw[{i}].{k}");
-                let center = [c.finite(&key("center"), f.center[0])?, c.finite(&key("center"), f.center[1])?];
-                let length = c.positive(&key("length"), f.length)?;
-                if length < h {
-                    return Err(c.err(
-                        key("length"),
-                        format!(
-                            "must be at least the element size {} m (a flaw needs one element edge), got {}",
-                            num(h),
-                            num(length)
-                        ),
-                    ));
-                }
-                let angle = c.finite(&key("angle"), f.angle)?.to_radians();
-                let fw = c.non_negative(&key("width"), f.width.unwrap_or(0.0))?;
-                if fw >= length {
-                    return Err(
-                        c.err(key("width"), format!("must be below the flaw length {}, got {}", num(length), num(fw)))
-                    );
-                }
-                if fw > 0.0 && fw < 0.1 * h {
-                    return Err(c.err(
-                        key("width"),
-                        format!(
-                            "a slot must be at least a tenth of the element size ({} m) wide, or 0 for a slit; got {}",
-                            num(0.1 * h),
-                            num(fw)
-                        ),
-                    ));
-                }
-                let flaw = Flaw { center, length, angle, width: fw };
-                for p in flaw.outline() {
-                    let margin = 0.25 * h;
-                    if !(p[0] > margin && p[0] < width - margin && p[1] > margin && p[1] < height - margin) {
-                        return Err(c.err(
-                            format!("geometry.flaw[{i}]"),
-                            format!(
-                                "the flaw reaches ({:.4}, {:.4}), outside the specimen (0, {width}) x (0, {height}) or within a quarter element size ({} m) of its edge",
-                                p[0],
-                                p[1],
-                                num(margin)
-                            ),
-                        ));
-                    }
-                }
-                for (j, other) in flaws.iter().enumerate() {
-                    let o: &Flaw = other;
-                    let [a, b] = flaw.tips();
-                    let [p, q] = o.tips();
-                    let gap = segment_distance(a, b, p, q) - 0.5 * (flaw.width + o.width);
-                    if gap <= 0.25 * h {
-                        return Err(c.err(
-                            format!("geometry.flaw[{i}]"),
-                            format!(
-                                "crosses or touches geometry.flaw[{j}] (gap {gap:.3e} m; flaws must be at least a quarter element size, {:.3e} m, apart)",
-                                0.25 * h
-                            ),
-                        ));
-                    }
-                }
-                flaws.push(flaw);
-            }
-            MeshSource::Generated(Specimen { width, height, element_size: h, min_angle, flaws })
         }
-        (None, Some(gm)) => {
-            if gm.file.trim().is_empty() {
-                return Err(c.err("gmsh.file", "must name a gmsh MSH 4.1 file"));
+        for (j, other) in flaws.iter().enumerate() {
+            let o: &Flaw = other;
+            let [a, b] = flaw.tips();
+            let [p, q] = o.tips();
+            let gap = segment_distance(a, b, p, q) - 0.5 * (flaw.width + o.width);
+            if gap <= 0.25 * h {
+                return Err(c.err(
+                    format!("geometry.flaw[{i}]"),
+                    format!(
+                        "crosses or touches geometry.flaw[{j}] (gap {gap:.3e} m; flaws must be at least a quarter element size, {:.3e} m, apart)",
+                        0.25 * h
+                    ),
+                ));
             }
-            let p = Path::new(&gm.file);
-            MeshSource::Gmsh(if p.is_absolute() { p.to_path_buf() } else { base.join(p) })
         }
-    };
+        flaws.push(flaw);
+    }
+    Ok(flaws)
+}
 
-    let m = &raw.material;
+/// `[gmsh]`: the mesh file, relative to `base` unless absolute.
+fn gmsh(c: &Check, gm: &RawGmsh, base: &Path) -> Result<MeshSource, SceneError> {
+    if gm.file.trim().is_empty() {
+        return Err(c.err("gmsh.file", "must name a gmsh MSH 4.1 file"));
+    }
+    let p = Path::new(&gm.file);
+    Ok(MeshSource::Gmsh(if p.is_absolute() { p.to_path_buf() } else { base.join(p) }))
+}
+
+/// `[material]`.
+fn material(c: &Check, m: &RawMaterial) -> Result<Material, SceneError> {
     let plane = match m.plane.as_str() {
         "strain" => Plane::Strain,
         "stress" => Plane::Stress,
         other => return Err(c.err("material.plane", format!("must be \"strain\" or \"stress\", got \"{other}\""))),
     };
-    let material = Material {
+    Ok(Material {
         youngs_modulus: c.in_range("material.youngs_modulus", m.youngs_modulus, MAGNITUDE, " Pa")?,
         poisson_ratio: c.within("material.poisson_ratio", m.poisson_ratio, -1.0, 0.5, false)?,
         density: c.in_range("material.density", m.density, MAGNITUDE, " kg/m^3")?,
         thickness: c.in_range("material.thickness", m.thickness.unwrap_or(1.0), SPECIMEN_SIZE, " m")?,
         plane,
-    };
+    })
+}
 
+/// `[interface]`: the spring stiffnesses (a `times_e` one relative to the
+/// `material`) and strengths.
+fn springs(c: &Check, i: &RawInterface, material: &Material) -> Result<Springs, SceneError> {
     let stiffness = |key: &str, s: &RawStiffness| -> Result<f64, SceneError> {
         match (s.value, s.times_e) {
             (Some(v), None) => c.in_range(&format!("{key}.value"), v, MAGNITUDE, " N/m"),
@@ -230,18 +272,21 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
             )),
         }
     };
-    let i = &raw.interface;
-    let springs = Springs {
+    Ok(Springs {
         kn: stiffness("interface.normal_stiffness", &i.normal_stiffness)?,
         ks: stiffness("interface.shear_stiffness", &i.shear_stiffness)?,
         tensile_strength: c.non_negative("interface.tensile_strength", i.tensile_strength)?,
         cohesion: c.non_negative("interface.cohesion", i.cohesion)?,
         friction: c.non_negative("interface.friction", i.friction)?,
         flaw_friction: c.non_negative("interface.flaw_friction", i.flaw_friction.unwrap_or(i.friction))?,
-    };
+    })
+}
 
-    let mut boundaries = Vec::with_capacity(raw.boundary.len());
-    for (k, b) in raw.boundary.iter().enumerate() {
+/// `[[boundary]]`: each boundary's kind and keys (the built-in specimen's
+/// edges by name).
+fn boundaries(c: &Check, raw: &[RawBoundary], mesh: &MeshSource) -> Result<Vec<Boundary>, SceneError> {
+    let mut boundaries = Vec::with_capacity(raw.len());
+    for (k, b) in raw.iter().enumerate() {
         let key = |s: &str| format!("boundary[{k}].{s}");
         let given = [
             ("fix", b.fix.is_some()),
@@ -304,8 +349,12 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
         }
         boundaries.push(Boundary { edge: edge.clone(), kind });
     }
+    Ok(boundaries)
+}
 
-    let damping = match &raw.damping {
+/// `[damping]`: its `alpha` and `mean_steps`.
+fn damping(c: &Check, d: Option<&RawDamping>) -> Result<(f64, Option<f64>), SceneError> {
+    let damping = match d {
         Some(d) => d.alpha.unwrap_or(0.8),
         None => 0.8,
     };
@@ -314,13 +363,17 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
     } else {
         return Err(c.err("damping.alpha", format!("must lie in [0, 1), got {damping}")));
     };
-    let damping_mean_steps = match raw.damping.as_ref().and_then(|d| d.mean_steps) {
+    let damping_mean_steps = match d.and_then(|d| d.mean_steps) {
         Some(tau) if (1.0..=1e9).contains(&c.finite("damping.mean_steps", tau)?) => Some(tau),
         Some(tau) => return Err(c.err("damping.mean_steps", format!("must lie in [1, 1e9] steps, got {tau}"))),
         None => None,
     };
+    Ok((damping, damping_mean_steps))
+}
 
-    let t = &raw.time;
+/// `[time]` (a `stop_below_peak` needs one of the `boundaries` to be a
+/// platen; the density scale is checked against the `material`).
+fn time(c: &Check, t: &RawTime, material: &Material, boundaries: &[Boundary]) -> Result<TimeControl, SceneError> {
     if t.steps == 0 || t.steps > 10_000_000_000 {
         return Err(c.err("time.steps", format!("must lie in [1, 1e10], got {}", t.steps)));
     }
@@ -338,7 +391,7 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
             return Err(c.err("time.initial_velocity", format!("must be \"rest\" or \"uniaxial\", got \"{other}\"")));
         }
     };
-    let time = TimeControl {
+    Ok(TimeControl {
         steps: t.steps,
         dt: t.dt.map(|v| c.positive("time.dt", v)).transpose()?,
         unstable_dt,
@@ -379,9 +432,11 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
             }
         },
         initial_velocity,
-    };
+    })
+}
 
-    let o = raw.output.as_ref();
+/// `[output]` (the intervals' defaults follow the `time` steps).
+fn output(c: &Check, o: Option<&RawOutput>, time: &TimeControl) -> Result<OutputControl, SceneError> {
     let every = o.and_then(|o| o.every).unwrap_or(time.steps.div_ceil(10).max(1));
     let history_every = o.and_then(|o| o.history_every).unwrap_or(time.steps.div_ceil(1000).max(1));
     if every == 0 {
@@ -394,19 +449,5 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
     if checkpoint_every == Some(0) {
         return Err(c.err("output.checkpoint_every", "must be >= 1 (steps between checkpoints; leave it out for none)"));
     }
-    let output = OutputControl { every, history_every, vtu: o.and_then(|o| o.vtu).unwrap_or(true), checkpoint_every };
-
-    Ok(Scene {
-        name: raw.name.unwrap_or_else(|| "scene".to_string()),
-        description: raw.description.unwrap_or_default(),
-        origin: origin.to_string(),
-        mesh,
-        material,
-        springs,
-        boundaries,
-        damping,
-        damping_mean_steps,
-        time,
-        output,
-    })
+    Ok(OutputControl { every, history_every, vtu: o.and_then(|o| o.vtu).unwrap_or(true), checkpoint_every })
 }
