@@ -6,7 +6,7 @@ use super::raw::{
     RawBoundary, RawBoundaryKind, RawDamping, RawGeometry, RawGmsh, RawInterface, RawMaterial, RawOutput, RawScene,
     RawStiffness, RawTime,
 };
-use super::{
+use super::typed::{
     Axis, Boundary, BoundaryKind, Flaw, InitialVelocity, Material, MeshSource, OutputControl, Plane, Scene, Specimen,
     Springs, TimeControl, UnstableDt,
 };
