@@ -53,6 +53,8 @@ pub mod timing;
 
 #[cfg(test)]
 mod testing;
+#[cfg(test)]
+mod tests;
 
 pub use error::{CheckpointError, MeshError, SceneError, SolverError};
 pub use pipeline::Simulation;

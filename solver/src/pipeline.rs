@@ -40,8 +40,6 @@ use crate::model::Model;
 use crate::scene::{Material, Springs};
 use crate::timing::{Lap, StageTimes};
 
-pub use crate::measure::Energies;
-
 /// Elements per parallel task.
 const ELEMENT_CHUNK: usize = 256;
 

@@ -25,11 +25,12 @@ use crate::analysis::cracks::{Coalescence, Onset, Wing, analyse};
 use crate::checkpoint::{self, Fingerprint, RunState};
 use crate::drive::{Flow, Rules, drive};
 use crate::error::{SceneError, SolverError};
+use crate::measure::Energies;
 use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
 use crate::model::SpringState;
 use crate::output::history::History;
 use crate::output::{atomic::write_atomic, vtu};
-use crate::pipeline::{Energies, Params, Simulation};
+use crate::pipeline::{Params, Simulation};
 use crate::scene::{MeshSource, Scene};
 use crate::timing::StageTimes;
 
