@@ -290,7 +290,7 @@ pub fn write(r: &Report, v: &Value, path: &Path) -> Result<(), ReportError> {
             let _ = writeln!(s, "<p class=\"note\">{}.</p>", escape(why.trim_end_matches('.')));
         }
         None => {
-            s += "<p>The stiff and extreme cases of the stability suite (<code>verification/src/stability.rs</code>, \
+            s += "<p>The stiff and extreme cases of the stability suite (<code>verification/src/stability/</code>, \
                   the subset its tests run: small meshes, short runs): the time step used against the computed limit, \
                   the energy drift, and what happened. A ratio shown as - is a case without a time step (P1 only).</p>\n";
             s += &table(
