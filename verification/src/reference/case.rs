@@ -55,6 +55,11 @@ impl Case {
         Ok((m, c))
     }
 
+    /// [`Case::meshes`] of every level, in order.
+    pub fn all_meshes(&self) -> Result<Vec<(ConformingMesh, ConformingMesh)>, String> {
+        (0..self.problem.levels.len()).map(|l| self.meshes(l)).collect()
+    }
+
     /// The mesh of `level`, for problems without flaws (where the solver's
     /// mesh and the references' are the same).
     pub fn mesh(&self, level: usize) -> Result<ConformingMesh, String> {

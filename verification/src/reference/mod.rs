@@ -1,7 +1,8 @@
 //! Reference elastic solutions from scikit-fem and FEniCSx (dolfinx): the
 //! problems both sides read ([`problem`]), the shared meshes and their
 //! export ([`mesh`]), the committed reference data and the norms
-//! ([`data`]), and the FDEM solution of a problem ([`fdem_run`]).
+//! ([`data`]), the FDEM solution of a problem ([`fdem_run`]) and a sweep of them in
+//! mesh level and spring stiffness ([`sweep`]).
 //!
 //! Workflow: `cargo run -p fdem-verification --bin export-mesh -- --all DIR`
 //! writes every mesh; `references/skfem_ref.py DIR OUT` and
@@ -19,3 +20,4 @@ pub mod data;
 pub mod fdem_run;
 pub mod mesh;
 pub mod problem;
+pub mod sweep;

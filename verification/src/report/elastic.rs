@@ -5,10 +5,11 @@
 //!
 //! Errors are the relative discrete L2 norms of [`data`]: displacement
 //! `||u - u_P2|| / ||u_P2||`, stress likewise, with `u_P2` the fine P2
-//! solution sampled on the level's mesh. The FDEM field is relaxed with the
-//! reference tests' damping ([`alpha`]) to the unbalanced-force ratio
-//! [`sweep_tol`]`(beta) = 1e-2 / beta`. FDEM wall time is measured here, on
-//! this machine; the libraries' times are their assembly and solve times
+//! solution sampled on the level's mesh. The FDEM field is relaxed
+//! ([`crate::reference::sweep`]) with the reference tests' damping
+//! ([`alpha`]) to the unbalanced-force ratio `1e-2 / beta`
+//! ([`Tol::OfBeta`]). FDEM wall time is measured here, on this machine;
+//! the libraries' times are their assembly and solve times
 //! recorded in the committed data (measured when `.ci/run` regenerated
 //! them), so the time axis compares like with like only roughly.
 //!
@@ -19,37 +20,30 @@ use serde::Serialize;
 use super::{Progress, ReportError};
 use crate::reference::case::Case;
 use crate::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use crate::reference::fdem_run::{alpha, solve, solve_kinetic, sweep_tol};
+use crate::reference::fdem_run::alpha;
+pub use crate::reference::sweep::Damping;
+use crate::reference::sweep::{self, Tol};
 
 /// Steps allowed for one relaxation before the point is reported as not
 /// converged.
 const MAX_STEPS: u64 = 2_000_000;
 
-/// One problem's sweep: the (mesh level, beta) pairs FDEM is run at.
-#[derive(Debug, Clone)]
+/// One problem's sweep: the (mesh level, beta) pairs FDEM is run at and
+/// how they are damped.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
     pub problem: String,
     pub runs: Vec<(usize, f64)>,
     pub damping: Damping,
 }
 
-/// How a sweep's relaxations are damped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Damping {
-    /// Local damping [`alpha`] ([`solve`]).
-    Local,
-    /// Kinetic damping ([`solve_kinetic`]): for the slender cantilever,
-    /// which local damping relaxes too slowly.
-    Kinetic,
-}
-
 impl Sweep {
-    /// Every level of `levels` at every beta of `betas`, then `extra`.
+    /// Every level of `levels` at every beta of `betas`, then `extra`, by
+    /// the reference tests' local damping ([`alpha`]).
     fn grid(problem: &str, levels: &[usize], betas: &[f64], extra: &[(usize, f64)]) -> Sweep {
         let mut runs: Vec<(usize, f64)> = levels.iter().flat_map(|&l| betas.iter().map(move |&b| (l, b))).collect();
         runs.extend_from_slice(extra);
-        Sweep { problem: problem.into(), runs, damping: Damping::Local }
+        Sweep { problem: problem.into(), runs, damping: Damping::Local { alpha: alpha(problem) } }
     }
 
     /// [`Sweep::grid`] relaxed by kinetic damping.
@@ -201,7 +195,7 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
     let c = Case::load(name).map_err(|e| err(name, e))?;
     let mut libraries = Vec::new();
     let levels = c.problem.levels.len();
-    let meshes = (0..levels).map(|l| c.meshes(l)).collect::<Result<Vec<_>, String>>().map_err(|e| err(name, e))?;
+    let meshes = c.all_meshes().map_err(|e| err(name, e))?;
     for r in [&c.skfem, &c.dolfinx] {
         for (level, lv) in r.levels.iter().enumerate() {
             let m = &meshes[level].1;
@@ -237,41 +231,36 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
     }
     // Coarse to fine, soft to stiff: the tables and lines read in order.
     runs.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let sweep = sweep::Sweep { runs, damping: s.damping, tol: Tol::OfBeta, max_steps: MAX_STEPS };
     let mut fdem = Vec::new();
     let mut failures = Vec::new();
-    for (level, beta) in runs {
-        let (m, cracked) = &meshes[level];
-        let lv = &c.skfem.levels[level];
-        let tol = sweep_tol(beta);
+    for point in sweep.points(&c, &meshes) {
         let line;
-        let relaxed = match s.damping {
-            Damping::Kinetic => solve_kinetic(&c.problem, m, beta, tol, MAX_STEPS),
-            Damping::Local => solve(&c.problem, m, beta, alpha(name), tol, MAX_STEPS),
-        };
-        match relaxed {
-            Ok(f) => {
+        match point {
+            Ok(p) => {
+                let f = &p.field;
                 line = format!(
-                    "{name} level {level} ({} elements) beta {beta:e}: {} steps, ratio {:.1e}, {:.2} s",
-                    m.triangles.len(),
+                    "{name} level {} ({} elements) beta {:e}: {} steps, ratio {:.1e}, {:.2} s",
+                    p.level,
+                    p.elements(),
+                    p.beta,
                     f.steps,
                     f.ratio,
                     f.seconds
                 );
-                let p2 = per_vertex(cracked, &lv.fine_u);
-                let p1 = per_vertex(cracked, &lv.u);
                 fdem.push(FdemPoint {
-                    level,
-                    h: lv.h,
-                    elements: m.triangles.len(),
-                    beta,
-                    damping: s.damping,
-                    tol,
+                    level: p.level,
+                    h: p.h,
+                    elements: p.elements(),
+                    beta: p.beta,
+                    damping: p.damping,
+                    tol: p.tol,
                     ratio: f.ratio,
                     steps: f.steps,
-                    u_error_p2: displacement_error(cracked, &f.u, &p2).0,
-                    stress_error_p2: stress_error(cracked, &f.stress, &lv.fine_stress).0,
-                    u_error_p1: displacement_error(cracked, &f.u, &p1).0,
-                    stress_error_p1: stress_error(cracked, &f.stress, &lv.stress).0,
+                    u_error_p2: p.u_p2.0,
+                    stress_error_p2: p.stress_p2.0,
+                    u_error_p1: p.u_p1.0,
+                    stress_error_p1: p.stress_p1.0,
                     wall_seconds: f.seconds,
                 });
             }

@@ -11,7 +11,7 @@
 //! rate: the fitted rate is asserted within 0.3 of 2 and of P1's.
 //!
 //! Local damping does not relax this beam in a test's time, so it is
-//! relaxed by kinetic damping ([`solve_kinetic`], which says why) to 1e-5
+//! relaxed by kinetic damping (`fdem_run::solve_kinetic`, which says why) to 1e-5
 //! or until the ratio stops falling (near 3e-5 on level 1, 1.0e-4 on level
 //! 2), and the comparison with P1 on the same triangles (the spring
 //! compliance `C / beta` plus what the relaxation left, asserted below
@@ -24,9 +24,9 @@
 //! 8.9e-4, 9.1e-4; tip deflection on level 2 -8.842e-3 m against
 //! Timoshenko's -8.900e-3 (0.65%).
 
-use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use fdem_verification::reference::fdem_run::solve_kinetic;
+use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex};
 use fdem_verification::reference::problem::Shape;
+use fdem_verification::reference::sweep::{Damping, Sweep, Tol};
 
 use crate::common::{Row, case, record};
 use crate::references::tip_value;
@@ -47,16 +47,18 @@ fn cantilever_fdem_converges_at_the_p1_rate_to_timoshenkos_tip_deflection() {
     let (mut hs, mut fdem, mut p1) = (Vec::new(), Vec::new(), Vec::new());
     let mut rows = Vec::new();
     let levels = c.skfem.levels.len();
-    for (level, lv) in c.skfem.levels.iter().enumerate() {
-        let m = c.mesh(level).unwrap_or_else(|e| panic!("{e}"));
-        let f = solve_kinetic(&c.problem, &m, beta, KINETIC_TOL, MAX_STEPS).unwrap_or_else(|e| panic!("{e}"));
+    let meshes = c.all_meshes().unwrap_or_else(|e| panic!("{e}"));
+    let all: Vec<usize> = (0..levels).collect();
+    let sweep = Sweep::grid(&all, &[beta], Damping::Kinetic, Tol::Fixed(KINETIC_TOL), MAX_STEPS);
+    for p in sweep.points(&c, &meshes) {
+        let p = p.unwrap_or_else(|e| panic!("{e}"));
+        let (level, lv, m, f) = (p.level, &c.skfem.levels[p.level], p.cracked, &p.field);
         let (u, seconds) = (&f.u, f.seconds);
         println!("  level {level}: ratio {:.2e} at step {}", f.ratio, f.steps);
-        let fine = per_vertex(&m, &lv.fine_u);
-        let ef = displacement_error(&m, u, &fine);
-        let sf = stress_error(&m, &f.stress, &lv.fine_stress);
-        let ep = displacement_error(&m, &per_vertex(&m, &lv.u), &fine);
-        let same = displacement_error(&m, u, &per_vertex(&m, &lv.u));
+        let fine = per_vertex(m, &lv.fine_u);
+        let (ef, sf) = (p.u_p2, p.stress_p2);
+        let ep = displacement_error(m, &per_vertex(m, &lv.u), &fine);
+        let same = p.u_p1;
         println!(
             "cantilever level {level} (h {}, {} el): FDEM {} steps {seconds:.1} s, u vs P2 {:.3e}, stress {:.3e}; \
              P1 u vs P2 {:.3e}; FDEM vs P1 {:.3e}",
@@ -101,7 +103,7 @@ fn cantilever_fdem_converges_at_the_p1_rate_to_timoshenkos_tip_deflection() {
             }
             let nodal: Vec<[f64; 2]> =
                 sum.iter().zip(&count).map(|(s, &k)| [s[0] / k as f64, s[1] / k as f64]).collect();
-            let tip = tip_value(&m, &nodal, length, 0.5 * depth);
+            let tip = tip_value(m, &nodal, length, 0.5 * depth);
             let err = (tip / exact_tip - 1.0).abs();
             println!(
                 "FDEM tip deflection on the finest level: {tip:.6e} against Timoshenko's {exact_tip:.6e} ({err:.2e})"

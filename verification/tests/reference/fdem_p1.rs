@@ -35,30 +35,35 @@
 //! tolerance leaves).
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use fdem_verification::reference::fdem_run::{alpha, solve, sweep_tol};
+use fdem_verification::reference::fdem_run::alpha;
+use fdem_verification::reference::sweep::{Damping, Sweep, Tol};
 
 use crate::common::{Row, case, record};
+
+/// `betas` on the coarsest level of `problem`, by its local damping
+/// ([`alpha`]), each to `1e-2 / beta`.
+fn beta_sweep(problem: &str, betas: &[f64]) -> Sweep {
+    Sweep::grid(&[0], betas, Damping::Local { alpha: alpha(problem) }, Tol::OfBeta, 4_000_000)
+}
 
 /// Kirsch's plate, coarsest mesh: the FDEM field tends to P1 as 1 / beta.
 #[test]
 fn kirsch_fdem_tends_to_p1_as_one_over_beta() {
     let c = case("kirsch");
     let level = 0;
-    let m = c.mesh(level).unwrap_or_else(|e| panic!("{e}"));
-    let lv = &c.skfem.levels[level];
-    let p1 = per_vertex(&m, &lv.u);
+    let meshes = c.all_meshes().unwrap_or_else(|e| panic!("{e}"));
+    let m = &meshes[level].1;
     let betas = [1e1, 1e2, 1e3, 1e4];
     let mut du = Vec::new();
     let mut ds = Vec::new();
     let mut rows = Vec::new();
-    for &beta in &betas {
-        let f = solve(&c.problem, &m, beta, alpha(&c.problem.name), sweep_tol(beta), 4_000_000)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let eu = displacement_error(&m, &f.u, &p1);
-        let es = stress_error(&m, &f.stress, &lv.stress);
+    for p in beta_sweep("kirsch", &betas).points(&c, &meshes) {
+        let p = p.unwrap_or_else(|e| panic!("{e}"));
+        let (f, eu, es) = (&p.field, p.u_p1, p.stress_p1);
         println!(
-            "kirsch level {level} ({} el) beta {beta:e}: {} steps, {:.2} s; u vs P1 L2 {:.3e} max {:.3e}; stress L2 {:.3e} max {:.3e}",
-            m.triangles.len(),
+            "kirsch level {level} ({} el) beta {:e}: {} steps, {:.2} s; u vs P1 L2 {:.3e} max {:.3e}; stress L2 {:.3e} max {:.3e}",
+            p.elements(),
+            p.beta,
             f.steps,
             f.seconds,
             eu.0,
@@ -68,17 +73,15 @@ fn kirsch_fdem_tends_to_p1_as_one_over_beta() {
         );
         du.push(eu.0);
         ds.push(es.0);
-        let fine = displacement_error(&m, &f.u, &per_vertex(&m, &lv.fine_u));
-        let fine_s = stress_error(&m, &f.stress, &lv.fine_stress);
-        for (against, u, s) in [("P1 same mesh", eu.0, es.0), ("fine P2", fine.0, fine_s.0)] {
+        for (against, u, s) in [("P1 same mesh", eu.0, es.0), ("fine P2", p.u_p2.0, p.stress_p2.0)] {
             rows.push(Row {
                 problem: "kirsch".into(),
                 code: "fdem".into(),
                 level,
-                h: lv.h,
-                elements: m.triangles.len(),
-                beta: Some(beta),
-                tol: Some(sweep_tol(beta)),
+                h: p.h,
+                elements: p.elements(),
+                beta: Some(p.beta),
+                tol: Some(p.tol),
                 steps: Some(f.steps),
                 against: against.into(),
                 displacement_l2: u,
@@ -89,8 +92,8 @@ fn kirsch_fdem_tends_to_p1_as_one_over_beta() {
     }
     for r in [&c.skfem, &c.dolfinx] {
         let l = &r.levels[level];
-        let e = displacement_error(&m, &per_vertex(&m, &l.u), &per_vertex(&m, &l.fine_u));
-        let s = stress_error(&m, &l.stress, &l.fine_stress);
+        let e = displacement_error(m, &per_vertex(m, &l.u), &per_vertex(m, &l.fine_u));
+        let s = stress_error(m, &l.stress, &l.fine_stress);
         rows.push(Row {
             problem: "kirsch".into(),
             code: format!("{} {} P1", r.library, r.version),
@@ -126,18 +129,15 @@ fn kirsch_fdem_tends_to_p1_as_one_over_beta() {
 fn uniaxial_fdem_differs_from_p1_by_the_spring_compliance() {
     for name in ["uniaxial-strain", "uniaxial-stress"] {
         let c = case(name);
-        let m = c.mesh(0).unwrap_or_else(|e| panic!("{e}"));
-        let lv = &c.skfem.levels[0];
+        let meshes = c.all_meshes().unwrap_or_else(|e| panic!("{e}"));
         let mut errs = Vec::new();
         let betas = [1e1, 1e2, 1e3];
-        for &beta in &betas {
-            let f = solve(&c.problem, &m, beta, alpha(&c.problem.name), sweep_tol(beta), 4_000_000)
-                .unwrap_or_else(|e| panic!("{e}"));
-            let eu = displacement_error(&m, &f.u, &per_vertex(&m, &lv.u));
-            let es = stress_error(&m, &f.stress, &lv.stress);
+        for p in beta_sweep(name, &betas).points(&c, &meshes) {
+            let p = p.unwrap_or_else(|e| panic!("{e}"));
+            let (f, eu, es, beta) = (&p.field, p.u_p1, p.stress_p1, p.beta);
             println!(
                 "{name} ({} el) beta {beta:e}: {} steps {:.2} s; u vs P1 L2 {:.3e} max {:.3e}; stress L2 {:.3e}",
-                m.triangles.len(),
+                p.elements(),
                 f.steps,
                 f.seconds,
                 eu.0,
@@ -161,20 +161,17 @@ fn uniaxial_fdem_differs_from_p1_by_the_spring_compliance() {
 #[test]
 fn griffith_fdem_tends_to_p1_with_an_open_crack() {
     let c = case("griffith");
-    let (m, cracked) = c.meshes(0).unwrap_or_else(|e| panic!("{e}"));
-    let lv = &c.skfem.levels[0];
-    let p1 = per_vertex(&cracked, &lv.u);
+    let meshes = c.all_meshes().unwrap_or_else(|e| panic!("{e}"));
     let betas = [1e1, 1e2, 1e3];
     let mut du = Vec::new();
     let mut rows = Vec::new();
-    for &beta in &betas {
-        let f = solve(&c.problem, &m, beta, alpha(&c.problem.name), sweep_tol(beta), 4_000_000)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let eu = displacement_error(&cracked, &f.u, &p1);
-        let es = stress_error(&cracked, &f.stress, &lv.stress);
+    for p in beta_sweep("griffith", &betas).points(&c, &meshes) {
+        let p = p.unwrap_or_else(|e| panic!("{e}"));
+        let (f, eu, es) = (&p.field, p.u_p1, p.stress_p1);
         println!(
-            "griffith level 0 ({} el) beta {beta:e}: {} steps {:.2} s; u vs P1 L2 {:.3e} max {:.3e}; stress L2 {:.3e}",
-            m.triangles.len(),
+            "griffith level 0 ({} el) beta {:e}: {} steps {:.2} s; u vs P1 L2 {:.3e} max {:.3e}; stress L2 {:.3e}",
+            p.elements(),
+            p.beta,
             f.steps,
             f.seconds,
             eu.0,
@@ -186,10 +183,10 @@ fn griffith_fdem_tends_to_p1_with_an_open_crack() {
             problem: "griffith".into(),
             code: "fdem".into(),
             level: 0,
-            h: lv.h,
-            elements: m.triangles.len(),
-            beta: Some(beta),
-            tol: Some(sweep_tol(beta)),
+            h: p.h,
+            elements: p.elements(),
+            beta: Some(p.beta),
+            tol: Some(p.tol),
             steps: Some(f.steps),
             against: "P1 same mesh".into(),
             displacement_l2: eu.0,

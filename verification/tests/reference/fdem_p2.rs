@@ -27,8 +27,9 @@
 //! the same centroids (+3.1%).
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use fdem_verification::reference::fdem_run::{TOL, alpha, solve};
+use fdem_verification::reference::fdem_run::{TOL, alpha};
 use fdem_verification::reference::problem::Shape;
+use fdem_verification::reference::sweep::{Damping, Sweep, Tol};
 
 use crate::common::{Row, case, record};
 
@@ -40,14 +41,16 @@ fn kirsch_fdem_converges_to_p2_at_the_p1_rate() {
     let Shape::Kirsch { radius, stress, .. } = c.problem.shape else { panic!("kirsch") };
     let (mut hs, mut fdem, mut p1) = (Vec::new(), Vec::new(), Vec::new());
     let mut rows = Vec::new();
-    for (level, lv) in c.skfem.levels.iter().enumerate() {
-        let m = c.mesh(level).unwrap_or_else(|e| panic!("{e}"));
-        let f = solve(&c.problem, &m, beta, alpha("kirsch"), TOL, 20_000_000).unwrap_or_else(|e| panic!("{e}"));
-        let fine = per_vertex(&m, &lv.fine_u);
-        let ef = displacement_error(&m, &f.u, &fine);
-        let sf = stress_error(&m, &f.stress, &lv.fine_stress);
-        let ep = displacement_error(&m, &per_vertex(&m, &lv.u), &fine);
-        let sp = stress_error(&m, &lv.stress, &lv.fine_stress);
+    let meshes = c.all_meshes().unwrap_or_else(|e| panic!("{e}"));
+    let levels: Vec<usize> = (0..c.skfem.levels.len()).collect();
+    let sweep = Sweep::grid(&levels, &[beta], Damping::Local { alpha: alpha("kirsch") }, Tol::Fixed(TOL), 20_000_000);
+    for p in sweep.points(&c, &meshes) {
+        let p = p.unwrap_or_else(|e| panic!("{e}"));
+        let (level, lv, m, f) = (p.level, &c.skfem.levels[p.level], p.cracked, &p.field);
+        let fine = per_vertex(m, &lv.fine_u);
+        let (ef, sf) = (p.u_p2, p.stress_p2);
+        let ep = displacement_error(m, &per_vertex(m, &lv.u), &fine);
+        let sp = stress_error(m, &lv.stress, &lv.fine_stress);
         println!(
             "kirsch level {level} (h {}, {} el): FDEM {} steps {:.1} s, u vs P2 {:.3e}, stress {:.3e}; P1 u {:.3e}, stress {:.3e}",
             lv.h,
