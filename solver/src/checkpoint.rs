@@ -90,6 +90,9 @@ pub struct RunState {
     /// The driver's watch of the platen load for the scene's stop past the
     /// peak ([`crate::drive::Rules::past_peak`]), if it has one.
     pub peak: Option<PeakWatch>,
+    /// Set when the run has ended (other than by an interrupt): its stop
+    /// line. A complete run is not resumed.
+    pub complete: Option<String>,
 }
 
 /// What a checkpoint must agree with: see the module doc.

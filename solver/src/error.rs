@@ -94,6 +94,11 @@ pub enum SolverError {
     /// A run could not resume from its checkpoint.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
+    /// The output folder cannot take this run: it is a file, it holds
+    /// another run's files, or the run in it cannot be continued so.
+    /// Nothing was written.
+    #[error("{dir}: {reason}")]
+    Folder { dir: PathBuf, reason: String },
 }
 
 /// A checkpoint that cannot be resumed from ([`crate::checkpoint`]).

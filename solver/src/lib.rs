@@ -37,6 +37,7 @@ pub mod dynamics;
 pub mod element;
 pub mod error;
 pub mod geometry;
+pub mod health;
 pub mod interface;
 pub mod measure;
 pub mod mesh;

@@ -28,7 +28,9 @@ use crate::error::{SceneError, SolverError};
 use crate::measure::Energies;
 use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
 use crate::model::SpringState;
-use crate::output::history::History;
+use crate::health::{self, Warning};
+use crate::output::folder;
+use crate::output::history::{History, HistoryFile};
 use crate::output::{atomic::write_atomic, vtu};
 use crate::pipeline::{Params, Simulation};
 use crate::scene::{MeshSource, Scene};
@@ -95,6 +97,39 @@ pub struct Summary {
     pub wings: Vec<Wing>,
     pub coalescence: Option<Coalescence>,
     pub stop: Stop,
+    /// The run's checks of its own health ([`crate::health`]).
+    pub warnings: Vec<Warning>,
+    /// Where it ran: the threads of the pool, the machine's processor and
+    /// the program's version.
+    pub threads: usize,
+    pub machine: String,
+    pub version: String,
+}
+
+/// The processor this runs on, as `/proc/cpuinfo` names it (where there
+/// is one), and its logical cores.
+pub fn machine() -> String {
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| t.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{model}, {cores} logical cores")
+}
+
+/// What a run reports as it goes, every few hundred steps.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    pub step: u64,
+    /// The step the run goes to (it may stop sooner).
+    pub steps: u64,
+    /// Simulated time, s.
+    pub time: f64,
+    /// The platen's y load, N (compression negative), if there is a platen.
+    pub load: Option<f64>,
+    /// Springs broken so far.
+    pub breaks: usize,
+    pub elements: usize,
 }
 
 /// Options of a run beyond the scene.
@@ -114,6 +149,9 @@ pub struct RunOptions {
     /// the end of the step, writes a checkpoint and its files, and reports
     /// [`Stop::Interrupted`].
     pub interrupt: Option<Arc<AtomicBool>>,
+    /// Remove the files of another run in `out` first (only those:
+    /// [`crate::output::folder`]) instead of refusing the folder.
+    pub overwrite: bool,
 }
 
 impl RunOptions {
@@ -124,19 +162,27 @@ impl RunOptions {
 }
 
 /// Run a built simulation (or resume it from [`RunOptions::resume`]: then
-/// `sim` must be freshly built from `scene`). `progress(step, steps)` is
-/// called every few hundred steps. The returned summary is also on disk;
-/// on a solver error the files say so and the error is returned after they
-/// are written.
+/// `sim` must be freshly built from `scene`). `progress` is called every
+/// few hundred steps. The returned summary is also on disk; on a solver
+/// error the files say so and the error is returned after they are
+/// written.
+///
+/// A new run needs a folder of its own ([`folder::claim`]). A resumed run
+/// is refused, with nothing changed, when its checkpoint records a run
+/// that is complete or when `steps` is below the checkpoint's step. When a
+/// run ends other than by an interrupt, a checkpoint it wrote is brought
+/// up to its final state and marked complete.
 pub fn run(
     scene: &Scene,
     mesh: &ConformingMesh,
     mut sim: Simulation,
     opts: &RunOptions,
-    progress: &mut (dyn FnMut(u64, u64) + Send),
+    progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<(Summary, Simulation), SolverError> {
     let out = &opts.out;
-    std::fs::create_dir_all(out).map_err(|source| SolverError::Output { file: out.clone(), source })?;
+    if opts.resume.is_none() {
+        folder::claim(out, opts.overwrite)?;
+    }
     let names: Vec<&str> = scene.boundaries.iter().map(|b| b.edge.as_str()).collect();
     let mut history = History::new(&sim, &names);
     let mut frames: Vec<(f64, String)> = Vec::new();
@@ -161,6 +207,22 @@ pub fn run(
                 }
                 .into());
             }
+            let refuse = |reason: String| SolverError::Folder { dir: out.clone(), reason };
+            if let Some(done) = &state.complete {
+                return Err(refuse(format!(
+                    "the run in it is complete ({done}); nothing to resume (start it again with --overwrite)"
+                )));
+            }
+            if let Some(n) = opts.steps
+                && n < sim.step
+            {
+                return Err(refuse(format!(
+                    "--steps {n} is below the step {} the checkpoint {} was written at; a resumed run goes on from there",
+                    sim.step,
+                    path.display()
+                )));
+            }
+            folder::drop_frames_after(out, sim.step)?;
             history.rows = state.history;
             frames = state.frames;
             wall_before = state.wall_seconds;
@@ -180,10 +242,11 @@ pub fn run(
             frames: frames.to_vec(),
             wall_seconds: wall_before + start.elapsed().as_secs_f64(),
             peak: rules.watch().copied(),
+            complete: None,
         };
         checkpoint::write(&checkpoint_file, sim, &fingerprint, &state)
     };
-    let frame = |sim: &Simulation, frames: &mut Vec<(f64, String)>, history: &History| -> Result<(), SolverError> {
+    let frame = |sim: &Simulation, frames: &mut Vec<(f64, String)>| -> Result<(), SolverError> {
         if o.vtu {
             let name = format!("{:06}", sim.step);
             vtu::write_elements(sim, &out.join(format!("elements_{name}.vtu")))?;
@@ -193,11 +256,20 @@ pub fn run(
             vtu::write_pvd(&out.join("elements.pvd"), &list("elements"))?;
             vtu::write_pvd(&out.join("interfaces.pvd"), &list("interfaces"))?;
         }
-        history.write_csv(&out.join("history.csv"))
+        Ok(())
     };
+    let history_csv = out.join("history.csv");
     if !resumed {
         history.record(&sim);
-        frame(&sim, &mut frames, &history)?;
+    } else if o.vtu {
+        // The frames the checkpoint lists, and no later one.
+        let list = |kind: &str| frames.iter().map(|(t, n)| (*t, format!("{kind}_{n}.vtu"))).collect::<Vec<_>>();
+        vtu::write_pvd(&out.join("elements.pvd"), &list("elements"))?;
+        vtu::write_pvd(&out.join("interfaces.pvd"), &list("interfaces"))?;
+    }
+    let mut history_file = HistoryFile::start(&history_csv, &history)?;
+    if !resumed {
+        frame(&sim, &mut frames)?;
     }
     let mut rules = Rules::of_scene(scene, &sim, Some(steps)).interrupt(opts.interrupt.clone());
     // A resumed run's peak so far.
@@ -209,12 +281,15 @@ pub fn run(
         let s = sim.step;
         if s.is_multiple_of(o.history_every) {
             history.record(sim);
+            history_file.append(history.rows.last().expect("just recorded"))?;
         }
         if s.is_multiple_of(o.every) {
-            frame(sim, &mut frames, &history)?;
+            frame(sim, &mut frames)?;
         }
         if s.is_multiple_of(progress_every) {
-            progress(s, steps);
+            let load = sim.platen.map(|g| sim.group_load(g).0[1]);
+            let elements = sim.model.elements.len();
+            progress(&Progress { step: s, steps, time: sim.time, load, breaks: sim.breaks.len(), elements });
         }
         if checkpoint_every.is_some_and(|n| s.is_multiple_of(n)) {
             save(sim, rules, &history, &frames)?;
@@ -231,28 +306,45 @@ pub fn run(
     }
     let wall = wall_before + start.elapsed().as_secs_f64();
     let note = stop_note(&stop, sim.step, sim.unbalanced_ratio(), &checkpoint_file);
-    let history_csv = out.join("history.csv");
     // The closing writes; after an error they are made as far as they can
     // be, and the error that stopped the run is the one returned.
     let written = (|| -> Result<Summary, SolverError> {
+        let last_row = |history: &mut History, file: &mut HistoryFile| -> Result<(), SolverError> {
+            if history.rows.last().map(|r| r[0] as u64) != Some(sim.step) {
+                history.record(&sim);
+                file.append(history.rows.last().expect("just recorded"))?;
+            }
+            Ok(())
+        };
         if stop == Stop::Interrupted {
-            // The state is in the checkpoint; the history shows where the run
-            // stopped. No extra frame: a resumed run would not list it.
-            if history.rows.last().map(|r| r[0] as u64) != Some(sim.step) {
-                history.record(&sim);
-            }
-            history.write_csv_noted(&history_csv, Some(&note))?;
-        } else if result.is_ok() {
-            if history.rows.last().map(|r| r[0] as u64) != Some(sim.step) {
-                history.record(&sim);
-            }
+            // The state is in the checkpoint; the history and a last frame
+            // show where the run stopped (a resumed run cuts both back to
+            // the checkpoint's step).
+            last_row(&mut history, &mut history_file)?;
             if o.vtu && frames.last().map(|f| f.1.as_str()) != Some(format!("{:06}", sim.step).as_str()) {
-                frame(&sim, &mut frames, &history)?;
+                let mut shown = frames.clone();
+                frame(&sim, &mut shown)?;
             }
-            history.write_csv_noted(&history_csv, Some(&note))?;
-        } else {
-            // Keep the last good frames; the history up to the failure is valid.
-            history.write_csv_noted(&history_csv, Some(&note))?;
+        } else if result.is_ok() {
+            last_row(&mut history, &mut history_file)?;
+            if o.vtu && frames.last().map(|f| f.1.as_str()) != Some(format!("{:06}", sim.step).as_str()) {
+                frame(&sim, &mut frames)?;
+            }
+        }
+        // After an error: the last good frames stay; the history up to the
+        // failure is valid.
+        history_file.finish(&note)?;
+        if stop != Stop::Interrupted && checkpoint_file.exists() {
+            let state = RunState {
+                steps,
+                checkpoint_every,
+                history: history.rows.clone(),
+                frames: frames.clone(),
+                wall_seconds: wall,
+                peak: rules.watch().copied(),
+                complete: Some(note.clone()),
+            };
+            checkpoint::write(&checkpoint_file, &sim, &fingerprint, &state)?;
         }
         let m = &sim.model;
         let report = analyse(m, &sim.breaks);
@@ -281,8 +373,19 @@ pub fn run(
             onset: report.onset,
             wings: report.wings.clone(),
             coalescence: report.coalescence.clone(),
+            warnings: Vec::new(),
+            threads: rayon::current_num_threads(),
+            machine: machine(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
             stop,
         };
+        let platen_fy = sim.platen.and_then(|g| {
+            let name = format!("{}_fy", sim.model.groups[g].name);
+            history.header.iter().position(|h| *h == name)
+        });
+        let mut summary = summary;
+        summary.warnings =
+            health::check(scene, &summary.energies, &history, platen_fy, &sim.breaks, m.interfaces.len());
         write_breaks(&sim.breaks, &out.join("breaks.csv"))?;
         write_summary(&summary, &out.join("summary.json"))?;
         Ok(summary)

@@ -1,14 +1,21 @@
 //! The `fdem` command-line program.
+//!
+//! Exit codes: 0 done; 1 an error (the message says what and where);
+//! 2 a command-line usage error; 3 the run finished but warned and
+//! `--strict` was given; 130 interrupted (SIGINT or SIGTERM), with a
+//! checkpoint to resume from.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use fdem::checkpoint;
-use fdem::run::{RunOptions, Stop, build, run};
+use fdem::run::{Progress, RunOptions, Stop, build, run};
 use fdem::scene::{Scene, builtin};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -30,10 +37,22 @@ enum Command {
         /// Scene file or `builtin:NAME` (on `--resume`, default: the scene
         /// recorded in the checkpoint).
         scene: Option<String>,
-        /// Output folder (default: out/<scene name>; on `--resume`, the
-        /// checkpoint's folder).
+        /// Output folder (default: out/<scene file stem>, out/<NAME> for
+        /// `builtin:NAME`; on `--resume`, the checkpoint's folder). A folder
+        /// that holds another run's files is refused (see `--overwrite`).
         #[arg(short, long)]
         out: Option<PathBuf>,
+        /// Remove the files of the run already in the output folder (only
+        /// those) before starting.
+        #[arg(long)]
+        overwrite: bool,
+        /// Exit with code 3 when the run warns about its own health
+        /// (energy balance, quasi-static loading, a burst of breaks).
+        #[arg(long)]
+        strict: bool,
+        /// Threads of the thread pool (default: the machine's cores).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        threads: Option<u64>,
         /// Number of steps, overriding the scene's `time.steps` (on
         /// `--resume`, the step target of the interrupted run).
         #[arg(long)]
@@ -63,7 +82,67 @@ fn load(spec: &str) -> Result<Scene> {
     })
 }
 
-fn main() -> Result<()> {
+/// An error's message and its causes, each once: a cause whose text the
+/// message before it already holds is left out.
+fn chain(e: &anyhow::Error) -> String {
+    let mut out = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !out.contains(&c) {
+            out.push_str(": ");
+            out.push_str(&c);
+        }
+    }
+    out
+}
+
+fn main() -> ExitCode {
+    match main_inner() {
+        Ok(code) => code,
+        Err(e) => {
+            // The message only: user errors need no backtrace, whatever
+            // RUST_BACKTRACE says.
+            eprintln!("error: {}", chain(&e));
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// A line of progress for a log, at most every ten seconds.
+struct LogProgress {
+    /// Ten seconds, or `FDEM_PROGRESS_SECONDS`.
+    every: Duration,
+    start: Instant,
+    last: Instant,
+    first_step: Option<u64>,
+}
+
+impl LogProgress {
+    fn line(&mut self, p: &Progress) {
+        let now = Instant::now();
+        let first = *self.first_step.get_or_insert(p.step);
+        if now.duration_since(self.last) < self.every {
+            return;
+        }
+        self.last = now;
+        let wall = now.duration_since(self.start).as_secs_f64();
+        let rate = (p.step - first) as f64 * p.elements as f64 / wall.max(1e-9);
+        let left = (p.steps - p.step) as f64 * p.elements as f64 / rate.max(1e-9);
+        let load = p.load.map_or(String::new(), |l| format!(", platen load {l:.4e} N"));
+        eprintln!(
+            "step {}/{} ({:.1}%), t = {:.4e} s{load}, {} breaks, {:.3e} element-steps/s, at most {:.0} s left",
+            p.step,
+            p.steps,
+            100.0 * p.step as f64 / p.steps.max(1) as f64,
+            p.time,
+            p.breaks,
+            rate,
+            left
+        );
+    }
+}
+
+fn main_inner() -> Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
         Command::Scenes => {
@@ -78,7 +157,19 @@ fn main() -> Result<()> {
                 builtin::text(&name).with_context(|| format!("no embedded scene `{name}` (see `fdem scenes`)"))?;
             print!("{text}");
         }
-        Command::Run { scene, out, steps, checkpoint_every, resume, check } => {
+        Command::Run { scene, out, overwrite, strict, threads, steps, checkpoint_every, resume, check } => {
+            if let Some(o) = &out
+                && o.exists()
+                && !o.is_dir()
+            {
+                bail!("-o {}: is a file, not a folder; give the run a folder of its own", o.display());
+            }
+            if let Some(n) = threads {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n as usize)
+                    .build_global()
+                    .context("starting the thread pool")?;
+            }
             let resume = resume.map(|p| if p.is_dir() { p.join(checkpoint::FILE_NAME) } else { p });
             let spec = match (scene, &resume) {
                 (Some(s), _) => s,
@@ -106,11 +197,16 @@ fn main() -> Result<()> {
                 p.limit
             );
             if check {
-                return Ok(());
+                return Ok(ExitCode::SUCCESS);
             }
             let out = out.unwrap_or_else(|| match resume.as_ref().and_then(|r| r.parent()) {
                 Some(dir) => dir.to_path_buf(),
-                None => PathBuf::from("out").join(&scene.name),
+                None => PathBuf::from("out").join(match spec.strip_prefix("builtin:") {
+                    Some(name) => name.to_string(),
+                    None => std::path::Path::new(&spec)
+                        .file_stem()
+                        .map_or_else(|| scene.name.clone(), |s| s.to_string_lossy().into_owned()),
+                }),
             });
             let total = steps.unwrap_or(scene.time.steps);
             let bar = ProgressBar::new(total);
@@ -137,14 +233,28 @@ fn main() -> Result<()> {
             if let Some(r) = &resume {
                 eprintln!("resuming from {}", r.display());
             }
-            let opts = RunOptions { out: out.clone(), steps, checkpoint_every, resume, interrupt: Some(interrupt) };
-            let result = run(&scene, &mesh, sim, &opts, &mut |s, n| {
-                bar.set_length(n);
-                bar.set_position(s);
+            let opts =
+                RunOptions { out: out.clone(), steps, checkpoint_every, resume, interrupt: Some(interrupt), overwrite };
+            let terminal = std::io::stderr().is_terminal();
+            let every = std::env::var("FDEM_PROGRESS_SECONDS").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(10.0);
+            let every = Duration::from_secs_f64(every.clamp(0.0, 3600.0));
+            let mut log = LogProgress { every, start: Instant::now(), last: Instant::now(), first_step: None };
+            let result = run(&scene, &mesh, sim, &opts, &mut |p: &Progress| {
+                if terminal {
+                    bar.set_length(p.steps);
+                    bar.set_position(p.step);
+                } else {
+                    log.line(p);
+                }
             });
             bar.finish_and_clear();
-            let (summary, _) =
-                result.with_context(|| format!("run stopped; what was written so far is in {}", out.display()))?;
+            let (summary, _) = match result {
+                Err(e @ fdem::SolverError::Folder { .. }) | Err(e @ fdem::SolverError::Checkpoint(_)) => {
+                    // Refused before anything ran.
+                    return Err(e.into());
+                }
+                r => r.with_context(|| format!("run stopped; what was written so far is in {}", out.display()))?,
+            };
             let why = match &summary.stop {
                 Stop::Steps => "all steps taken".to_string(),
                 Stop::Converged => format!("converged (unbalanced-force ratio {:.2e})", summary.unbalanced_ratio),
@@ -240,10 +350,17 @@ fn main() -> Result<()> {
                 "output: {} (elements.pvd, interfaces.pvd, history.csv, breaks.csv, cracks.json, summary.json)",
                 out.display()
             );
+            for w in &summary.warnings {
+                eprintln!("warning: {}", w.message);
+            }
             if summary.stop == Stop::Interrupted {
-                std::process::exit(130);
+                return Ok(ExitCode::from(130));
+            }
+            if strict && !summary.warnings.is_empty() {
+                eprintln!("error: {} warning(s) and --strict: exit code 3", summary.warnings.len());
+                return Ok(ExitCode::from(3));
             }
         }
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,6 +1,8 @@
 //! The history table: one row per `output.history_every` steps, kept in
-//! memory and rewritten atomically as `history.csv` at each frame and at the
-//! end, so the file on disk is always complete.
+//! memory and appended to `history.csv` as it is recorded (flushed at
+//! once, so that `tail -f` follows a run; [`HistoryFile`]). A resumed run
+//! first writes the file again, atomically, with its checkpoint's rows:
+//! rows a run recorded after its last checkpoint are cut off.
 //!
 //! Columns: `step, time` (s), `kinetic_energy` (J), `unbalanced_ratio`, and
 //! per constrained or loaded edge group `G`: `G_ux, G_uy` (mean displacement
@@ -18,8 +20,8 @@
 //! [`crate::run::Stop`]); a file without it is from a run that is still
 //! going or was killed.
 
-use std::io::Write;
-use std::path::Path;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 
 use super::atomic::write_atomic;
 use crate::error::SolverError;
@@ -88,24 +90,59 @@ impl History {
         write_atomic(path, |w| {
             writeln!(w, "{}", self.header.join(","))?;
             for r in &self.rows {
-                let mut first = true;
-                for (i, v) in r.iter().enumerate() {
-                    if !first {
-                        w.write_all(b",")?;
-                    }
-                    first = false;
-                    if i == 0 {
-                        write!(w, "{}", *v as u64)?;
-                    } else {
-                        write!(w, "{v:e}")?;
-                    }
-                }
-                w.write_all(b"\n")?;
+                write_row(w, r)?;
             }
             if let Some(note) = note {
                 writeln!(w, "# {note}")?;
             }
             Ok(())
         })
+    }
+}
+
+/// One row: the step as an integer, every other value in `{:e}` form
+/// (shortest round trip: exact).
+fn write_row(w: &mut impl Write, r: &[f64]) -> std::io::Result<()> {
+    for (i, v) in r.iter().enumerate() {
+        if i > 0 {
+            w.write_all(b",")?;
+        }
+        if i == 0 {
+            write!(w, "{}", *v as u64)?;
+        } else {
+            write!(w, "{v:e}")?;
+        }
+    }
+    w.write_all(b"\n")
+}
+
+/// `history.csv` as a run writes it: the header and the rows so far, then
+/// each new row as it is recorded, then the stop line.
+pub struct HistoryFile {
+    path: PathBuf,
+    w: BufWriter<std::fs::File>,
+}
+
+impl HistoryFile {
+    /// Write `history`'s header and rows to `path` (atomically: a resumed
+    /// run's file is cut back to its checkpoint's rows), and keep it open
+    /// for appending.
+    pub fn start(path: &Path, history: &History) -> Result<HistoryFile, SolverError> {
+        history.write_csv(path)?;
+        let err = |source| SolverError::Output { file: path.to_path_buf(), source };
+        let file = std::fs::OpenOptions::new().append(true).open(path).map_err(err)?;
+        Ok(HistoryFile { path: path.to_path_buf(), w: BufWriter::new(file) })
+    }
+
+    /// Append a row and flush it to the file.
+    pub fn append(&mut self, row: &[f64]) -> Result<(), SolverError> {
+        let r = write_row(&mut self.w, row).and_then(|_| self.w.flush());
+        r.map_err(|source| SolverError::Output { file: self.path.clone(), source })
+    }
+
+    /// Append the line `# {note}` (the stop) and close the file.
+    pub fn finish(mut self, note: &str) -> Result<(), SolverError> {
+        let r = writeln!(self.w, "# {note}").and_then(|_| self.w.flush());
+        r.map_err(|source| SolverError::Output { file: self.path.clone(), source })
     }
 }

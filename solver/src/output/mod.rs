@@ -4,5 +4,6 @@
 //! each file either as it was or complete, never half written.
 
 pub mod atomic;
+pub mod folder;
 pub mod history;
 pub mod vtu;

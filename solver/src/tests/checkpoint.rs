@@ -88,6 +88,7 @@ fn restores(scene: &Scene) {
         frames: vec![(0.5, "x".into())],
         wall_seconds: 2.0,
         peak: Some(PeakWatch { fraction: 0.5, peak: 3.5, peak_step: 7 }),
+        complete: Some("stop: Steps at step 9: all steps taken".into()),
     };
     let bytes = encode(&sim, &fp, &run);
     let (_, mut back) = crate::run::build(scene).unwrap();

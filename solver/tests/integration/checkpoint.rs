@@ -157,7 +157,7 @@ fn resumed_run_is_bit_identical_to_a_straight_run() {
     let (mesh, sim) = build(&scene).unwrap();
     let (straight_dir, resumed_dir) = (temp("straight"), temp("resumed"));
     let opts = RunOptions { steps: Some(STEPS), ..RunOptions::new(&straight_dir) };
-    let (straight_summary, straight) = run(&scene, &mesh, sim, &opts, &mut |_, _| ()).unwrap();
+    let (straight_summary, straight) = run(&scene, &mesh, sim, &opts, &mut |_: &fdem::run::Progress| ()).unwrap();
     assert_eq!(straight_summary.stop, Stop::Steps);
 
     // Stop part-way as a signal would: the flag is set at step 2,000.
@@ -169,7 +169,7 @@ fn resumed_run_is_bit_identical_to_a_straight_run() {
         ..RunOptions::new(&resumed_dir)
     };
     let (_, sim) = build(&scene).unwrap();
-    let (summary, part) = run(&scene, &mesh, sim, &opts, &mut |s, _| flag.store(s >= 2000, Ordering::Relaxed)).unwrap();
+    let (summary, part) = run(&scene, &mesh, sim, &opts, &mut |p: &fdem::run::Progress| flag.store(p.step >= 2000, Ordering::Relaxed)).unwrap();
     assert_eq!((summary.stop, part.step), (Stop::Interrupted, 2000));
     let (before, after): (Vec<&fdem::interface::Break>, Vec<_>) = straight.breaks.iter().partition(|b| b.step <= 2000);
     assert!(
@@ -187,7 +187,7 @@ fn resumed_run_is_bit_identical_to_a_straight_run() {
     // Resume in a fresh simulation.
     let (_, fresh) = build(&scene).unwrap();
     let opts = RunOptions { resume: Some(resumed_dir.join(checkpoint::FILE_NAME)), ..RunOptions::new(&resumed_dir) };
-    let (summary, resumed) = run(&scene, &mesh, fresh, &opts, &mut |_, _| ()).unwrap();
+    let (summary, resumed) = run(&scene, &mesh, fresh, &opts, &mut |_: &fdem::run::Progress| ()).unwrap();
     assert_eq!((summary.stop, resumed.step), (Stop::Steps, STEPS), "the step target comes from the checkpoint");
     // So does the checkpoint interval: the last one was written at step 4,900.
     let (_, mut last) = build(&scene).unwrap();
@@ -227,7 +227,7 @@ fn run_stops_once_the_load_has_fallen_to_half_its_peak_also_when_resumed() {
     let (mesh, sim) = build(&scene).unwrap();
     let (straight_dir, resumed_dir) = (temp("peak-straight"), temp("peak-resumed"));
     let opts = RunOptions { steps: Some(60_000), ..RunOptions::new(&straight_dir) };
-    let (summary, straight) = run(&scene, &mesh, sim, &opts, &mut |_, _| ()).unwrap();
+    let (summary, straight) = run(&scene, &mesh, sim, &opts, &mut |_: &fdem::run::Progress| ()).unwrap();
     let loads = platen_loads(&straight_dir);
     let (&(last_step, last), before) = loads.split_last().unwrap();
     let (peak_step, peak) = before.iter().fold((0, 0.0f64), |m, &(s, f)| if f.abs() > m.1 { (s, f.abs()) } else { m });
@@ -256,13 +256,13 @@ fn run_stops_once_the_load_has_fallen_to_half_its_peak_also_when_resumed() {
     let opts = RunOptions { steps: Some(60_000), interrupt: Some(Arc::clone(&flag)), ..RunOptions::new(&resumed_dir) };
     let (_, sim) = build(&scene).unwrap();
     let (summary, part) =
-        run(&scene, &mesh, sim, &opts, &mut |s, _| flag.store(s >= middle, Ordering::Relaxed)).unwrap();
+        run(&scene, &mesh, sim, &opts, &mut |p: &fdem::run::Progress| flag.store(p.step >= middle, Ordering::Relaxed)).unwrap();
     assert_eq!(summary.stop, Stop::Interrupted);
     assert!(part.step > peak_step && part.step < last_step, "interrupted at {}", part.step);
     drop(part);
     let (_, fresh) = build(&scene).unwrap();
     let opts = RunOptions { resume: Some(resumed_dir.join(checkpoint::FILE_NAME)), ..RunOptions::new(&resumed_dir) };
-    let (summary, resumed) = run(&scene, &mesh, fresh, &opts, &mut |_, _| ()).unwrap();
+    let (summary, resumed) = run(&scene, &mesh, fresh, &opts, &mut |_: &fdem::run::Progress| ()).unwrap();
     assert_eq!((&summary.stop, resumed.step), (&Stop::PastPeak { load: last.abs(), peak, fraction: 0.5 }, last_step));
     assert_same_files(&straight_dir, &resumed_dir);
     for d in [straight_dir, resumed_dir] {
@@ -436,7 +436,7 @@ fn bad_checkpoints_give_typed_errors_naming_the_file() {
     let (mesh, fresh) = build(&other_scene).unwrap();
     let out = dir.join("out");
     let opts = RunOptions { resume: Some(good.clone()), ..RunOptions::new(&out) };
-    match run(&other_scene, &mesh, fresh, &opts, &mut |_, _| ()) {
+    match run(&other_scene, &mesh, fresh, &opts, &mut |_: &fdem::run::Progress| ()) {
         Err(SolverError::Checkpoint(CheckpointError::Mismatch { .. })) => {}
         other => panic!("resumed from another scene's checkpoint: {:?}", other.map(|r| r.0.stop)),
     }
@@ -457,7 +457,7 @@ fn diverged_run_leaves_readable_files_that_say_why() {
     let (mesh, mut sim) = build(&scene).unwrap();
     sim.set_dt(3.0 * sim.params().step.limit);
     let out = temp("diverged");
-    let err = run(&scene, &mesh, sim, &RunOptions::new(&out), &mut |_, _| ()).expect_err("diverges");
+    let err = run(&scene, &mesh, sim, &RunOptions::new(&out), &mut |_: &fdem::run::Progress| ()).expect_err("diverges");
     assert!(matches!(err, SolverError::Diverged { .. } | SolverError::InvertedElement { .. }), "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

@@ -9,6 +9,7 @@ mod energy;
 #[path = "../common/errors.rs"]
 mod errors;
 mod rigid_motion;
+mod run_safety;
 mod scene_errors;
 mod timestep;
 
