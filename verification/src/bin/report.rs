@@ -98,7 +98,7 @@ fn main() -> Result<()> {
         println!("the non-timing numbers of {} and {} agree", files[0].display(), files[1].display());
         return Ok(());
     }
-    let cfg = if cli.quick { Config::quick() } else { Config::full() };
+    let cfg = if cli.quick { Config::quick() } else { Config::full() }?;
     let out = cli.out.unwrap_or_else(default_out);
     let progress = Bars { bar: Mutex::new(None), tty: std::io::stderr().is_terminal(), start: Instant::now() };
     let report = generate(&cfg, &out, &progress).with_context(|| format!("writing the report to {}", out.display()))?;

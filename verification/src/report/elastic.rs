@@ -6,9 +6,8 @@
 //! Errors are the relative discrete L2 norms of [`data`]: displacement
 //! `||u - u_P2|| / ||u_P2||`, stress likewise, with `u_P2` the fine P2
 //! solution sampled on the level's mesh. The FDEM field is relaxed
-//! ([`crate::reference::sweep`]) with the reference tests' damping
-//! ([`alpha`]) to the unbalanced-force ratio `1e-2 / beta`
-//! ([`Tol::OfBeta`]). FDEM wall time is measured here, on this machine;
+//! ([`crate::reference::sweep`]) with the damping the plan gives the
+//! problem to the unbalanced-force ratio `1e-2 / beta` ([`Tol::OfBeta`]). FDEM wall time is measured here, on this machine;
 //! the libraries' times are their assembly and solve times
 //! recorded in the committed data (measured when `.ci/run` regenerated
 //! them), so the time axis compares like with like only roughly.
@@ -20,7 +19,6 @@ use serde::Serialize;
 use super::{Progress, ReportError};
 use crate::reference::case::Case;
 use crate::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use crate::reference::fdem_run::alpha;
 pub use crate::reference::sweep::Damping;
 use crate::reference::sweep::{self, Tol};
 
@@ -29,52 +27,12 @@ use crate::reference::sweep::{self, Tol};
 const MAX_STEPS: u64 = 2_000_000;
 
 /// One problem's sweep: the (mesh level, beta) pairs FDEM is run at and
-/// how they are damped.
+/// how they are damped, from the report's plan ([`super::plan`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
     pub problem: String,
     pub runs: Vec<(usize, f64)>,
     pub damping: Damping,
-}
-
-impl Sweep {
-    /// Every level of `levels` at every beta of `betas`, then `extra`, by
-    /// the reference tests' local damping ([`alpha`]).
-    fn grid(problem: &str, levels: &[usize], betas: &[f64], extra: &[(usize, f64)]) -> Sweep {
-        let mut runs: Vec<(usize, f64)> = levels.iter().flat_map(|&l| betas.iter().map(move |&b| (l, b))).collect();
-        runs.extend_from_slice(extra);
-        Sweep { problem: problem.into(), runs, damping: Damping::Local { alpha: alpha(problem) } }
-    }
-
-    /// [`Sweep::grid`] relaxed by kinetic damping.
-    fn kinetic(problem: &str, levels: &[usize], betas: &[f64]) -> Sweep {
-        Sweep { damping: Damping::Kinetic, ..Sweep::grid(problem, levels, betas, &[]) }
-    }
-
-    /// The committed report's sweeps, sized to run in about a minute on the
-    /// shared 2-core machine (measured under a load of 9 there: 12 s for
-    /// the two blocks, 35 s for Kirsch, 30 s for Griffith). Left out for
-    /// time: beta = 1e3 on Kirsch's finest level (129,000 steps, 90 s under
-    /// that load; `tests/reference/fdem_p2.rs` runs it) and on Griffith's
-    /// second level. The cantilever, by kinetic damping, on its first two
-    /// levels at beta = 1e3 (43,000 and 300,000 steps, about 25 s); its
-    /// third (600,000 steps on 2,098 elements, about 3 minutes) is left to
-    /// `tests/reference/cantilever.rs`.
-    pub fn full() -> Vec<Sweep> {
-        vec![
-            Sweep::grid("uniaxial-strain", &[0, 1], &[1e1, 1e2, 1e3], &[]),
-            Sweep::grid("uniaxial-stress", &[0, 1], &[1e1, 1e2, 1e3], &[]),
-            Sweep::grid("kirsch", &[0, 1, 2], &[1e1, 1e2], &[(0, 1e3), (1, 1e3), (0, 1e4)]),
-            Sweep::grid("griffith", &[0, 1], &[1e1, 1e2], &[(0, 1e3)]),
-            Sweep::kinetic("cantilever", &[0, 1], &[1e3]),
-        ]
-    }
-
-    /// The tests' sweep: one small problem at two stiffnesses, and the
-    /// cantilever's coarsest level.
-    pub fn quick() -> Vec<Sweep> {
-        vec![Sweep::grid("uniaxial-stress", &[0], &[1e1, 1e2], &[]), Sweep::kinetic("cantilever", &[0], &[1e3])]
-    }
 }
 
 /// One FDEM relaxation.

@@ -12,6 +12,12 @@ pub enum ReportError {
     /// A scene could not be loaded, meshed or run.
     #[error("scene {scene}: {reason}")]
     Scene { scene: String, reason: String },
+    /// The report's plan is not TOML of the plan's keys.
+    #[error("report plan {origin}: {reason}")]
+    PlanSyntax { origin: String, reason: String },
+    /// A key of the report's plan has a value the report cannot run.
+    #[error("report plan {origin}: {key}: {reason}")]
+    Plan { origin: String, key: String, reason: String },
     #[error("figure {file}: {reason}")]
     Figure { file: PathBuf, reason: String },
     #[error("the bundled font verification/assets/DejaVuSans.ttf could not be read")]

@@ -2,6 +2,8 @@
 //! and the paper's scenes and writes `reports/` as one HTML page with PNG
 //! figures, plus the same numbers as JSON.
 //!
+//! * [`plan`]: what the full and the quick report run, read from
+//!   `verification/data/report-plan.toml`;
 //! * [`elastic`]: FDEM against the committed fine P2 reference over a sweep
 //!   of mesh sizes and spring stiffnesses, beside scikit-fem's and
 //!   dolfinx's P1 (error against wall time; convergence slopes);
@@ -27,6 +29,7 @@ pub mod error;
 pub mod fields;
 pub mod html;
 pub mod json;
+pub mod plan;
 pub mod plots;
 pub mod scenes;
 pub mod stability;
@@ -73,26 +76,18 @@ pub struct Config {
 }
 
 impl Config {
-    /// The committed report: every elastic problem FDEM relaxes in the
-    /// budget, and both paper scenes at their embedded settings.
-    pub fn full() -> Config {
-        Config {
-            mode: "full".into(),
-            elastic: elastic::Sweep::full(),
-            scenes: scenes::SceneRun::full(),
-            bench_dirs: bench::default_dirs(),
-        }
+    /// The committed report: the plan's `[full]` runs.
+    pub fn full() -> Result<Config, ReportError> {
+        Ok(Config::of("full", plan::Plan::embedded()?.full))
     }
 
-    /// A tiny report for the tests: one elastic problem, one coarse,
-    /// fast-loaded scene.
-    pub fn quick() -> Config {
-        Config {
-            mode: "quick".into(),
-            elastic: elastic::Sweep::quick(),
-            scenes: scenes::SceneRun::quick(),
-            bench_dirs: bench::default_dirs(),
-        }
+    /// A tiny report for the tests: the plan's `[quick]` runs.
+    pub fn quick() -> Result<Config, ReportError> {
+        Ok(Config::of("quick", plan::Plan::embedded()?.quick))
+    }
+
+    fn of(mode: &str, runs: plan::Mode) -> Config {
+        Config { mode: mode.into(), elastic: runs.elastic, scenes: runs.scenes, bench_dirs: bench::default_dirs() }
     }
 }
 

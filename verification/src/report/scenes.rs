@@ -35,8 +35,8 @@ pub enum Paper {
     None,
 }
 
-/// One scene of the report.
-#[derive(Debug, Clone)]
+/// One scene of the report (from the report's plan, [`super::plan`]).
+#[derive(Debug, Clone, PartialEq)]
 pub struct SceneRun {
     /// Embedded scene name.
     pub builtin: String,
@@ -51,54 +51,6 @@ pub struct SceneRun {
     pub paper: Paper,
     /// How this run differs from the embedded scene, for the page.
     pub note: String,
-}
-
-impl SceneRun {
-    /// Both scenes at their embedded settings, each until its load has
-    /// fallen to half its peak (`time.stop_below_peak`: near step 131,000
-    /// for the single flaw, 81,000 for the en echelon pair). The
-    /// displacement fields are drawn at the paper's steps for its figures
-    /// (single flaw: 2000 and 4000; en echelon: 6000 and 8000) and shortly
-    /// before the stop.
-    pub fn full() -> Vec<SceneRun> {
-        vec![
-            SceneRun {
-                builtin: "single-flaw".into(),
-                edits: vec![],
-                steps: None,
-                crack_steps: vec![30_000, 60_000, 100_000, 125_000],
-                field_steps: vec![2_000, 4_000, 125_000],
-                paper: Paper::SingleFlaw,
-                note: "the embedded scene as it is".into(),
-            },
-            SceneRun {
-                builtin: "en-echelon".into(),
-                edits: vec![],
-                steps: None,
-                crack_steps: vec![15_000, 35_000, 60_000, 75_000],
-                field_steps: vec![6_000, 8_000, 75_000],
-                paper: Paper::EnEchelon,
-                note: "the embedded scene as it is".into(),
-            },
-        ]
-    }
-
-    /// The tests' scene: the single flaw on an 8 mm mesh, loaded 20 times
-    /// faster than the paper, 1500 steps.
-    pub fn quick() -> Vec<SceneRun> {
-        vec![SceneRun {
-            builtin: "single-flaw".into(),
-            edits: vec![
-                ("element_size = 0.0026".into(), "element_size = 0.008".into()),
-                ("vy = -1e-5".into(), "vy = -2e-4".into()),
-            ],
-            steps: Some(1500),
-            crack_steps: vec![500, 1000, 1500],
-            field_steps: vec![500, 1500],
-            paper: Paper::SingleFlaw,
-            note: "quick mode: 8 mm mesh, platen 20 times faster than the paper's, 1500 steps".into(),
-        }]
-    }
 }
 
 /// One row of a scene's events table.

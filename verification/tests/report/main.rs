@@ -135,7 +135,8 @@ fn quick_dir() -> PathBuf {
 fn quick_report_links_existing_figures_and_shows_the_json_numbers() {
     let dir = quick_dir();
     let _ = std::fs::remove_dir_all(&dir);
-    let report = generate(&Config::quick(), &dir, &Silent).unwrap_or_else(|e| panic!("{e}"));
+    let report =
+        generate(&Config::quick().unwrap_or_else(|e| panic!("{e}")), &dir, &Silent).unwrap_or_else(|e| panic!("{e}"));
     let (html, json) = check(&dir);
     // The cantilever, relaxed by kinetic damping, is FDEM on P1's
     // triangles plus the spring compliance C / beta (C about 1, at beta =
@@ -161,7 +162,8 @@ fn quick_report_links_existing_figures_and_shows_the_json_numbers() {
     std::fs::write(&study, &png).unwrap();
     std::fs::write(&stale, &png).unwrap();
     // The report's numbers that are not timings repeat exactly.
-    let again = generate(&Config::quick(), &dir.join("again"), &Silent).unwrap_or_else(|e| panic!("{e}"));
+    let again = generate(&Config::quick().unwrap_or_else(|e| panic!("{e}")), &dir.join("again"), &Silent)
+        .unwrap_or_else(|e| panic!("{e}"));
     assert!(study.is_file(), "the report deleted a study program's figure");
     assert!(!stale.exists(), "the report kept a figure of an earlier report");
     let (a, b) = (serde_json::to_value(&report).unwrap(), serde_json::to_value(&again).unwrap());
