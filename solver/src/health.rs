@@ -8,9 +8,10 @@
 //!   long for what happens in it, or the loading too violent.
 //! * **Quasi-static loading**: for a scene that loads quasi-statically
 //!   (`time.initial_velocity = "uniaxial"` or `time.stop_below_peak`), the
-//!   kinetic energy at the history row of the highest platen load above
-//!   [`KINETIC_LIMIT`] (5%) of the elastic energy (strain and springs)
-//!   there: the loading is not slow enough for the peak to mean a
+//!   kinetic energy at the history row of the highest platen load (once
+//!   the load has come down from it: a load still rising has no peak yet)
+//!   above [`KINETIC_LIMIT`] (5%) of the elastic energy (strain and
+//!   springs) there: the loading is not slow enough for the peak to mean a
 //!   strength.
 //! * **A burst of breaks**: more than [`BURST_LIMIT`] (5%) of all end
 //!   springs broken within [`BURST_STEPS`] steps: the body shattered at
@@ -64,13 +65,13 @@ pub fn check(
             ),
         });
     }
-    let quasi_static =
-        scene.time.initial_velocity == InitialVelocity::Uniaxial || scene.time.stop_below_peak.is_some();
+    let quasi_static = scene.time.initial_velocity == InitialVelocity::Uniaxial || scene.time.stop_below_peak.is_some();
     let column = |name: &str| history.header.iter().position(|h| h == name);
     if quasi_static
         && let (Some(fy), Some(k), Some(s), Some(sp)) =
             (platen_fy, column("kinetic_energy"), column("strain_energy"), column("spring_energy"))
-        && let Some(row) = history.rows.iter().max_by(|a, b| a[fy].abs().total_cmp(&b[fy].abs()))
+        && let Some((at, row)) = history.rows.iter().enumerate().max_by(|a, b| a.1[fy].abs().total_cmp(&b.1[fy].abs()))
+        && at + 1 < history.rows.len()
     {
         let elastic = row[s] + row[sp];
         if elastic > 0.0 && row[k] > KINETIC_LIMIT * elastic {

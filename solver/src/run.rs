@@ -25,10 +25,10 @@ use crate::analysis::cracks::{Coalescence, Onset, Wing, analyse};
 use crate::checkpoint::{self, Fingerprint, RunState};
 use crate::drive::{Flow, Rules, drive};
 use crate::error::{SceneError, SolverError};
+use crate::health::{self, Warning};
 use crate::measure::Energies;
 use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
 use crate::model::SpringState;
-use crate::health::{self, Warning};
 use crate::output::folder;
 use crate::output::history::{History, HistoryFile};
 use crate::output::{atomic::write_atomic, vtu};
@@ -111,7 +111,11 @@ pub struct Summary {
 pub fn machine() -> String {
     let model = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|t| t.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string());
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     format!("{model}, {cores} logical cores")
@@ -222,7 +226,10 @@ pub fn run(
                     path.display()
                 )));
             }
-            folder::drop_frames_after(out, sim.step)?;
+            // Frames after the last one the checkpoint lists (the last
+            // frame of an interrupted run) are not the resumed run's.
+            let listed = state.frames.last().and_then(|(_, n)| n.parse::<u64>().ok()).unwrap_or(0);
+            folder::drop_frames_after(out, listed)?;
             history.rows = state.history;
             frames = state.frames;
             wall_before = state.wall_seconds;

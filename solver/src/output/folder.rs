@@ -6,7 +6,8 @@
 //! (and only those) are removed first. A run that is already there is
 //! continued only by resuming it from its checkpoint. On resume, frames
 //! written after the checkpoint's step (the last frame of an interrupted
-//! run) are removed ([`drop_frames_after`]), so that the folder ends as
+//! run) are removed ([`drop_frames_after`] the checkpoint's last listed
+//! frame), so that the folder ends as
 //! the uninterrupted run's would.
 
 use std::path::{Path, PathBuf};
@@ -88,7 +89,8 @@ pub fn claim(dir: &Path, overwrite: bool) -> Result<(), SolverError> {
 }
 
 /// Remove the frame files in `dir` of steps after `step` (written by a run
-/// after its checkpoint: the last frame of an interrupted run).
+/// after its checkpoint's last listed frame, such as the last frame of an
+/// interrupted run).
 pub fn drop_frames_after(dir: &Path, step: u64) -> Result<(), SolverError> {
     for name in run_files(dir) {
         if frame_step(&name).is_some_and(|s| s > step) {

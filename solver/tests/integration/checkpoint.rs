@@ -169,7 +169,9 @@ fn resumed_run_is_bit_identical_to_a_straight_run() {
         ..RunOptions::new(&resumed_dir)
     };
     let (_, sim) = build(&scene).unwrap();
-    let (summary, part) = run(&scene, &mesh, sim, &opts, &mut |p: &fdem::run::Progress| flag.store(p.step >= 2000, Ordering::Relaxed)).unwrap();
+    let (summary, part) =
+        run(&scene, &mesh, sim, &opts, &mut |p: &fdem::run::Progress| flag.store(p.step >= 2000, Ordering::Relaxed))
+            .unwrap();
     assert_eq!((summary.stop, part.step), (Stop::Interrupted, 2000));
     let (before, after): (Vec<&fdem::interface::Break>, Vec<_>) = straight.breaks.iter().partition(|b| b.step <= 2000);
     assert!(
@@ -189,10 +191,12 @@ fn resumed_run_is_bit_identical_to_a_straight_run() {
     let opts = RunOptions { resume: Some(resumed_dir.join(checkpoint::FILE_NAME)), ..RunOptions::new(&resumed_dir) };
     let (summary, resumed) = run(&scene, &mesh, fresh, &opts, &mut |_: &fdem::run::Progress| ()).unwrap();
     assert_eq!((summary.stop, resumed.step), (Stop::Steps, STEPS), "the step target comes from the checkpoint");
-    // So does the checkpoint interval: the last one was written at step 4,900.
+    // So does the checkpoint interval; at the end the checkpoint is brought
+    // up to the final state and marked complete.
     let (_, mut last) = build(&scene).unwrap();
     let state = checkpoint::read(&resumed_dir.join(checkpoint::FILE_NAME), &scene, &mut last).unwrap();
-    assert_eq!((last.step, state.checkpoint_every), (4900, Some(700)));
+    assert_eq!((last.step, state.checkpoint_every), (STEPS, Some(700)));
+    assert!(state.complete.as_deref().is_some_and(|c| c.starts_with("stop: Steps at step 5000")), "{state:?}");
     assert_same_state(&straight, &resumed);
     assert_same_files(&straight_dir, &resumed_dir);
     for d in [straight_dir, resumed_dir] {
@@ -256,7 +260,8 @@ fn run_stops_once_the_load_has_fallen_to_half_its_peak_also_when_resumed() {
     let opts = RunOptions { steps: Some(60_000), interrupt: Some(Arc::clone(&flag)), ..RunOptions::new(&resumed_dir) };
     let (_, sim) = build(&scene).unwrap();
     let (summary, part) =
-        run(&scene, &mesh, sim, &opts, &mut |p: &fdem::run::Progress| flag.store(p.step >= middle, Ordering::Relaxed)).unwrap();
+        run(&scene, &mesh, sim, &opts, &mut |p: &fdem::run::Progress| flag.store(p.step >= middle, Ordering::Relaxed))
+            .unwrap();
     assert_eq!(summary.stop, Stop::Interrupted);
     assert!(part.step > peak_step && part.step < last_step, "interrupted at {}", part.step);
     drop(part);

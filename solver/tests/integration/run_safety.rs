@@ -123,10 +123,8 @@ fn an_output_folder_belongs_to_one_run() {
     std::fs::write(dir.join("shared").join("notes.txt"), "mine").unwrap();
     let third = fdem(&["run", "builtin:single-flaw", "--steps", "10", "-o", "shared", "--overwrite"], &dir);
     assert!(third.status.success(), "{}", stderr(&third));
-    let names: Vec<String> = std::fs::read_dir(dir.join("shared"))
-        .unwrap()
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .collect();
+    let names: Vec<String> =
+        std::fs::read_dir(dir.join("shared")).unwrap().filter_map(|e| e.ok()?.file_name().into_string().ok()).collect();
     let frames: Vec<&String> = names.iter().filter(|n| n.ends_with(".vtu")).collect();
     assert!(frames.iter().all(|n| n.ends_with("_000000.vtu") || n.ends_with("_000010.vtu")), "{frames:?}");
     assert!(names.contains(&"notes.txt".to_string()), "--overwrite removed a file the run did not write");
@@ -160,7 +158,8 @@ fn a_violent_run_warns() {
     assert!(kinds.contains(&"energy_balance"), "{kinds:?}");
     assert!(summary["threads"].as_u64().unwrap() >= 1 && summary["version"].is_string());
 
-    let calm = fdem::scene::builtin::text("single-flaw").unwrap().replacen("element_size = 0.0026", "element_size = 0.004", 1);
+    let calm =
+        fdem::scene::builtin::text("single-flaw").unwrap().replacen("element_size = 0.0026", "element_size = 0.004", 1);
     std::fs::write(dir.join("calm.toml"), calm).unwrap();
     let calm = fdem(&["run", "calm.toml", "--steps", "3000", "--strict"], &dir);
     assert!(calm.status.success(), "{}", stderr(&calm));
@@ -212,7 +211,8 @@ fn input_errors_are_one_message_without_a_backtrace() {
     let (a, b) = (text.find("[geometry]").unwrap(), text.find("[material]").unwrap());
     let mesh = format!("{}[gmsh]\nfile = \"missing.msh\"\n\n{}", &text[..a], &text[b..]);
     std::fs::write(dir.join("mesh.toml"), mesh).unwrap();
-    for (file, what) in [("bad.toml", "poisson_ratio"), ("missing.toml", "missing.toml"), ("mesh.toml", "missing.msh")] {
+    for (file, what) in [("bad.toml", "poisson_ratio"), ("missing.toml", "missing.toml"), ("mesh.toml", "missing.msh")]
+    {
         let out = Command::new(env!("CARGO_BIN_EXE_fdem"))
             .args(["run", file])
             .env("RUST_BACKTRACE", "1")
