@@ -156,7 +156,7 @@ impl Graph {
 }
 
 /// The spine of the wing at tip `t` (an index into [`tips`]) from
-/// `breaks`: its interfaces from the root outward, as [`analyse`] traces
+/// `breaks`: its interfaces from the root outward, as [`super::analyse`] traces
 /// it (for pictures of what the angles were measured along); empty if the
 /// tip has no wing path.
 pub fn spine(m: &Model, breaks: &[Break], t: usize) -> Vec<u32> {
