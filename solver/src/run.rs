@@ -253,11 +253,12 @@ pub fn run(
         };
         checkpoint::write(&checkpoint_file, sim, &fingerprint, &state)
     };
+    let frame_options = vtu::Options::of_scene(scene);
     let frame = |sim: &Simulation, frames: &mut Vec<(f64, String)>| -> Result<(), SolverError> {
         if o.vtu {
             let name = format!("{:06}", sim.step);
-            vtu::write_elements(sim, &out.join(format!("elements_{name}.vtu")))?;
-            vtu::write_interfaces(sim, &out.join(format!("interfaces_{name}.vtu")))?;
+            vtu::write_elements(sim, &frame_options, &out.join(format!("elements_{name}.vtu")))?;
+            vtu::write_interfaces(sim, &frame_options, &out.join(format!("interfaces_{name}.vtu")))?;
             frames.push((sim.time, name));
             let list = |kind: &str| frames.iter().map(|(t, n)| (*t, format!("{kind}_{n}.vtu"))).collect::<Vec<_>>();
             vtu::write_pvd(&out.join("elements.pvd"), &list("elements"))?;

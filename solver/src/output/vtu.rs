@@ -4,7 +4,31 @@
 //! * `elements_NNNNNN.vtu`: the exploded triangles at their current
 //!   positions (so open cracks show as gaps). Point data `displacement`,
 //!   `velocity` (m, m/s; z = 0); cell data `stress` and `strain`
-//!   (`[xx, yy, xy]`, Pa and tensor strain, tension positive) and `element`.
+//!   (`[xx, yy, xy]`, Pa and tensor strain, tension positive; the
+//!   components named `xx`, `yy`, `xy` by `ComponentName0..2`), the stress
+//!   fields derived from `stress` below, and `element`.
+//!
+//! The derived fields (Pa, tension positive), per element from its
+//! in-plane stress `sxx, syy, sxy`:
+//!
+//! ```text
+//! principal_max, principal_min = (sxx + syy)/2 +- sqrt(((sxx - syy)/2)^2 + sxy^2)
+//! von_mises = sqrt(((sxx - syy)^2 + (syy - szz)^2 + (szz - sxx)^2)/2 + 3 sxy^2)
+//! szz       = 0                                        plane stress
+//!           = nu (sxx + syy),  nu = lambda'/(2 (lambda' + mu))   plane strain
+//! ```
+//!
+//! `principal_max >= principal_min` are the in-plane principal stresses
+//! (the out-of-plane `szz` is a principal stress too, not among them).
+//! `szz` is not stored by the element ([`crate::element::cst`] computes
+//! only the in-plane `sigma = lambda' tr(eps) I + 2 mu eps`): in plane
+//! strain `eps_zz = 0` and `lambda'` is the 3D lambda, so
+//! `szz = lambda' tr(eps)` and `sxx + syy = 2 (lambda' + mu) tr(eps)` give
+//! the line above, with `(lambda', mu)` the run's
+//! [`crate::pipeline::Elastic::lame`] (Pa) and the plane the scene's
+//! `material.plane` ([`Options::plane`]). The corotated strain `U - I`
+//! enters only through its trace, which the rotation to the global frame
+//! keeps, so the formula holds for the reported global-frame stress.
 //! * `interfaces_NNNNNN.vtu`: one line cell per interface, through the
 //!   midpoints of its coincident node pairs. Cell data `state` (0 intact,
 //!   1 broken in tension, 2 broken in shear, 3 flaw; the larger of the two
@@ -24,6 +48,58 @@ use std::path::Path;
 use super::atomic::write_atomic;
 use crate::error::SolverError;
 use crate::pipeline::Simulation;
+use crate::scene::{Plane, Scene};
+
+/// How frames are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    /// The out-of-plane state the derived stresses take `sigma_zz` from
+    /// (see [`sigma_zz`]).
+    pub plane: Plane,
+}
+
+impl Options {
+    /// The options a scene asks for: its material's plane.
+    pub fn of_scene(scene: &Scene) -> Options {
+        Options { plane: scene.material.plane }
+    }
+}
+
+/// Names of the components of the `[xx, yy, xy]` tensor arrays.
+const TENSOR: [&str; 3] = ["xx", "yy", "xy"];
+
+/// The out-of-plane stress of an element (Pa) from its in-plane stress
+/// `[xx, yy, xy]` (Pa) and the plane Lame constants `(lambda', mu)` (Pa)
+/// its stress was computed with: zero in plane stress; in plane strain
+/// (`eps_zz = 0`, so `lambda' = lambda`) `sigma_zz = lambda tr(eps)` with
+/// `sxx + syy = 2 (lambda + mu) tr(eps)`, that is
+/// `sigma_zz = nu (sxx + syy)`, `nu = lambda' / (2 (lambda' + mu))`.
+pub fn sigma_zz(stress: [f64; 3], lame: (f64, f64), plane: Plane) -> f64 {
+    match plane {
+        Plane::Stress => 0.0,
+        Plane::Strain => {
+            let (lambda, mu) = lame;
+            lambda / (2.0 * (lambda + mu)) * (stress[0] + stress[1])
+        }
+    }
+}
+
+/// The von Mises stress (Pa) of the in-plane stress `[xx, yy, xy]` (Pa)
+/// with the out-of-plane normal stress `szz` (Pa; no out-of-plane shear):
+/// `sqrt(((sxx - syy)^2 + (syy - szz)^2 + (szz - sxx)^2) / 2 + 3 sxy^2)`.
+pub fn von_mises(stress: [f64; 3], szz: f64) -> f64 {
+    let [sxx, syy, sxy] = stress;
+    (0.5 * ((sxx - syy).powi(2) + (syy - szz).powi(2) + (szz - sxx).powi(2)) + 3.0 * sxy * sxy).sqrt()
+}
+
+/// The in-plane principal stresses `[sigma_1, sigma_2]` (Pa,
+/// `sigma_1 >= sigma_2`, tension positive) of `[xx, yy, xy]` (Pa):
+/// `(sxx + syy) / 2 +- sqrt(((sxx - syy) / 2)^2 + sxy^2)`.
+pub fn principal(stress: [f64; 3]) -> [f64; 2] {
+    let [sxx, syy, sxy] = stress;
+    let (mean, radius) = (0.5 * (sxx + syy), (0.5 * (sxx - syy)).hypot(sxy));
+    [mean + radius, mean - radius]
+}
 
 /// One frame being written: the XML of its piece, and the appended
 /// binary blocks its `DataArray`s point into by `offset`.
@@ -71,7 +147,16 @@ impl Frame {
 
     /// A `DataArray` of `ncomp` components (0: a plain list).
     fn array<T: Value>(&mut self, name: &str, ncomp: usize, values: impl Iterator<Item = T>) {
-        let comps = if ncomp > 0 { format!(" NumberOfComponents=\"{ncomp}\"") } else { String::new() };
+        self.named_array(name, ncomp, &[], values);
+    }
+
+    /// A `DataArray` of `ncomp` components named `names` (ParaView shows
+    /// them by name; empty: by number).
+    fn named_array<T: Value>(&mut self, name: &str, ncomp: usize, names: &[&str], values: impl Iterator<Item = T>) {
+        let mut comps = if ncomp > 0 { format!(" NumberOfComponents=\"{ncomp}\"") } else { String::new() };
+        for (k, n) in names.iter().enumerate() {
+            comps.push_str(&format!(" ComponentName{k}=\"{n}\""));
+        }
         let offset = self.data.len();
         self.line(&format!(
             "        <DataArray type=\"{}\" Name=\"{name}\"{comps} format=\"appended\" offset=\"{offset}\"/>",
@@ -94,12 +179,14 @@ impl Frame {
     }
 }
 
-/// An array read back by [`read_arrays`]: its name, VTK type and values
-/// (integers converted to `f64`).
+/// An array read back by [`read_arrays`]: its name, VTK type, the names
+/// of its components (empty where they have none) and values (integers
+/// converted to `f64`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Array {
     pub name: String,
     pub vtk_type: String,
+    pub component_names: Vec<String>,
     pub values: Vec<f64>,
 }
 
@@ -136,14 +223,16 @@ pub fn read_arrays(bytes: &[u8]) -> Result<Vec<Array>, String> {
             "UInt8" => block.iter().map(|&b| b as f64).collect(),
             other => return Err(format!("{name}: type {other} is not one this module writes")),
         };
-        out.push(Array { name, vtk_type: ty, values });
+        let component_names = (0..).map_while(|k| attr(tag, &format!("ComponentName{k}"))).collect();
+        out.push(Array { name, vtk_type: ty, component_names, values });
     }
     Ok(out)
 }
 
 /// Write the element frame of the current state.
-pub fn write_elements(sim: &Simulation, path: &Path) -> Result<(), SolverError> {
+pub fn write_elements(sim: &Simulation, options: &Options, path: &Path) -> Result<(), SolverError> {
     let m = &sim.model;
+    let lame = sim.params().elastic.lame;
     let (np, ne) = (m.nodes.len(), m.elements.len());
     let mut f = Frame::new(np, ne);
     f.line("      <Points>");
@@ -163,15 +252,19 @@ pub fn write_elements(sim: &Simulation, path: &Path) -> Result<(), SolverError> 
     );
     f.array("velocity", 3, m.nodes.vel.iter().flat_map(|v| [v[0], v[1], 0.0]));
     f.line("      </PointData>\n      <CellData>");
-    f.array("stress", 3, m.elements.stress.iter().flatten().copied());
-    f.array("strain", 3, m.elements.strain.iter().flatten().copied());
+    let stress = &m.elements.stress;
+    f.named_array("stress", 3, &TENSOR, stress.iter().flatten().copied());
+    f.named_array("strain", 3, &TENSOR, m.elements.strain.iter().flatten().copied());
+    f.array("von_mises", 0, stress.iter().map(|&s| von_mises(s, sigma_zz(s, lame, options.plane))));
+    f.array("principal_max", 0, stress.iter().map(|&s| principal(s)[0]));
+    f.array("principal_min", 0, stress.iter().map(|&s| principal(s)[1]));
     f.array("element", 0, 0..ne as i64);
     f.line("      </CellData>");
     write_atomic(path, |w| f.write(w))
 }
 
 /// Write the interface frame of the current state.
-pub fn write_interfaces(sim: &Simulation, path: &Path) -> Result<(), SolverError> {
+pub fn write_interfaces(sim: &Simulation, _options: &Options, path: &Path) -> Result<(), SolverError> {
     let m = &sim.model;
     let ifs = &m.interfaces;
     let ni = ifs.len();
@@ -216,4 +309,65 @@ pub fn write_pvd(path: &Path, frames: &[(f64, String)]) -> Result<(), SolverErro
         }
         writeln!(w, "  </Collection>\n</VTKFile>")
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * b.abs().max(1.0)
+    }
+
+    /// Lame constants of E = 1 Pa, nu = 1/4 in plane strain: lambda = mu = 0.4 Pa.
+    const LAME: (f64, f64) = (0.4, 0.4);
+
+    #[test]
+    fn uniaxial_stress() {
+        let s = 12e6;
+        for stress in [[s, 0.0, 0.0], [0.0, s, 0.0]] {
+            assert_eq!(principal(stress), [s, 0.0]);
+            assert_eq!(sigma_zz(stress, LAME, Plane::Stress), 0.0);
+            assert!(close(von_mises(stress, 0.0), s));
+            // Plane strain: sigma_zz = nu s, von Mises s sqrt(1 - nu + nu^2).
+            let szz = sigma_zz(stress, LAME, Plane::Strain);
+            assert!(close(szz, 0.25 * s), "{szz}");
+            assert!(close(von_mises(stress, szz), s * 0.8125f64.sqrt()));
+        }
+        // Compression: sigma_2 = -s.
+        assert_eq!(principal([0.0, -s, 0.0]), [0.0, -s]);
+        assert!(close(von_mises([0.0, -s, 0.0], 0.0), s));
+        // The same uniaxial stress along 30 degrees from x.
+        let (c, n) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let [p1, p2] = principal([s * c * c, s * n * n, s * c * n]);
+        assert!(close(p1, s) && p2.abs() < 1e-9 * s, "{p1} {p2}");
+    }
+
+    #[test]
+    fn pure_shear() {
+        let t = -3e6;
+        let stress = [0.0, 0.0, t];
+        assert_eq!(principal(stress), [t.abs(), -t.abs()]);
+        for plane in [Plane::Stress, Plane::Strain] {
+            let szz = sigma_zz(stress, LAME, plane);
+            assert_eq!(szz, 0.0);
+            assert!(close(von_mises(stress, szz), 3f64.sqrt() * t.abs()));
+        }
+        // The same state as equal tension and compression along the axes.
+        let s = [2e6, -2e6, 0.0];
+        assert_eq!(principal(s), [2e6, -2e6]);
+        assert!(close(von_mises(s, sigma_zz(s, LAME, Plane::Strain)), 3f64.sqrt() * 2e6));
+    }
+
+    #[test]
+    fn equibiaxial_plane_strain() {
+        // sigma_zz = 2 nu s: von Mises |s - 2 nu s| = s (1 - 2 nu).
+        let s = 5e6;
+        let stress = [s, s, 0.0];
+        assert_eq!(principal(stress), [s, s]);
+        let szz = sigma_zz(stress, LAME, Plane::Strain);
+        assert!(close(szz, 0.5 * s));
+        assert!(close(von_mises(stress, szz), 0.5 * s));
+        assert!(close(von_mises(stress, 0.0), s));
+    }
 }

@@ -23,8 +23,10 @@ fn frames_read_back_exactly() {
     let dir = std::env::temp_dir().join(format!("fdem-vtu-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (pe, pi) = (dir.join("e.vtu"), dir.join("i.vtu"));
-    write_elements(&sim, &pe).unwrap();
-    write_interfaces(&sim, &pi).unwrap();
+    let options = Options::of_scene(&scene);
+    assert_eq!(options.plane, crate::scene::Plane::Strain);
+    write_elements(&sim, &options, &pe).unwrap();
+    write_interfaces(&sim, &options, &pi).unwrap();
     let m = &sim.model;
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let get = |arrays: &[Array], name: &str| arrays.iter().find(|a| a.name == name).unwrap().values.clone();
@@ -35,8 +37,25 @@ fn frames_read_back_exactly() {
     let names: Vec<&str> = a.iter().map(|x| x.name.as_str()).collect();
     assert_eq!(
         names,
-        ["Points", "connectivity", "offsets", "types", "displacement", "velocity", "stress", "strain", "element"]
+        [
+            "Points",
+            "connectivity",
+            "offsets",
+            "types",
+            "displacement",
+            "velocity",
+            "stress",
+            "strain",
+            "von_mises",
+            "principal_max",
+            "principal_min",
+            "element"
+        ]
     );
+    for x in &a {
+        let named = x.name == "stress" || x.name == "strain";
+        assert_eq!(x.component_names, if named { vec!["xx", "yy", "xy"] } else { vec![] }, "{}", x.name);
+    }
     let (np, ne) = (m.nodes.len(), m.elements.len());
     let xyz = |v: &[[f64; 2]]| v.iter().flat_map(|p| [p[0], p[1], 0.0]).collect::<Vec<_>>();
     assert_eq!(bits(&get(&a, "Points")), bits(&xyz(&m.nodes.pos)));
@@ -47,6 +66,12 @@ fn frames_read_back_exactly() {
     let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
     assert_eq!(bits(&get(&a, "stress")), bits(&flat(&m.elements.stress)));
     assert_eq!(bits(&get(&a, "strain")), bits(&flat(&m.elements.strain)));
+    let lame = sim.params().elastic.lame;
+    let stress = &m.elements.stress;
+    let vm: Vec<f64> = stress.iter().map(|&s| von_mises(s, sigma_zz(s, lame, options.plane))).collect();
+    assert_eq!(bits(&get(&a, "von_mises")), bits(&vm));
+    assert_eq!(bits(&get(&a, "principal_max")), bits(&stress.iter().map(|&s| principal(s)[0]).collect::<Vec<_>>()));
+    assert_eq!(bits(&get(&a, "principal_min")), bits(&stress.iter().map(|&s| principal(s)[1]).collect::<Vec<_>>()));
     assert_eq!(get(&a, "connectivity"), (0..3 * ne).map(|k| k as f64).collect::<Vec<_>>());
     assert_eq!(get(&a, "offsets"), (1..=ne).map(|e| (3 * e) as f64).collect::<Vec<_>>());
     assert_eq!(get(&a, "types"), vec![5.0; ne]);
