@@ -5,45 +5,69 @@
 //!   positions (so open cracks show as gaps). Point data `displacement`,
 //!   `velocity` (m, m/s; z = 0); cell data `stress` and `strain`
 //!   (`[xx, yy, xy]`, Pa and tensor strain, tension positive; the
-//!   components named `xx`, `yy`, `xy` by `ComponentName0..2`), the stress
-//!   fields derived from `stress` below, and `element`.
-//!
-//! The derived fields (Pa, tension positive), per element from its
-//! in-plane stress `sxx, syy, sxy`:
-//!
-//! ```text
-//! principal_max, principal_min = (sxx + syy)/2 +- sqrt(((sxx - syy)/2)^2 + sxy^2)
-//! von_mises = sqrt(((sxx - syy)^2 + (syy - szz)^2 + (szz - sxx)^2)/2 + 3 sxy^2)
-//! szz       = 0                                        plane stress
-//!           = nu (sxx + syy),  nu = lambda'/(2 (lambda' + mu))   plane strain
-//! ```
-//!
-//! `principal_max >= principal_min` are the in-plane principal stresses
-//! (the out-of-plane `szz` is a principal stress too, not among them).
-//! `szz` is not stored by the element ([`crate::element::cst`] computes
-//! only the in-plane `sigma = lambda' tr(eps) I + 2 mu eps`): in plane
-//! strain `eps_zz = 0` and `lambda'` is the 3D lambda, so
-//! `szz = lambda' tr(eps)` and `sxx + syy = 2 (lambda' + mu) tr(eps)` give
-//! the line above, with `(lambda', mu)` the run's
-//! [`crate::pipeline::Elastic::lame`] (Pa) and the plane the scene's
-//! `material.plane` ([`Options::plane`]). The corotated strain `U - I`
-//! enters only through its trace, which the rotation to the global frame
-//! keeps, so the formula holds for the reported global-frame stress.
+//!   components named `xx`, `yy`, `xy` by `ComponentName0..2`, so ParaView
+//!   lists them by name), the stress fields `von_mises`, `principal_max`,
+//!   `principal_min` derived from `stress` (below), and `element`.
 //! * `interfaces_NNNNNN.vtu`: one line cell per interface, through the
 //!   midpoints of its coincident node pairs. Cell data `state` (0 intact,
 //!   1 broken in tension, 2 broken in shear, 3 flaw; the larger of the two
 //!   end springs), `normal_force` and `shear_force` (N, mean of the two end
 //!   springs, tension positive), `flaw` (-1 for bulk interfaces).
 //!
-//! The arrays are stored as raw little-endian binary in the file's
-//! `AppendedData` section, each a `UInt64` byte count and then the values
-//! (VTK's `format="appended"`, `encoding="raw"`, `header_type="UInt64"`),
-//! so every `f64` is written exactly, and a frame takes about 45% of the
-//! bytes of the ASCII form that shortest round-trip decimals would need.
-//! [`read_arrays`] reads them back.
+//! # Derived stress fields
+//!
+//! Per element, from its in-plane stress `sxx, syy, sxy` (Pa, tension
+//! positive), in Pa:
+//!
+//! ```text
+//! principal_max, principal_min = (sxx + syy)/2 +- sqrt(((sxx - syy)/2)^2 + sxy^2)
+//! von_mises = sqrt(((sxx - syy)^2 + (syy - szz)^2 + (szz - sxx)^2)/2 + 3 sxy^2)
+//! szz = 0                                                 plane stress
+//! szz = nu (sxx + syy),  nu = lambda' / (2 (lambda' + mu))   plane strain
+//! ```
+//!
+//! `principal_max >= principal_min` are the in-plane principal stresses
+//! ([`principal`]; the out-of-plane `szz` is the third, not among them).
+//! The element keeps no `szz` ([`crate::element::cst`] computes the
+//! in-plane `sigma = lambda' tr(eps) I + 2 mu eps` only), so
+//! [`sigma_zz`] derives it from the same law: in plane strain
+//! `eps_zz = 0` and `lambda'` is the 3D Lame lambda, so
+//! `szz = lambda' tr(eps)`, and `sxx + syy = 2 (lambda' + mu) tr(eps)`
+//! turns it into the line above (`nu` is Poisson's ratio, dimensionless);
+//! `(lambda', mu)` (Pa) are the run's [`crate::pipeline::Elastic::lame`],
+//! the plane the scene's `material.plane` ([`Options::plane`]). The
+//! corotated strain enters through its trace only, which the rotation to
+//! the global frame keeps, so the formula holds for the reported stress.
+//! There is no out-of-plane shear ([`von_mises`]).
+//!
+//! # Storage
+//!
+//! The arrays are little-endian binary in the file's `AppendedData`
+//! section (VTK's `format="appended"`, `encoding="raw"`,
+//! `header_type="UInt64"`), so every `f64` is written exactly. By default
+//! (`output.compress = true`) each array is zlib-compressed
+//! (`compressor="vtkZLibDataCompressor"` on the `VTKFile` element): a
+//! header of `UInt64` words (number of blocks, uncompressed block size
+//! [`ZLIB_BLOCK`], uncompressed size of a partial last block or 0 when it
+//! is full, then each block's compressed size), then the blocks, each one
+//! zlib stream. With `output.compress = false` each array is a `UInt64`
+//! byte count and then the values. On the default single-flaw scene
+//! (10,526 elements) a raw element frame is 3.46 MB and an interface frame
+//! 1.52 MB; compressed, the loaded frames of the full run take 1.86 to
+//! 1.98 MB and 0.62 to 0.66 MB, and the run's 28 frame pairs 70.5 MB
+//! instead of 139.5 MB (0.51 of it; measured 2026-12-21). The stresses
+//! and forces hardly compress (0.9 of their bytes), the positions and
+//! displacements to about 0.4, the integer arrays to under 0.2.
+//! [`read_arrays`] reads both forms back.
 
-use std::io::Write;
+use std::borrow::Cow;
+use std::io::{Read, Write};
 use std::path::Path;
+
+use flate2::Compression;
+use flate2::read::ZlibDecoder;
+use flate2::write::ZlibEncoder;
+use rayon::prelude::*;
 
 use super::atomic::write_atomic;
 use crate::error::SolverError;
@@ -53,15 +77,19 @@ use crate::scene::{Plane, Scene};
 /// How frames are written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Options {
+    /// Compress the appended data with zlib (`output.compress`); raw
+    /// otherwise.
+    pub compress: bool,
     /// The out-of-plane state the derived stresses take `sigma_zz` from
     /// (see [`sigma_zz`]).
     pub plane: Plane,
 }
 
 impl Options {
-    /// The options a scene asks for: its material's plane.
+    /// The options a scene asks for: `output.compress` and its
+    /// material's plane.
     pub fn of_scene(scene: &Scene) -> Options {
-        Options { plane: scene.material.plane }
+        Options { compress: scene.output.compress, plane: scene.material.plane }
     }
 }
 
@@ -101,11 +129,40 @@ pub fn principal(stress: [f64; 3]) -> [f64; 2] {
     [mean + radius, mean - radius]
 }
 
+/// Uncompressed bytes per zlib block (the default of VTK's own writer;
+/// larger blocks gain under 0.5% on a frame).
+pub const ZLIB_BLOCK: usize = 1 << 15;
+
+/// Append `raw` to `out` as VTK's zlib-compressed form of one array: the
+/// `UInt64` header (number of blocks, uncompressed block size,
+/// uncompressed size of a partial last block or 0 if it is full, each
+/// block's compressed size), then the blocks, each a zlib stream of
+/// [`ZLIB_BLOCK`] bytes (the last one of what remains). The blocks are
+/// compressed in parallel; the bytes do not depend on the thread count.
+fn put_zlib(out: &mut Vec<u8>, raw: &[u8]) {
+    let blocks: Vec<Vec<u8>> = raw
+        .par_chunks(ZLIB_BLOCK)
+        .map(|block| {
+            let mut z = ZlibEncoder::new(Vec::with_capacity(block.len() / 2), Compression::default());
+            z.write_all(block).expect("writing to memory");
+            z.finish().expect("writing to memory")
+        })
+        .collect();
+    let header = [blocks.len(), ZLIB_BLOCK, raw.len() % ZLIB_BLOCK];
+    for word in header.into_iter().chain(blocks.iter().map(Vec::len)) {
+        out.extend_from_slice(&(word as u64).to_le_bytes());
+    }
+    for block in &blocks {
+        out.extend_from_slice(block);
+    }
+}
+
 /// One frame being written: the XML of its piece, and the appended
 /// binary blocks its `DataArray`s point into by `offset`.
 struct Frame {
     xml: String,
     data: Vec<u8>,
+    compress: bool,
 }
 
 /// A value stored in a binary `DataArray`.
@@ -130,14 +187,15 @@ value!(f64 => "Float64", i64 => "Int64", i32 => "Int32", u8 => "UInt8");
 
 impl Frame {
     /// The XML prologue of an unstructured grid with one piece.
-    fn new(points: usize, cells: usize) -> Frame {
+    fn new(points: usize, cells: usize, compress: bool) -> Frame {
+        let compressor = if compress { " compressor=\"vtkZLibDataCompressor\"" } else { "" };
         let xml = format!(
             "<?xml version=\"1.0\"?>\n\
-             <VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n\
+             <VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\"{compressor}>\n\
              \x20 <UnstructuredGrid>\n\
              \x20   <Piece NumberOfPoints=\"{points}\" NumberOfCells=\"{cells}\">\n"
         );
-        Frame { xml, data: Vec::new() }
+        Frame { xml, data: Vec::new(), compress }
     }
 
     fn line(&mut self, text: &str) {
@@ -162,12 +220,20 @@ impl Frame {
             "        <DataArray type=\"{}\" Name=\"{name}\"{comps} format=\"appended\" offset=\"{offset}\"/>",
             T::TYPE
         ));
-        self.data.extend_from_slice(&[0; 8]);
-        for v in values {
-            v.put(&mut self.data);
+        if self.compress {
+            let mut raw = Vec::new();
+            for v in values {
+                v.put(&mut raw);
+            }
+            put_zlib(&mut self.data, &raw);
+        } else {
+            self.data.extend_from_slice(&[0; 8]);
+            for v in values {
+                v.put(&mut self.data);
+            }
+            let bytes = (self.data.len() - offset - 8) as u64;
+            self.data[offset..offset + 8].copy_from_slice(&bytes.to_le_bytes());
         }
-        let bytes = (self.data.len() - offset - 8) as u64;
-        self.data[offset..offset + 8].copy_from_slice(&bytes.to_le_bytes());
     }
 
     fn write<W: Write>(mut self, w: &mut W) -> std::io::Result<()> {
@@ -190,9 +256,50 @@ pub struct Array {
     pub values: Vec<f64>,
 }
 
-/// Read back the arrays of a frame this module wrote, in file order
-/// (for tests and tools; not a general VTU reader). Errors say what is
-/// malformed.
+/// The bytes of the array at `offset` in the appended `data`: after its
+/// `UInt64` byte count (raw), or inflated from its zlib blocks.
+fn payload<'a>(data: &'a [u8], offset: usize, zlib: bool, name: &str) -> Result<Cow<'a, [u8]>, String> {
+    let past = || format!("{name}: its header at offset {offset} runs past the data");
+    let word = |k: usize| -> Result<usize, String> {
+        let at = k.checked_mul(8).and_then(|b| b.checked_add(offset)).ok_or_else(past)?;
+        let w = data.get(at..at.checked_add(8).ok_or_else(past)?).ok_or_else(past)?;
+        usize::try_from(u64::from_le_bytes(w.try_into().expect("eight bytes")))
+            .map_err(|_| format!("{name}: a header word at offset {at} does not fit in memory"))
+    };
+    if !zlib {
+        let n = word(0)?;
+        let block = offset.checked_add(8).and_then(|a| Some(a..a.checked_add(n)?)).and_then(|r| data.get(r));
+        return block.map(Cow::Borrowed).ok_or_else(|| format!("{name}: {n} bytes past the data"));
+    }
+    let (blocks, size, last) = (word(0)?, word(1)?, word(2)?);
+    // The compressed blocks follow the header's 3 + `blocks` words.
+    let mut at = offset + 8 * 3;
+    let mut sizes = Vec::new();
+    for b in 0..blocks {
+        sizes.push(word(3 + b)?);
+        at += 8;
+    }
+    let mut out = Vec::new();
+    for (b, n) in sizes.into_iter().enumerate() {
+        let z = at.checked_add(n).and_then(|end| data.get(at..end));
+        let z = z.ok_or_else(|| format!("{name}: block {b} of {n} compressed bytes past the data"))?;
+        let want = if b + 1 == blocks && last != 0 { last } else { size };
+        let before = out.len();
+        ZlibDecoder::new(z)
+            .take(want as u64 + 1)
+            .read_to_end(&mut out)
+            .map_err(|e| format!("{name}: block {b} does not inflate: {e}"))?;
+        if out.len() - before != want {
+            return Err(format!("{name}: block {b} inflates to {} bytes, the header says {want}", out.len() - before));
+        }
+        at += n;
+    }
+    Ok(Cow::Owned(out))
+}
+
+/// Read back the arrays of a frame this module wrote, raw or
+/// zlib-compressed, in file order (for tests and tools; not a general VTU
+/// reader). Errors say what is malformed.
 pub fn read_arrays(bytes: &[u8]) -> Result<Vec<Array>, String> {
     let marker = b"<AppendedData encoding=\"raw\">";
     let at = bytes.windows(marker.len()).position(|w| w == marker).ok_or("no raw AppendedData section")?;
@@ -204,6 +311,12 @@ pub fn read_arrays(bytes: &[u8]) -> Result<Vec<Array>, String> {
         let i = tag.find(&k)? + k.len();
         Some(tag[i..].split('"').next()?.to_string())
     };
+    let root = xml.split("<VTKFile").nth(1).ok_or("no VTKFile element")?;
+    let zlib = match attr(root.split('>').next().unwrap_or_default(), "compressor").as_deref() {
+        None => false,
+        Some("vtkZLibDataCompressor") => true,
+        Some(other) => return Err(format!("compressor {other} is not one this module writes")),
+    };
     let mut out = Vec::new();
     for tag in xml.split("<DataArray").skip(1) {
         let tag = tag.split('>').next().unwrap_or_default();
@@ -213,9 +326,7 @@ pub fn read_arrays(bytes: &[u8]) -> Result<Vec<Array>, String> {
             .ok_or_else(|| format!("{name}: no offset"))?
             .parse()
             .map_err(|e| format!("{name}: offset: {e}"))?;
-        let head = data.get(offset..offset + 8).ok_or_else(|| format!("{name}: offset {offset} past the data"))?;
-        let n = u64::from_le_bytes(head.try_into().expect("eight bytes")) as usize;
-        let block = data.get(offset + 8..offset + 8 + n).ok_or_else(|| format!("{name}: {n} bytes past the data"))?;
+        let block = payload(data, offset, zlib, &name)?;
         let values: Vec<f64> = match ty.as_str() {
             "Float64" => block.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8"))).collect(),
             "Int64" => block.chunks_exact(8).map(|c| i64::from_le_bytes(c.try_into().expect("8")) as f64).collect(),
@@ -234,7 +345,7 @@ pub fn write_elements(sim: &Simulation, options: &Options, path: &Path) -> Resul
     let m = &sim.model;
     let lame = sim.params().elastic.lame;
     let (np, ne) = (m.nodes.len(), m.elements.len());
-    let mut f = Frame::new(np, ne);
+    let mut f = Frame::new(np, ne, options.compress);
     f.line("      <Points>");
     f.array("Points", 3, m.nodes.pos.iter().flat_map(|p| [p[0], p[1], 0.0]));
     f.line("      </Points>\n      <Cells>");
@@ -264,7 +375,7 @@ pub fn write_elements(sim: &Simulation, options: &Options, path: &Path) -> Resul
 }
 
 /// Write the interface frame of the current state.
-pub fn write_interfaces(sim: &Simulation, _options: &Options, path: &Path) -> Result<(), SolverError> {
+pub fn write_interfaces(sim: &Simulation, options: &Options, path: &Path) -> Result<(), SolverError> {
     let m = &sim.model;
     let ifs = &m.interfaces;
     let ni = ifs.len();
@@ -273,7 +384,7 @@ pub fn write_interfaces(sim: &Simulation, _options: &Options, path: &Path) -> Re
         let (p, q) = (pos[a as usize], pos[b as usize]);
         [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.0]
     };
-    let mut f = Frame::new(2 * ni, ni);
+    let mut f = Frame::new(2 * ni, ni, options.compress);
     f.line("      <Points>");
     f.array(
         "Points",
@@ -321,6 +432,29 @@ mod tests {
 
     /// Lame constants of E = 1 Pa, nu = 1/4 in plane strain: lambda = mu = 0.4 Pa.
     const LAME: (f64, f64) = (0.4, 0.4);
+
+    /// Arrays of no, part of one, exactly one, and several zlib blocks
+    /// inflate to their bytes; a changed byte or a cut is an error.
+    #[test]
+    fn zlib_blocks_round_trip() {
+        for n in [0, 1, 1000, ZLIB_BLOCK, ZLIB_BLOCK + 1, 3 * ZLIB_BLOCK, 3 * ZLIB_BLOCK + 17] {
+            let raw: Vec<u8> = (0..n).map(|i| (i * 7 % 251) as u8 ^ (i / 1000) as u8).collect();
+            let mut data = vec![9; 5];
+            put_zlib(&mut data, &raw);
+            let blocks = n.div_ceil(ZLIB_BLOCK);
+            let word = |k: usize| u64::from_le_bytes(data[5 + 8 * k..13 + 8 * k].try_into().unwrap()) as usize;
+            assert_eq!([word(0), word(1), word(2)], [blocks, ZLIB_BLOCK, n % ZLIB_BLOCK]);
+            assert_eq!(5 + 8 * (3 + blocks) + (0..blocks).map(|b| word(3 + b)).sum::<usize>(), data.len());
+            assert_eq!(payload(&data, 5, true, "a").unwrap().as_ref(), raw.as_slice());
+            if n > 0 {
+                assert!(payload(&data[..data.len() - 1], 5, true, "a").unwrap_err().contains("past the data"));
+                let mut bad = data.clone();
+                let last = bad.len() - 3;
+                bad[last] ^= 0x10;
+                assert!(payload(&bad, 5, true, "a").is_err(), "{n} bytes");
+            }
+        }
+    }
 
     #[test]
     fn uniaxial_stress() {

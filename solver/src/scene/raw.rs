@@ -160,6 +160,8 @@ pub struct RawOutput {
     pub every: Option<u64>,
     pub history_every: Option<u64>,
     pub vtu: Option<bool>,
+    /// Whether ParaView frames are zlib-compressed (default true).
+    pub compress: Option<bool>,
     /// Steps between checkpoints (`checkpoint.bin`); absent for none.
     pub checkpoint_every: Option<u64>,
 }

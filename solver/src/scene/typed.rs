@@ -209,6 +209,9 @@ pub struct OutputControl {
     pub history_every: u64,
     /// Whether to write ParaView files at all.
     pub vtu: bool,
+    /// Whether the frames' appended data is zlib-compressed (otherwise
+    /// raw; [`crate::output::vtu`]).
+    pub compress: bool,
     /// Steps between checkpoints ([`crate::checkpoint`]), `None` for none.
     pub checkpoint_every: Option<u64>,
 }

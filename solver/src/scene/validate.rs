@@ -449,5 +449,11 @@ fn output(c: &Check, o: Option<&RawOutput>, time: &TimeControl) -> Result<Output
     if checkpoint_every == Some(0) {
         return Err(c.err("output.checkpoint_every", "must be >= 1 (steps between checkpoints; leave it out for none)"));
     }
-    Ok(OutputControl { every, history_every, vtu: o.and_then(|o| o.vtu).unwrap_or(true), checkpoint_every })
+    Ok(OutputControl {
+        every,
+        history_every,
+        vtu: o.and_then(|o| o.vtu).unwrap_or(true),
+        compress: o.and_then(|o| o.compress).unwrap_or(true),
+        checkpoint_every,
+    })
 }

@@ -3,11 +3,13 @@
 use std::path::Path;
 
 use crate::output::vtu::*;
+use crate::pipeline::Simulation;
 use crate::scene::Scene;
 
-/// Both frames of a loaded, coarse single flaw read back to the
-/// model's own values bit for bit, every array of the expected length,
-/// and the file ends as an XML document must.
+/// Both frames of a loaded, coarse single flaw, zlib-compressed (the
+/// default) and raw, read back to the model's own values bit for bit,
+/// every array of the expected length, and the file ends as an XML
+/// document must.
 #[test]
 fn frames_read_back_exactly() {
     let text = crate::scene::builtin::text("single-flaw").unwrap().replacen(
@@ -22,17 +24,32 @@ fn frames_read_back_exactly() {
     }
     let dir = std::env::temp_dir().join(format!("fdem-vtu-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let (pe, pi) = (dir.join("e.vtu"), dir.join("i.vtu"));
     let options = Options::of_scene(&scene);
-    assert_eq!(options.plane, crate::scene::Plane::Strain);
-    write_elements(&sim, &options, &pe).unwrap();
-    write_interfaces(&sim, &options, &pi).unwrap();
+    assert_eq!(options, Options { compress: true, plane: crate::scene::Plane::Strain });
+    let mut sizes = Vec::new();
+    for compress in [true, false] {
+        let options = Options { compress, ..options };
+        let (pe, pi) = (dir.join(format!("e-{compress}.vtu")), dir.join(format!("i-{compress}.vtu")));
+        write_elements(&sim, &options, &pe).unwrap();
+        write_interfaces(&sim, &options, &pi).unwrap();
+        check(&sim, &options, &pe, &pi);
+        sizes.push(std::fs::metadata(&pe).unwrap().len());
+    }
+    assert!(sizes[0] < sizes[1] * 3 / 4, "compressed {} bytes, raw {}", sizes[0], sizes[1]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The element frame `pe` and interface frame `pi` written with
+/// `options` hold `sim`'s values.
+fn check(sim: &Simulation, options: &Options, pe: &Path, pi: &Path) {
     let m = &sim.model;
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let get = |arrays: &[Array], name: &str| arrays.iter().find(|a| a.name == name).unwrap().values.clone();
 
-    let bytes = std::fs::read(&pe).unwrap();
+    let bytes = std::fs::read(pe).unwrap();
     assert!(bytes.ends_with(b"</AppendedData>\n</VTKFile>\n"));
+    let compressor = b" compressor=\"vtkZLibDataCompressor\"";
+    assert_eq!(bytes.windows(compressor.len()).any(|w| w == compressor), options.compress);
     let a = read_arrays(&bytes).unwrap();
     let names: Vec<&str> = a.iter().map(|x| x.name.as_str()).collect();
     assert_eq!(
@@ -75,8 +92,9 @@ fn frames_read_back_exactly() {
     assert_eq!(get(&a, "connectivity"), (0..3 * ne).map(|k| k as f64).collect::<Vec<_>>());
     assert_eq!(get(&a, "offsets"), (1..=ne).map(|e| (3 * e) as f64).collect::<Vec<_>>());
     assert_eq!(get(&a, "types"), vec![5.0; ne]);
+    assert!(72 * ne > 2 << 15, "the points span several zlib blocks");
 
-    let bytes = std::fs::read(&pi).unwrap();
+    let bytes = std::fs::read(pi).unwrap();
     let a = read_arrays(&bytes).unwrap();
     let ifs = &m.interfaces;
     assert_eq!(get(&a, "Points").len(), 6 * ifs.len());
@@ -91,5 +109,4 @@ fn frames_read_back_exactly() {
     // A cut-off file is an error, not a short array.
     let cut = &bytes[..bytes.len() - 100];
     assert!(read_arrays(cut).unwrap_err().contains("past the data"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -107,9 +107,11 @@ fn stiffness_as_a_bare_number() {
 
 #[test]
 fn boolean_flag_as_a_string() {
-    let text = edited(FEATURES, "vtu = false", "vtu = \"no\"");
-    let line = line_of(&text, "vtu = \"no\"");
-    assert_parse(load(&text), line, &["invalid type: string \"no\", expected a boolean"]);
+    for key in ["vtu", "compress"] {
+        let text = edited(FEATURES, &format!("{key} = false"), &format!("{key} = \"no\""));
+        let line = line_of(&text, &format!("{key} = \"no\""));
+        assert_parse(load(&text), line, &["invalid type: string \"no\", expected a boolean"]);
+    }
 }
 
 #[test]
