@@ -45,6 +45,7 @@ pub mod model;
 pub mod output;
 mod ownership;
 pub mod pipeline;
+pub mod plot;
 pub mod run;
 pub mod scene;
 pub mod setup;

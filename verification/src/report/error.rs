@@ -20,7 +20,7 @@ pub enum ReportError {
     Plan { origin: String, key: String, reason: String },
     #[error("figure {file}: {reason}")]
     Figure { file: PathBuf, reason: String },
-    #[error("the bundled font verification/assets/DejaVuSans.ttf could not be read")]
+    #[error("the bundled font solver/assets/DejaVuSans.ttf could not be read")]
     Font,
     #[error("JSON: {0}")]
     Json(serde_json::Error),

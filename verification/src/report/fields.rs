@@ -7,12 +7,11 @@
 
 use std::path::Path;
 
-use fdem::model::SpringState;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::ReportError;
-use super::plots::{SHEAR, TENSION, fig_err};
+use super::plots::fig_err;
 use super::scenes::{SceneData, SceneResult, Snapshot};
 
 /// Panel size of one specimen picture, px (the specimens are 1 x 2).
@@ -45,53 +44,6 @@ fn chart<'a, DB: DrawingBackend + 'a>(
         .margin(6)
         .build_cartesian_2d(-pad..r.width_m + pad, -pad..r.height_m + pad)
         .map_err(|e| e.to_string())
-}
-
-fn crack_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    r: &SceneResult,
-    d: &SceneData,
-    s: &Snapshot,
-) -> Result<(), String> {
-    let (tension, shear) = s.state.iter().fold((0, 0), |(t, sh), st| {
-        (
-            t + st.iter().filter(|&&x| x == SpringState::Tension).count(),
-            sh + st.iter().filter(|&&x| x == SpringState::Shear).count(),
-        )
-    });
-    let mut ch = chart(area, &format!("step {}: {} T, {} S", s.step, tension, shear), r, 0.002)?;
-    let p = &d.pos0;
-    let grey = RGBColor(205, 205, 205);
-    let elements = p.len() / 3;
-    ch.draw_series((0..elements).map(|e| {
-        PathElement::new(
-            vec![
-                (p[3 * e][0], p[3 * e][1]),
-                (p[3 * e + 1][0], p[3 * e + 1][1]),
-                (p[3 * e + 2][0], p[3 * e + 2][1]),
-                (p[3 * e][0], p[3 * e][1]),
-            ],
-            grey.stroke_width(1),
-        )
-    }))
-    .map_err(|e| e.to_string())?;
-    let seg = |i: usize| {
-        let [a, b] = d.iface_nodes[i];
-        vec![(p[a as usize][0], p[a as usize][1]), (p[b as usize][0], p[b as usize][1])]
-    };
-    ch.draw_series(
-        (0..d.iface_nodes.len()).filter(|&i| d.iface_flaw[i]).map(|i| PathElement::new(seg(i), BLACK.stroke_width(3))),
-    )
-    .map_err(|e| e.to_string())?;
-    for (mode, colour) in [(SpringState::Shear, SHEAR), (SpringState::Tension, TENSION)] {
-        ch.draw_series(
-            (0..d.iface_nodes.len())
-                .filter(|&i| !d.iface_flaw[i] && s.state[i].contains(&mode))
-                .map(|i| PathElement::new(seg(i), colour.stroke_width(2))),
-        )
-        .map_err(|e| e.to_string())?;
-    }
-    Ok(())
 }
 
 /// Returns the magnification used and the largest |u_x|.
@@ -149,14 +101,11 @@ pub fn scene_figures(r: &mut SceneResult, d: &SceneData, dir: &Path) -> Result<(
         if !snaps.is_empty() {
             let name = format!("{}-cracks.png", r.name);
             let path = dir.join(&name);
-            {
-                let root = BitMapBackend::new(&path, (PANEL.0 * snaps.len() as u32, PANEL.1)).into_drawing_area();
-                root.fill(&WHITE).map_err(fig_err(&path))?;
-                for (area, s) in root.split_evenly((1, snaps.len())).iter().zip(&snaps) {
-                    crack_panel(area, r, d, s).map_err(fig_err(&path))?;
-                }
-                root.present().map_err(fig_err(&path))?;
-            }
+            let mut mesh = fdem::plot::CrackMesh::from_nodes(&d.pos0, &d.iface_nodes, &d.iface_flaw);
+            mesh.bounds = [0.0, r.width_m, 0.0, r.height_m];
+            let frames: Vec<(u64, &[[fdem::model::SpringState; 2]])> =
+                snaps.iter().map(|s| (s.step, s.state.as_slice())).collect();
+            fdem::plot::crack_figure(&path, &mesh, PANEL, &frames).map_err(fig_err(&path))?;
             r.figures.cracks = Some(name);
         }
     }

@@ -12,7 +12,7 @@
 //! * [`stability`]: the stiff and extreme cases of the stability suite, where present;
 //! * [`bench`](mod@bench): the latest criterion results, where present;
 //! * [`plots`] and [`fields`] draw the figures (plotters, text from the
-//!   font bundled in `verification/assets/`, so nothing depends on the
+//!   font bundled in `solver/assets/`, so nothing depends on the
 //!   machine's fonts); [`html`] writes the page, [`json`] the numbers.
 //!
 //! Every number in a table of the page is read from the JSON value it is

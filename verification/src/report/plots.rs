@@ -1,27 +1,27 @@
 //! The report's charts, drawn with plotters into PNG files: error against
 //! wall time and the convergence plots of the elastic problems, platen
 //! stress against strain and the cumulative break count of the scenes, and
-//! the benchmark throughputs. Text comes from the bundled DejaVu Sans
-//! (`verification/assets/DejaVuSans.ttf`, registered by [`register_font`]):
+//! the benchmark throughputs. The scene charts are drawn by the solver's
+//! own [`fdem::plot`], as `fdem plot` draws them for a user's run. Text
+//! comes from the font bundled with the solver
+//! (`solver/assets/DejaVuSans.ttf`, registered by [`register_font`]):
 //! nothing depends on the fonts of the machine or of the viewer.
 
 use std::ops::Range;
 use std::path::Path;
 
+pub use fdem::plot::{SHEAR, TENSION, series_legend};
 use plotters::coord::combinators::IntoLogRange;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 
 use super::ReportError;
 use super::bench::Performance;
 use super::elastic::ElasticResult;
 use super::scenes::{SceneData, SceneResult};
 
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
-
 /// Make the bundled font plotters' `sans-serif`.
 pub fn register_font() -> Result<(), ReportError> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| ReportError::Font)
+    fdem::plot::register_font().map_err(|_| ReportError::Font)
 }
 
 /// Series colours (colour-blind safe, after Okabe and Ito).
@@ -34,22 +34,6 @@ pub const COLOURS: [RGBColor; 7] = [
     RGBColor(86, 180, 233),
     RGBColor(0, 0, 0),
 ];
-pub const TENSION: RGBColor = RGBColor(213, 40, 20);
-pub const SHEAR: RGBColor = RGBColor(20, 80, 220);
-
-/// The legend of the line charts: upper left, on a white box with a
-/// black border.
-pub fn series_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-}
 
 pub(super) fn fig_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> ReportError + '_ {
     move |e| ReportError::figure(path, e)
@@ -69,19 +53,6 @@ fn log_range(values: impl Iterator<Item = f64>) -> Range<f64> {
     let (a, b) = ((lo / 1.3).log10().floor(), (hi * 1.3).log10().ceil());
     // A hair wider, so that rounding in powf never drops the end labels.
     0.999 * 10f64.powf(a)..1.001 * 10f64.powf(b.max(a + 1.0))
-}
-
-fn lin_range(values: impl Iterator<Item = f64>) -> Range<f64> {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return 0.0..1.0;
-    }
-    let pad = ((hi - lo) * 0.05).max(1e-12);
-    (lo - pad).min(0.0)..hi + pad
 }
 
 /// One series of a log-log chart.
@@ -312,48 +283,20 @@ pub fn elastic_figures(e: &mut ElasticResult, dir: &Path) -> Result<(), ReportEr
 }
 
 /// Platen stress against strain with the breaks marked, and the
-/// cumulative count of breaks against step.
+/// cumulative count of breaks against step ([`fdem::plot`]).
 pub fn scene_figures(r: &mut SceneResult, d: &SceneData, dir: &Path) -> Result<(), ReportError> {
     let name = format!("{}-stress-strain.png", r.name);
     let path = dir.join(&name);
-    {
-        let root = BitMapBackend::new(&path, (900, 520)).into_drawing_area();
-        root.fill(&WHITE).map_err(fig_err(&path))?;
-        let xs = |s: f64| s * 1e6;
-        let xr = lin_range(d.history.iter().map(|h| xs(h.strain)));
-        let yr = lin_range(d.history.iter().map(|h| h.stress_kpa).chain(d.breaks.iter().map(|b| b.3)));
-        let mut chart = ChartBuilder::on(&root)
-            .caption(format!("{}: platen stress against strain", r.name), ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xr, yr)
-            .map_err(fig_err(&path))?;
-        chart
-            .configure_mesh()
-            .x_desc("axial strain (compressive), 1e-6")
-            .y_desc("platen stress (compressive), kPa")
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(fig_err(&path))?;
-        chart
-            .draw_series(LineSeries::new(d.history.iter().map(|h| (xs(h.strain), h.stress_kpa)), BLACK.stroke_width(2)))
-            .map_err(fig_err(&path))?
-            .label("platen stress")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
-        for (tension, colour, label) in [(true, TENSION, "tensile break"), (false, SHEAR, "shear break")] {
-            let pts: Vec<(f64, f64)> = d.breaks.iter().filter(|b| b.1 == tension).map(|b| (xs(b.2), b.3)).collect();
-            if !pts.is_empty() {
-                chart
-                    .draw_series(pts.iter().map(|&p| Cross::new(p, 3, colour.stroke_width(1))))
-                    .map_err(fig_err(&path))?
-                    .label(label)
-                    .legend(move |(x, y)| Cross::new((x + 9, y), 4, colour.stroke_width(2)));
-            }
-        }
-        series_legend(&mut chart).map_err(fig_err(&path))?;
-        root.present().map_err(fig_err(&path))?;
-    }
+    let xs = |s: f64| s * 1e6;
+    let labels = fdem::plot::LoadLabels {
+        caption: format!("{}: platen stress against strain", r.name),
+        x: "axial strain (compressive), 1e-6".into(),
+        y: "platen stress (compressive), kPa".into(),
+        curve: "platen stress".into(),
+    };
+    let curve: Vec<(f64, f64)> = d.history.iter().map(|h| (xs(h.strain), h.stress_kpa)).collect();
+    let breaks: Vec<(bool, f64, f64)> = d.breaks.iter().map(|b| (b.1, xs(b.2), b.3)).collect();
+    fdem::plot::load_figure(&path, (900, 520), &labels, &curve, &breaks).map_err(fig_err(&path))?;
     r.figures.stress_strain = Some(name);
 
     if !r.fracture {
@@ -361,62 +304,18 @@ pub fn scene_figures(r: &mut SceneResult, d: &SceneData, dir: &Path) -> Result<(
     }
     let name = format!("{}-breaks.png", r.name);
     let path = dir.join(&name);
-    {
-        let root = BitMapBackend::new(&path, (900, 480)).into_drawing_area();
-        root.fill(&WHITE).map_err(fig_err(&path))?;
-        let max = d.history.last().map(|h| h.breaks_tension + h.breaks_shear).unwrap_or(0).max(1) as f64;
-        let steps = d.history.last().map(|h| h.step).unwrap_or(1).max(1) as f64;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(format!("{}: cumulative spring breaks (acoustic-emission-like)", r.name), ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..steps, 0.0..max * 1.05)
-            .map_err(fig_err(&path))?;
-        chart
-            .configure_mesh()
-            .x_desc("step")
-            .y_desc("broken springs")
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| if (v - v.round()).abs() < 1e-9 { format!("{v:.0}") } else { String::new() })
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(fig_err(&path))?;
-        type Count = fn(&super::scenes::HistoryRow) -> usize;
-        let series: [(&str, RGBColor, Count); 3] = [
-            ("all", BLACK, |h| h.breaks_tension + h.breaks_shear),
-            ("tension", TENSION, |h| h.breaks_tension),
-            ("shear", SHEAR, |h| h.breaks_shear),
-        ];
-        for (label, colour, f) in series {
-            chart
-                .draw_series(LineSeries::new(
-                    d.history.iter().map(|h| (h.step as f64, f(h) as f64)),
-                    colour.stroke_width(2),
-                ))
-                .map_err(fig_err(&path))?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
-        }
-        for (i, (step, label)) in d.paper_marks.iter().enumerate() {
-            let x = *step as f64;
-            if x <= steps {
-                let grey = RGBColor(120, 120, 120);
-                chart
-                    .draw_series(DashedLineSeries::new(vec![(x, 0.0), (x, max * 1.05)], 5, 4, grey.stroke_width(1)))
-                    .map_err(fig_err(&path))?;
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!("{label} {step}"),
-                        (x, max * (0.7 - 0.08 * i as f64)),
-                        ("sans-serif", 12).into_font().color(&grey),
-                    )))
-                    .map_err(fig_err(&path))?;
-            }
-        }
-        series_legend(&mut chart).map_err(fig_err(&path))?;
-        root.present().map_err(fig_err(&path))?;
-    }
+    let counts: Vec<(u64, usize, usize)> =
+        d.history.iter().map(|h| (h.step, h.breaks_tension, h.breaks_shear)).collect();
+    let last = d.history.last().map(|h| h.step).unwrap_or(1);
+    fdem::plot::breaks_figure(
+        &path,
+        (900, 480),
+        &format!("{}: cumulative spring breaks (acoustic-emission-like)", r.name),
+        &counts,
+        last,
+        &d.paper_marks,
+    )
+    .map_err(fig_err(&path))?;
     r.figures.breaks = Some(name);
     Ok(())
 }
