@@ -1,0 +1,87 @@
+//! `fdem plot`: a run's four figures from its output folder, as PNG files
+//! of the sizes it states, and a clear error for a folder with no run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The single flaw, coarse (4 mm) and loaded eight times faster than its
+/// scene, frames every 1,500 steps.
+fn scene_text() -> String {
+    let text = fdem::scene::builtin::text("single-flaw").unwrap();
+    [("element_size = 0.0026", "element_size = 0.004"), ("vy = -1e-5", "vy = -8e-5"), ("every = 5000", "every = 1500")]
+        .iter()
+        .fold(text.to_string(), |t, (a, b)| {
+            assert!(t.contains(a), "the single-flaw scene has no `{a}`");
+            t.replacen(a, b, 1)
+        })
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("fdem-plot-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn fdem(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fdem")).args(args).current_dir(dir).output().expect("fdem runs")
+}
+
+/// A PNG's width and height from its IHDR chunk (bytes 16..24).
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert!(bytes.len() > 24 && bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG");
+    assert_eq!(&bytes[12..16], b"IHDR");
+    let be = |r: std::ops::Range<usize>| u32::from_be_bytes(bytes[r].try_into().unwrap());
+    (be(16..20), be(20..24))
+}
+
+/// The stated size of each figure in the program's output.
+fn stated(stdout: &str, name: &str) -> (u32, u32) {
+    let line = stdout.lines().find(|l| l.contains(name)).unwrap_or_else(|| panic!("no {name} in {stdout}"));
+    let inner = line.rsplit('(').next().unwrap().trim_end_matches(')');
+    let mut it = inner.split(" x ").map(|v| v.trim().parse::<u32>().unwrap());
+    (it.next().unwrap(), it.next().unwrap())
+}
+
+#[test]
+fn a_run_is_plotted_into_four_pngs() {
+    let dir = temp("run");
+    std::fs::write(dir.join("coarse.toml"), scene_text()).unwrap();
+    let out = fdem(&["run", "coarse.toml", "--steps", "3000", "-o", "r"], &dir);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for args in [&["plot", "r"][..], &["plot", "r", "--steps", "1000,3000"]] {
+        let out = fdem(args, &dir);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+        let mut sizes = Vec::new();
+        for name in ["cracks.png", "load.png", "breaks.png", "displacement.png"] {
+            let bytes = std::fs::read(dir.join("r/figures").join(name)).unwrap();
+            let size = png_size(&bytes);
+            assert_eq!(size, stated(&stdout, name), "{name}");
+            assert!(size.0 > 0 && size.1 > 0, "{name}");
+            // Not a blank canvas: more than one colour in the file's data.
+            assert!(bytes.len() > 2000, "{name}: {} bytes", bytes.len());
+            sizes.push(size);
+        }
+        assert_eq!(sizes[1], (900, 520));
+        assert_eq!(sizes[2], (900, 480));
+        let panels = if args.len() == 2 { 4 } else { 2 };
+        assert_eq!(sizes[0], (panels * sizes[3].0, sizes[3].1), "one crack panel per step");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_folder_with_no_run_is_refused_by_name() {
+    let dir = temp("empty");
+    let out = fdem(&["plot", "."], &dir);
+    assert!(!out.status.success());
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert!(msg.contains("history.csv"), "{msg}");
+    assert_eq!(msg.matches("error:").count(), 1, "{msg}");
+    let out = fdem(&["plot", "missing"], &dir);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing"));
+    assert!(!dir.join("figures").exists(), "nothing is written for a folder with no run");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
