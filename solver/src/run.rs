@@ -391,9 +391,10 @@ pub fn run(
             let name = format!("{}_fy", sim.model.groups[g].name);
             history.header.iter().position(|h| *h == name)
         });
-        let mut summary = summary;
-        summary.warnings =
-            health::check(scene, &summary.energies, &history, platen_fy, &sim.breaks, m.interfaces.len());
+        let summary = Summary {
+            warnings: health::check(scene, &summary.energies, &history, platen_fy, &sim.breaks, m.interfaces.len()),
+            ..summary
+        };
         write_breaks(&sim.breaks, &out.join("breaks.csv"))?;
         write_summary(&summary, &out.join("summary.json"))?;
         Ok(summary)

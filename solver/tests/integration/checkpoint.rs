@@ -31,16 +31,7 @@ use fdem::{Scene, Simulation, SolverError};
 const STEPS: u64 = 5000;
 
 fn scene_text() -> String {
-    let text = fdem::scene::builtin::text("single-flaw").unwrap();
-    let edits = [
-        ("element_size = 0.0026", "element_size = 0.004"),
-        ("vy = -1e-5", "vy = -8e-5"),
-        ("every = 5000", "every = 1500"),
-    ];
-    edits.iter().fold(text.to_string(), |t, (a, b)| {
-        assert!(t.contains(a), "the single-flaw scene has no `{a}`");
-        t.replacen(a, b, 1)
-    })
+    super::coarse_scene_text()
 }
 
 fn scene() -> Scene {
@@ -48,10 +39,7 @@ fn scene() -> Scene {
 }
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fdem-checkpoint-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    super::temp_dir("checkpoint", name)
 }
 
 fn bits(v: &[[f64; 2]]) -> Vec<[u64; 2]> {

@@ -14,6 +14,27 @@ mod run_safety;
 mod scene_errors;
 mod timestep;
 
+/// The embedded single flaw, coarse (4 mm) and loaded eight times faster
+/// than its scene, frames every 1,500 steps: a run of the paper's kind that
+/// breaks springs within a few thousand steps.
+fn coarse_scene_text() -> String {
+    let text = fdem::scene::builtin::text("single-flaw").unwrap();
+    [("element_size = 0.0026", "element_size = 0.004"), ("vy = -1e-5", "vy = -8e-5"), ("every = 5000", "every = 1500")]
+        .iter()
+        .fold(text.to_string(), |t, (a, b)| {
+            assert!(t.contains(a), "the single-flaw scene has no `{a}`");
+            t.replacen(a, b, 1)
+        })
+}
+
+/// An empty folder of its own for test `name` of suite `suite`.
+fn temp_dir(suite: &str, name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("fdem-{suite}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 /// The seed paper's rock specimen, shared by the tests: a 10 cm x 20 cm
 /// block with a 3 cm flaw at 45 degrees, E = 20 GPa, springs 100 GN/m.
 mod paper {

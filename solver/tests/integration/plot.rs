@@ -4,23 +4,12 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// The single flaw, coarse (4 mm) and loaded eight times faster than its
-/// scene, frames every 1,500 steps.
 fn scene_text() -> String {
-    let text = fdem::scene::builtin::text("single-flaw").unwrap();
-    [("element_size = 0.0026", "element_size = 0.004"), ("vy = -1e-5", "vy = -8e-5"), ("every = 5000", "every = 1500")]
-        .iter()
-        .fold(text.to_string(), |t, (a, b)| {
-            assert!(t.contains(a), "the single-flaw scene has no `{a}`");
-            t.replacen(a, b, 1)
-        })
+    super::coarse_scene_text()
 }
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fdem-plot-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    super::temp_dir("plot", name)
 }
 
 fn fdem(args: &[&str], dir: &Path) -> Output {
