@@ -241,18 +241,21 @@ pub fn run(
         None => false,
     };
     let start = Instant::now();
-    let save = |sim: &Simulation, rules: &Rules, history: &History, frames: &[(f64, String)]| {
-        let state = RunState {
-            steps,
-            checkpoint_every,
-            history: history.rows.clone(),
-            frames: frames.to_vec(),
-            wall_seconds: wall_before + start.elapsed().as_secs_f64(),
-            peak: rules.watch().copied(),
-            complete: None,
+    // A checkpoint of the run as it stands; `complete` is the stop line of a
+    // run that has ended.
+    let save =
+        |sim: &Simulation, rules: &Rules, history: &History, frames: &[(f64, String)], complete: Option<&str>| {
+            let state = RunState {
+                steps,
+                checkpoint_every,
+                history: history.rows.clone(),
+                frames: frames.to_vec(),
+                wall_seconds: wall_before + start.elapsed().as_secs_f64(),
+                peak: rules.watch().copied(),
+                complete: complete.map(str::to_string),
+            };
+            checkpoint::write(&checkpoint_file, sim, &fingerprint, &state)
         };
-        checkpoint::write(&checkpoint_file, sim, &fingerprint, &state)
-    };
     let frame_options = vtu::Options::of_scene(scene);
     let frame = |sim: &Simulation, frames: &mut Vec<(f64, String)>| -> Result<(), SolverError> {
         if o.vtu {
@@ -300,14 +303,14 @@ pub fn run(
             progress(&Progress { step: s, steps, time: sim.time, load, breaks: sim.breaks.len(), elements });
         }
         if checkpoint_every.is_some_and(|n| s.is_multiple_of(n)) {
-            save(sim, rules, &history, &frames)?;
+            save(sim, rules, &history, &frames, None)?;
         }
         Ok(Flow::Continue)
     };
     let outcome = drive(&mut sim, &mut rules, &mut [&mut outputs]);
     let (mut stop, mut result) = (outcome.stop, outcome.error.map_or(Ok(()), Err));
     if stop == Stop::Interrupted
-        && let Err(e) = save(&sim, &rules, &history, &frames)
+        && let Err(e) = save(&sim, &rules, &history, &frames, None)
     {
         stop = Stop::Error(e.to_string());
         result = Err(e);
@@ -343,16 +346,7 @@ pub fn run(
         // failure is valid.
         history_file.finish(&note)?;
         if stop != Stop::Interrupted && checkpoint_file.exists() {
-            let state = RunState {
-                steps,
-                checkpoint_every,
-                history: history.rows.clone(),
-                frames: frames.clone(),
-                wall_seconds: wall,
-                peak: rules.watch().copied(),
-                complete: Some(note.clone()),
-            };
-            checkpoint::write(&checkpoint_file, &sim, &fingerprint, &state)?;
+            save(&sim, &rules, &history, &frames, Some(&note))?;
         }
         let m = &sim.model;
         let report = analyse(m, &sim.breaks);
