@@ -5,7 +5,8 @@ Usage: python check_vtu.py OUT_DIR
 Checks that every frame listed in elements.pvd and interfaces.pvd reads,
 that the frames are zlib-compressed or raw as summary.json's
 `scene.output.compress` says, that the element frames hold as many
-triangles as summary.json says, with point data `displacement`, `velocity`
+triangles as summary.json says, with point data `displacement` (and
+`velocity` exactly when summary.json's `scene.output.velocity` says so)
 and cell data `stress`, `strain`, `von_mises`, `principal_max`,
 `principal_min`, and that every value is finite. The derived stresses must
 be those of `stress` (to 1e-12 of the largest stress): the in-plane
@@ -110,6 +111,7 @@ def main() -> int:
     summary = json.loads((out / "summary.json").read_text())
     n_el, n_if = summary["elements"], summary["interfaces"]
     compress = summary["scene"]["output"]["compress"]
+    velocity = summary["scene"]["output"]["velocity"]
     plane = summary["scene"]["material"]["plane"]
     lame = summary["params"]["elastic"]["lame"]
     el = frames(out / "elements.pvd")
@@ -125,7 +127,8 @@ def main() -> int:
         vtk_read(f, m)
         tri = m.get_cells_type("triangle")
         assert len(tri) == n_el, f"{f}: {len(tri)} triangles, summary says {n_el}"
-        for k in ("displacement", "velocity"):
+        assert ("velocity" in m.point_data) == velocity, f"{f}: velocity written is not {velocity}, as summary.json says"
+        for k in ("displacement", "velocity") if velocity else ("displacement",):
             a = m.point_data[k]
             assert a.shape == (3 * n_el, 3) and np.isfinite(a).all(), f"{f}: bad {k}"
         for k in TENSORS:

@@ -2,12 +2,13 @@
 //! `.pvd` collections listing the frames with their times.
 //!
 //! * `elements_NNNNNN.vtu`: the exploded triangles at their current
-//!   positions (so open cracks show as gaps). Point data `displacement`,
-//!   `velocity` (m, m/s; z = 0); cell data `stress` and `strain`
-//!   (`[xx, yy, xy]`, Pa and tensor strain, tension positive; the
-//!   components named `xx`, `yy`, `xy` by `ComponentName0..2`, so ParaView
-//!   lists them by name), the stress fields `von_mises`, `principal_max`,
-//!   `principal_min` derived from `stress` (below), and `element`.
+//!   positions (so open cracks show as gaps). Point data `displacement`
+//!   and, where `output.velocity` asks for it, `velocity` (m, m/s;
+//!   z = 0); cell data `stress` and `strain` (`[xx, yy, xy]`, Pa and
+//!   tensor strain, tension positive; the components named `xx`, `yy`,
+//!   `xy` by `ComponentName0..2`, so ParaView lists them by name), the
+//!   stress fields `von_mises`, `principal_max`, `principal_min` derived
+//!   from `stress` (below), and `element`.
 //! * `interfaces_NNNNNN.vtu`: one line cell per interface, through the
 //!   midpoints of its coincident node pairs. Cell data `state` (0 intact,
 //!   1 broken in tension, 2 broken in shear, 3 flaw; the larger of the two
@@ -53,12 +54,16 @@
 //! zlib stream. With `output.compress = false` each array is a `UInt64`
 //! byte count and then the values. zlib runs at its fastest level: about
 //! 35 ms of CPU a frame pair of the scene below, against 180 ms at the
-//! default level, for 2.6% more bytes. On the default single-flaw scene (10,526 elements) a raw element
-//! frame is 3.46 MB and an interface frame 1.52 MB; compressed, the loaded
-//! frames of the full run take 1.89 to 1.99 MB and 0.63 to 0.67 MB, and
-//! the run's 28 frame pairs 71.3 MB instead of 139.5 MB (0.51 of it;
-//! measured 2026-12-21). The stresses and forces hardly compress (0.9 of
-//! their bytes), the positions and displacements to about 0.4, the
+//! default level, for 2.6% more bytes. Indices (`connectivity`,
+//! `offsets`, `element`) are `Int32`. On the default single-flaw scene
+//! (10,526 elements, 15,640 interfaces; measured 2026-12-21 with
+//! `fdem run`) the loaded frames take 1.47 to 1.50 MB (elements) and 0.65
+//! to 0.66 MB (interfaces) compressed, and the run's 28 frame pairs
+//! 57.9 MB; written raw with `Int64` indices and the velocities, as the
+//! first writer did, they took 128 MB. The stresses and forces hardly
+//! compress (0.95 of their bytes), the positions and displacements to
+//! about 0.45, the velocities of a relaxation to 0.63 (which is why a
+//! scene with a scaled density leaves them out, `output.velocity`), the
 //! integer arrays to under 0.2.
 //! [`read_arrays`] reads both forms back.
 
@@ -85,13 +90,16 @@ pub struct Options {
     /// The out-of-plane state the derived stresses take `sigma_zz` from
     /// (see [`sigma_zz`]).
     pub plane: Plane,
+    /// Write the nodal `velocity` into the element frames
+    /// (`output.velocity`).
+    pub velocity: bool,
 }
 
 impl Options {
     /// The options a scene asks for: `output.compress` and its
     /// material's plane.
     pub fn of_scene(scene: &Scene) -> Options {
-        Options { compress: scene.output.compress, plane: scene.material.plane }
+        Options { compress: scene.output.compress, plane: scene.material.plane, velocity: scene.output.velocity }
     }
 }
 
@@ -342,6 +350,14 @@ pub fn read_arrays(bytes: &[u8]) -> Result<Vec<Array>, String> {
     Ok(out)
 }
 
+/// `0..n` as the `Int32` indices the frames store (VTK's own writers'
+/// default; half the bytes of `Int64`). A frame has at most three points
+/// a cell, and a model's indices are `u32`, so a model that fits in memory
+/// stays far below `i32::MAX / 3` cells.
+fn indices(n: usize) -> std::ops::Range<i32> {
+    0..i32::try_from(n).expect("a frame's point count fits in Int32")
+}
+
 /// Write the element frame of the current state.
 pub fn write_elements(sim: &Simulation, options: &Options, path: &Path) -> Result<(), SolverError> {
     let m = &sim.model;
@@ -351,8 +367,8 @@ pub fn write_elements(sim: &Simulation, options: &Options, path: &Path) -> Resul
     f.line("      <Points>");
     f.array("Points", 3, m.nodes.pos.iter().flat_map(|p| [p[0], p[1], 0.0]));
     f.line("      </Points>\n      <Cells>");
-    f.array("connectivity", 0, 0..3 * ne as i64);
-    f.array("offsets", 0, (1..=ne as i64).map(|e| 3 * e));
+    f.array("connectivity", 0, indices(3 * ne));
+    f.array("offsets", 0, indices(ne).map(|e| 3 * (e + 1)));
     f.array("types", 0, (0..ne).map(|_| 5u8));
     f.line("      </Cells>\n      <PointData Vectors=\"displacement\">");
     f.array(
@@ -363,7 +379,9 @@ pub fn write_elements(sim: &Simulation, options: &Options, path: &Path) -> Resul
             [d[0], d[1], 0.0]
         }),
     );
-    f.array("velocity", 3, m.nodes.vel.iter().flat_map(|v| [v[0], v[1], 0.0]));
+    if options.velocity {
+        f.array("velocity", 3, m.nodes.vel.iter().flat_map(|v| [v[0], v[1], 0.0]));
+    }
     f.line("      </PointData>\n      <CellData>");
     let stress = &m.elements.stress;
     f.named_array("stress", 3, &TENSOR, stress.iter().flatten().copied());
@@ -371,7 +389,7 @@ pub fn write_elements(sim: &Simulation, options: &Options, path: &Path) -> Resul
     f.array("von_mises", 0, stress.iter().map(|&s| von_mises(s, sigma_zz(s, lame, options.plane))));
     f.array("principal_max", 0, stress.iter().map(|&s| principal(s)[0]));
     f.array("principal_min", 0, stress.iter().map(|&s| principal(s)[1]));
-    f.array("element", 0, 0..ne as i64);
+    f.array("element", 0, indices(ne));
     f.line("      </CellData>");
     write_atomic(path, |w| f.write(w))
 }
@@ -399,8 +417,8 @@ pub fn write_interfaces(sim: &Simulation, options: &Options, path: &Path) -> Res
         }),
     );
     f.line("      </Points>\n      <Cells>");
-    f.array("connectivity", 0, 0..2 * ni as i64);
-    f.array("offsets", 0, (1..=ni as i64).map(|e| 2 * e));
+    f.array("connectivity", 0, indices(2 * ni));
+    f.array("offsets", 0, indices(ni).map(|e| 2 * (e + 1)));
     f.array("types", 0, (0..ni).map(|_| 3u8));
     f.line("      </Cells>\n      <CellData>");
     f.array("state", 0, ifs.state.iter().map(|s| (s[0] as u8).max(s[1] as u8) as i32));

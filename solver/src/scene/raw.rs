@@ -162,6 +162,9 @@ pub struct RawOutput {
     pub vtu: Option<bool>,
     /// Whether ParaView frames are zlib-compressed (default true).
     pub compress: Option<bool>,
+    /// Whether the element frames carry the nodal `velocity` (default:
+    /// only when the mass is physical, `time.density_scale = 1`).
+    pub velocity: Option<bool>,
     /// Steps between checkpoints (`checkpoint.bin`); absent for none.
     pub checkpoint_every: Option<u64>,
 }

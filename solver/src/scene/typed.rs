@@ -212,6 +212,12 @@ pub struct OutputControl {
     /// Whether the frames' appended data is zlib-compressed (otherwise
     /// raw; [`crate::output::vtu`]).
     pub compress: bool,
+    /// Whether the element frames carry the nodal `velocity`. By default
+    /// only when the mass is the physical one (`time.density_scale = 1`):
+    /// with a scaled density the velocities are those of the fictitious
+    /// relaxation dynamics, and they are the least compressible array of
+    /// a frame (a quarter of its bytes).
+    pub velocity: bool,
     /// Steps between checkpoints ([`crate::checkpoint`]), `None` for none.
     pub checkpoint_every: Option<u64>,
 }

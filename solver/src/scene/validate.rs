@@ -454,6 +454,7 @@ fn output(c: &Check, o: Option<&RawOutput>, time: &TimeControl) -> Result<Output
         history_every,
         vtu: o.and_then(|o| o.vtu).unwrap_or(true),
         compress: o.and_then(|o| o.compress).unwrap_or(true),
+        velocity: o.and_then(|o| o.velocity).unwrap_or(time.density_scale == 1.0),
         checkpoint_every,
     })
 }

@@ -25,17 +25,25 @@ fn frames_read_back_exactly() {
     let dir = std::env::temp_dir().join(format!("fdem-vtu-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let options = Options::of_scene(&scene);
-    assert_eq!(options, Options { compress: true, plane: crate::scene::Plane::Strain });
+    // The scene scales its density, so its velocities are fictitious and
+    // left out by default.
+    assert_eq!(options, Options { compress: true, plane: crate::scene::Plane::Strain, velocity: false });
     let mut sizes = Vec::new();
-    for compress in [true, false] {
-        let options = Options { compress, ..options };
-        let (pe, pi) = (dir.join(format!("e-{compress}.vtu")), dir.join(format!("i-{compress}.vtu")));
+    for (compress, velocity) in [(true, false), (false, false), (true, true)] {
+        let options = Options { compress, velocity, ..options };
+        let (pe, pi) =
+            (dir.join(format!("e-{compress}-{velocity}.vtu")), dir.join(format!("i-{compress}-{velocity}.vtu")));
         write_elements(&sim, &options, &pe).unwrap();
         write_interfaces(&sim, &options, &pi).unwrap();
         check(&sim, &options, &pe, &pi);
         sizes.push(std::fs::metadata(&pe).unwrap().len());
     }
     assert!(sizes[0] < sizes[1] * 3 / 4, "compressed {} bytes, raw {}", sizes[0], sizes[1]);
+    assert!(sizes[2] > sizes[0] * 5 / 4, "with velocity {} bytes, without {}", sizes[2], sizes[0]);
+    // With the physical mass the velocities are real, and written.
+    let physical =
+        Scene::from_toml(&text.replacen("density_scale = 2500", "density_scale = 1", 1), "physical", Path::new("."));
+    assert!(Options::of_scene(&physical.unwrap()).velocity);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -52,23 +60,16 @@ fn check(sim: &Simulation, options: &Options, pe: &Path, pi: &Path) {
     assert_eq!(bytes.windows(compressor.len()).any(|w| w == compressor), options.compress);
     let a = read_arrays(&bytes).unwrap();
     let names: Vec<&str> = a.iter().map(|x| x.name.as_str()).collect();
-    assert_eq!(
-        names,
-        [
-            "Points",
-            "connectivity",
-            "offsets",
-            "types",
-            "displacement",
-            "velocity",
-            "stress",
-            "strain",
-            "von_mises",
-            "principal_max",
-            "principal_min",
-            "element"
-        ]
-    );
+    let mut want = vec!["Points", "connectivity", "offsets", "types", "displacement", "stress", "strain", "von_mises"];
+    want.extend(["principal_max", "principal_min", "element"]);
+    if options.velocity {
+        want.insert(5, "velocity");
+    }
+    assert_eq!(names, want);
+    for x in &a {
+        let int = ["connectivity", "offsets", "element"].contains(&x.name.as_str());
+        assert_eq!(x.vtk_type == "Int32", int, "{} is {}", x.name, x.vtk_type);
+    }
     for x in &a {
         let named = x.name == "stress" || x.name == "strain";
         assert_eq!(x.component_names, if named { vec!["xx", "yy", "xy"] } else { vec![] }, "{}", x.name);
@@ -79,7 +80,9 @@ fn check(sim: &Simulation, options: &Options, pe: &Path, pi: &Path) {
     let disp: Vec<[f64; 2]> = (0..np).map(|i| m.nodes.displacement(i)).collect();
     assert!(disp.iter().any(|d| d[1] != 0.0), "the frame is of a loaded body");
     assert_eq!(bits(&get(&a, "displacement")), bits(&xyz(&disp)));
-    assert_eq!(bits(&get(&a, "velocity")), bits(&xyz(&m.nodes.vel)));
+    if options.velocity {
+        assert_eq!(bits(&get(&a, "velocity")), bits(&xyz(&m.nodes.vel)));
+    }
     let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
     assert_eq!(bits(&get(&a, "stress")), bits(&flat(&m.elements.stress)));
     assert_eq!(bits(&get(&a, "strain")), bits(&flat(&m.elements.strain)));
