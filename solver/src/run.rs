@@ -29,6 +29,7 @@ use crate::health::{self, Warning};
 use crate::measure::Energies;
 use crate::mesh::{ConformingMesh, MeshStats, generate, gmsh};
 use crate::model::SpringState;
+use crate::output::breaks::BreaksFile;
 use crate::output::folder;
 use crate::output::history::{History, HistoryFile};
 use crate::output::{atomic::write_atomic, vtu};
@@ -279,6 +280,7 @@ pub fn run(
         vtu::write_pvd(&out.join("interfaces.pvd"), &list("interfaces"))?;
     }
     let mut history_file = HistoryFile::start(&history_csv, &history)?;
+    let mut breaks_file = BreaksFile::start(&out.join("breaks.csv"), &sim.breaks)?;
     if !resumed {
         frame(&sim, &mut frames)?;
     }
@@ -293,6 +295,7 @@ pub fn run(
         if s.is_multiple_of(o.history_every) {
             history.record(sim);
             history_file.append(history.rows.last().expect("just recorded"))?;
+            breaks_file.append(&sim.breaks)?;
         }
         if s.is_multiple_of(o.every) {
             frame(sim, &mut frames)?;
@@ -345,6 +348,7 @@ pub fn run(
         // After an error: the last good frames stay; the history up to the
         // failure is valid.
         history_file.finish(&note)?;
+        breaks_file.append(&sim.breaks)?;
         if stop != Stop::Interrupted && checkpoint_file.exists() {
             save(&sim, &rules, &history, &frames, Some(&note))?;
         }
@@ -389,29 +393,11 @@ pub fn run(
             warnings: health::check(scene, &summary.energies, &history, platen_fy, &sim.breaks, m.interfaces.len()),
             ..summary
         };
-        write_breaks(&sim.breaks, &out.join("breaks.csv"))?;
         write_summary(&summary, &out.join("summary.json"))?;
         Ok(summary)
     })();
     result?;
     written.map(|summary| (summary, sim))
-}
-
-/// Every break: step, time, interface, end, mode, position, forces, load.
-fn write_breaks(breaks: &[crate::interface::Break], path: &Path) -> Result<(), SolverError> {
-    use std::io::Write;
-    write_atomic(path, |w| {
-        writeln!(w, "step,time,interface,end,mode,x,y,normal_force,shear_force,platen_load")?;
-        for b in breaks {
-            let mode = if b.mode == SpringState::Tension { "tension" } else { "shear" };
-            writeln!(
-                w,
-                "{},{:e},{},{},{mode},{:e},{:e},{:e},{:e},{:e}",
-                b.step, b.time, b.interface, b.end, b.pos[0], b.pos[1], b.normal, b.shear, b.platen_load
-            )?;
-        }
-        Ok(())
-    })
 }
 
 fn write_summary(s: &Summary, path: &Path) -> Result<(), SolverError> {

@@ -4,6 +4,7 @@
 //! each file either as it was or complete, never half written.
 
 pub mod atomic;
+pub mod breaks;
 pub mod folder;
 pub mod history;
 pub mod vtu;

@@ -60,6 +60,51 @@ fn a_run_is_plotted_into_four_pngs() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A run can be plotted while it runs: `breaks.csv` grows with the
+/// history, and without `summary.json` the platen is the group that has
+/// moved furthest.
+#[test]
+fn a_running_run_is_plotted() {
+    let dir = temp("running");
+    std::fs::write(dir.join("coarse.toml"), scene_text()).unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_fdem"))
+        .args(["run", "coarse.toml", "--steps", "400000"])
+        .current_dir(&dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let run = dir.join("out/coarse");
+    let start = std::time::Instant::now();
+    let breaks =
+        |run: &Path| std::fs::read_to_string(run.join("breaks.csv")).map_or(0, |t| t.lines().count().saturating_sub(1));
+    let frames = |run: &Path| {
+        std::fs::read_dir(run).map_or(0, |d| {
+            d.filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with("interfaces_")).count()
+        })
+    };
+    while (breaks(&run) == 0 || frames(&run) < 3) && start.elapsed() < std::time::Duration::from_secs(120) {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let (seen_breaks, seen_frames) = (breaks(&run), frames(&run));
+    let running = !run.join("summary.json").exists();
+    let out = fdem(&["plot", "out/coarse"], &dir);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        seen_breaks > 0 && seen_frames >= 3,
+        "{seen_breaks} breaks, {seen_frames} frames after {:?}",
+        start.elapsed()
+    );
+    assert!(running, "the run had ended before it was plotted");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for name in ["cracks.png", "load.png", "breaks.png", "displacement.png"] {
+        let bytes = std::fs::read(run.join("figures").join(name)).unwrap();
+        assert!(png_size(&bytes).0 > 0 && bytes.len() > 2000, "{name}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn a_folder_with_no_run_is_refused_by_name() {
     let dir = temp("empty");

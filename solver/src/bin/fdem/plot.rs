@@ -90,6 +90,19 @@ fn platen(summary: &serde_json::Value) -> Option<(String, f64)> {
     })
 }
 
+/// The edge group of `history.csv` (columns `G_uy`, `G_fy`) whose last
+/// y displacement is the largest in size, with that displacement's sign
+/// (turning its travel positive), if one has moved at all.
+fn moved_furthest(header: &[String], rows: &[Vec<f64>]) -> Option<(String, f64)> {
+    let last = rows.last()?;
+    let moved = header.iter().zip(last).filter_map(|(h, &uy)| {
+        let g = h.strip_suffix("_uy")?;
+        (uy != 0.0 && header.iter().any(|x| *x == format!("{g}_fy"))).then(|| (g.to_string(), uy))
+    });
+    let (g, uy) = moved.max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
+    Some((g, uy.signum()))
+}
+
 pub fn plot(dir: &Path, steps: Option<&str>) -> Result<()> {
     if !dir.is_dir() {
         bail!("{} is not a folder", dir.display());
@@ -100,7 +113,7 @@ pub fn plot(dir: &Path, steps: Option<&str>) -> Result<()> {
     }
     let breaks_path = dir.join("breaks.csv");
     if !breaks_path.is_file() {
-        bail!("no breaks.csv in {} (it is written when the run ends)", dir.display());
+        bail!("no breaks.csv in {} (is it a run's output folder?)", dir.display());
     }
     let (epath, estep) = last_frame(dir, "elements")?;
     let (ipath, _) = last_frame(dir, "interfaces")?;
@@ -179,7 +192,12 @@ pub fn plot(dir: &Path, steps: Option<&str>) -> Result<()> {
 
     // 2. The platen load against its travel, or a load against time.
     let col = |name: &str| header.iter().position(|h| h == name);
-    let platen = summary.as_ref().and_then(platen);
+    // A running run has no summary.json yet: its platen is the loaded group
+    // that has moved furthest in y.
+    let platen = match &summary {
+        Some(s) => platen(s),
+        None => moved_furthest(&header, &rows),
+    };
     let (labels, curve, marks) =
         match platen.as_ref().and_then(|(g, k)| Some((g, *k, col(&format!("{g}_fy"))?, col(&format!("{g}_uy"))?))) {
             Some((g, k, fy, uy)) => {
