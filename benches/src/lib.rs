@@ -46,8 +46,15 @@ pub fn intact(n: usize) -> Simulation {
     let mesh = morton_ordered(&structured(0.1, 0.2, n, 2 * n));
     let mat =
         Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
-    let springs =
-        Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, flaw_friction: 0.2 };
+    let springs = Springs {
+        kn: 1e11,
+        ks: 1e11,
+        tensile_strength: 2e4,
+        cohesion: 1e5,
+        friction: 0.2,
+        flaw_friction: 0.2,
+        softening: None,
+    };
     let mut sim = Simulation::from_model(explode(&mesh), &mat, &springs, 0.8, 1e6);
     sim.set_fracture(false);
     let top = sim.model.group("top").unwrap().nodes.clone();

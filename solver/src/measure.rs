@@ -3,6 +3,7 @@
 //! load a boundary carries.
 
 use crate::element::cst;
+use crate::interface::force_law::fracture_energy;
 use crate::interface::spring::spring_energy;
 use crate::pipeline::Simulation;
 
@@ -11,7 +12,8 @@ use crate::pipeline::Simulation;
 ///
 /// ```text
 /// work_in + initial = kinetic + strain + spring + contact
-///                     + damped + friction + broken  (+ O(dt^2) per step)
+///                     + damped + friction + broken + fracture
+///                     (+ O(dt^2) per step)
 /// ```
 ///
 /// `initial` is the total of the first state (the initial velocities'
@@ -19,7 +21,10 @@ use crate::pipeline::Simulation;
 /// displacement); `work_in` the work of the boundaries and external
 /// forces; `damped`, `friction` and `broken` what local damping, contact
 /// friction and spring breaks took out (a break releases the spring's
-/// energy above what its end still carries that step).
+/// energy above what its end still carries that step); `fracture` what the
+/// softening law dissipated in damage (`psi_0 dD`,
+/// [`crate::interface::softening`]; a spring that softened to its break
+/// releases nothing more when it breaks).
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
 pub struct Energies {
     pub kinetic: f64,
@@ -32,6 +37,9 @@ pub struct Energies {
     pub damped: f64,
     pub friction: f64,
     pub broken: f64,
+    /// Energy the softening law dissipated in damaging springs (zero for
+    /// the brittle law), J.
+    pub fracture: f64,
 }
 
 impl Energies {
@@ -40,9 +48,10 @@ impl Energies {
         self.kinetic + self.strain + self.spring + self.contact
     }
 
-    /// Energy dissipated so far: damping, friction and breaking.
+    /// Energy dissipated so far: damping, friction, breaking and the
+    /// softening law's fracture.
     pub fn dissipated(&self) -> f64 {
-        self.damped + self.friction + self.broken
+        self.damped + self.friction + self.broken + self.fracture
     }
 
     /// `work_in + initial - (total + dissipated)`: what the balance misses, J.
@@ -85,6 +94,7 @@ impl Simulation {
             damped: self.damping_work,
             friction: self.friction_work,
             broken: self.breaking_energy,
+            fracture: fracture_energy(&m.interfaces),
         }
     }
 

@@ -108,6 +108,9 @@ pub struct Interfaces {
     pub normal: Vec<[f64; 2]>,
     /// Shear force of each end spring, N (along the edge direction of side a).
     pub shear: Vec<[f64; 2]>,
+    /// What each end spring of the softening law remembers
+    /// ([`crate::interface::softening`]); empty for the brittle law.
+    pub softening: Vec<[crate::interface::softening::History; 2]>,
 }
 
 impl Interfaces {

@@ -36,7 +36,7 @@ use crate::element::{batch, cst};
 use crate::error::SolverError;
 use crate::interface::Break;
 use crate::interface::spring::{Fracture, SpringStage};
-use crate::model::Model;
+use crate::model::{Model, SpringState};
 use crate::scene::{Material, Springs};
 use crate::timing::{Lap, StageTimes};
 
@@ -83,6 +83,8 @@ pub struct SpringParams {
     pub cohesion: f64,
     pub friction: f64,
     pub flaw_friction: f64,
+    /// The softening law's fracture energies; `None`: brittle.
+    pub softening: Option<crate::interface::softening::Softening>,
 }
 
 /// Distances that bound what a step must look at, m.
@@ -129,6 +131,10 @@ pub struct Simulation {
     pub contacts: Contacts,
     /// Every spring break so far, in order.
     pub breaks: Vec<Break>,
+    /// Under the softening law, every damage onset so far (an end spring
+    /// reaching its strength envelope for the first time), in order; the
+    /// records' `mode` is [`SpringState::Intact`].
+    pub onsets: Vec<Break>,
     /// The group whose load is recorded with each break (the first
     /// velocity boundary), if any.
     pub platen: Option<usize>,
@@ -191,6 +197,9 @@ impl Simulation {
                 }
             }
         }
+        if springs.softening.is_some() {
+            model.interfaces.softening = vec![Default::default(); model.interfaces.len()];
+        }
         let lame = material.plane_lame();
         let (dt_free, dt_node) = stable_step(&model, lame, t, springs.kn, springs.ks);
         let dt_limit = damped_limit(dt_free, alpha);
@@ -222,6 +231,7 @@ impl Simulation {
                     cohesion: springs.cohesion,
                     friction: springs.friction,
                     flaw_friction: springs.flaw_friction,
+                    softening: springs.softening,
                 },
                 damping: Damping::local(alpha),
                 step: TimeStep { dt: 0.9 * dt_limit, limit: dt_limit, node: dt_node },
@@ -236,6 +246,7 @@ impl Simulation {
             kinetic: 0.0,
             contacts,
             breaks: Vec::new(),
+            onsets: Vec::new(),
             platen: None,
             friction_work: 0.0,
             damping_work: 0.0,
@@ -335,6 +346,7 @@ impl Simulation {
             cohesion: p.springs.cohesion,
             friction: p.springs.friction,
             thickness: p.elastic.thickness,
+            softening: p.springs.softening,
         };
         let first_new = self.breaks.len();
         self.springs.run(
@@ -346,6 +358,22 @@ impl Simulation {
             &mut m.nodes.force,
             &mut self.breaks,
         );
+        if p.springs.softening.is_some() && first_new < self.breaks.len() {
+            // The damage onsets (events of springs still intact) go to
+            // their own list.
+            let mut k = first_new;
+            while k < self.breaks.len() {
+                if self.breaks[k].mode == SpringState::Intact {
+                    let mut b = self.breaks.remove(k);
+                    b.step = self.step + 1;
+                    b.time = self.time + p.step.dt;
+                    b.pos = m.nodes.pos0[m.interfaces.a[b.interface as usize][b.end as usize] as usize];
+                    self.onsets.push(b);
+                } else {
+                    k += 1;
+                }
+            }
+        }
         for b in &mut self.breaks[first_new..] {
             let i = b.interface as usize;
             let ifs = &m.interfaces;
@@ -353,8 +381,13 @@ impl Simulation {
             b.time = self.time + p.step.dt;
             let k = b.end as usize;
             b.pos = m.nodes.pos0[ifs.a[i][k] as usize];
-            let energy = |fnor: f64, fsh: f64| 0.5 * (fnor * fnor / p.springs.kn + fsh * fsh / p.springs.ks);
-            self.breaking_energy += energy(b.normal, b.shear) - energy(ifs.normal[i][k], ifs.shear[i][k]);
+            // A spring that softened to its break has dissipated its energy
+            // through the law; one that broke at once releases it.
+            let softened = ifs.softening.get(i).is_some_and(|h| h[k].kappa > 0.0);
+            if !softened {
+                let energy = |fnor: f64, fsh: f64| 0.5 * (fnor * fnor / p.springs.kn + fsh * fsh / p.springs.ks);
+                self.breaking_energy += energy(b.normal, b.shear) - energy(ifs.normal[i][k], ifs.shear[i][k]);
+            }
             self.contacts.activate_interface(edge_of(ifs.a[i][0], ifs.a[i][1]), edge_of(ifs.b[i][0], ifs.b[i][1]));
         }
         self.stage_times.springs += lap.lap();

@@ -280,7 +280,7 @@ pub fn run(
         vtu::write_pvd(&out.join("interfaces.pvd"), &list("interfaces"))?;
     }
     let mut history_file = HistoryFile::start(&history_csv, &history)?;
-    let mut breaks_file = BreaksFile::start(&out.join("breaks.csv"), &sim.breaks)?;
+    let mut breaks_file = BreaksFile::start(&out.join("breaks.csv"), &sim.breaks, &sim.onsets)?;
     if !resumed {
         frame(&sim, &mut frames)?;
     }
@@ -295,7 +295,7 @@ pub fn run(
         if s.is_multiple_of(o.history_every) {
             history.record(sim);
             history_file.append(history.rows.last().expect("just recorded"))?;
-            breaks_file.append(&sim.breaks)?;
+            breaks_file.append(&sim.breaks, &sim.onsets)?;
         }
         if s.is_multiple_of(o.every) {
             frame(sim, &mut frames)?;
@@ -348,7 +348,7 @@ pub fn run(
         // After an error: the last good frames stay; the history up to the
         // failure is valid.
         history_file.finish(&note)?;
-        breaks_file.append(&sim.breaks)?;
+        breaks_file.append(&sim.breaks, &sim.onsets)?;
         if stop != Stop::Interrupted && checkpoint_file.exists() {
             save(&sim, &rules, &history, &frames, Some(&note))?;
         }

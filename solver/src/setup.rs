@@ -15,10 +15,39 @@ use crate::contact::semi_spring;
 use crate::dynamics::damping::{Against, Damping, DampingFrame};
 use crate::dynamics::timestep::{TimeStep, damped_limit, limit_with_extra, scene_dt, stable_step};
 use crate::error::SceneError;
+use crate::interface::softening::Softening;
 use crate::mesh::ConformingMesh;
 use crate::mesh::explode::explode;
 use crate::pipeline::{Params, Simulation};
 use crate::scene::{Axis, BoundaryKind, InitialVelocity, Plane, Scene};
+
+/// Whether the softening law's fracture energies are large enough for every
+/// spring of the model to soften ([`Softening::smallest`] at the longest
+/// interface); the key and the reason if not.
+fn check_softening(sim: &Simulation, soft: &Softening) -> Result<(), (&'static str, String)> {
+    let (p, ifs) = (&sim.params, &sim.model.interfaces);
+    let longest = ifs.length.iter().fold(0.0f64, |m, &l| m.max(l));
+    let area = 0.5 * p.elastic.thickness * longest;
+    let s = &p.springs;
+    let (g1, g2) = Softening::smallest(s.tensile_strength, s.cohesion, s.kn, s.ks, area);
+    for (key, g, least, strength, k, mode) in [
+        ("interface.fracture_energy", soft.fracture_energy, g1, "T", s.kn, "opening"),
+        ("interface.fracture_energy_shear", soft.fracture_energy_shear, g2, "C", s.ks, "slip"),
+    ] {
+        if g < least {
+            return Err((
+                key,
+                format!(
+                    "{g:e} J/m^2 is below the smallest the softening law accepts on this mesh, {least:.4e} J/m^2 \
+                     ({strength}^2 A_s / (2 k) with k = {k:e} N/m and the longest interface's end-spring area \
+                     A_s = {area:.4e} m^2): the spring's elastic energy at its strength in {mode} is more than G A_s, \
+                     so it cannot soften; raise it, or refine the mesh or stiffen the springs"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
 
 impl Simulation {
     /// Build the simulation of a validated scene on its conforming mesh:
@@ -30,6 +59,9 @@ impl Simulation {
             Simulation::from_model(model, &scene.material, &scene.springs, scene.damping, scene.time.density_scale);
         let err =
             |key: &str, reason: String| SceneError::Invalid { file: scene.origin.clone(), key: key.into(), reason };
+        if let Some(soft) = scene.springs.softening {
+            check_softening(&sim, &soft).map_err(|(key, reason)| err(key, reason))?;
+        }
         apply_boundaries(&mut sim, scene)?;
         sim.model.nodes.force.copy_from_slice(&sim.model.nodes.ext);
         if scene.time.initial_velocity == InitialVelocity::Uniaxial {

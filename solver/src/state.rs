@@ -18,6 +18,9 @@
 //! * per element: stress and strain of the last step (Pa, -);
 //! * per interface: the state of both end springs and their forces (N);
 //! * every break so far;
+//! * under the softening law, each end spring's memory (largest effective
+//!   separation, onset, energy dissipated) and every damage onset so far
+//!   (both empty for the brittle law);
 //! * the contact state ([`ContactState`]).
 //!
 //! Left out are pure scratch buffers, which every step overwrites before it
@@ -39,6 +42,7 @@ use serde::{Deserialize, Serialize};
 use crate::contact::Contact;
 use crate::contact::broad_phase::Method;
 use crate::interface::Break;
+use crate::interface::softening::History;
 use crate::model::SpringState;
 use crate::pipeline::Simulation;
 use crate::timing::StageTimes;
@@ -95,6 +99,10 @@ pub struct State {
     pub spring_normal: Vec<[f64; 2]>,
     pub spring_shear: Vec<[f64; 2]>,
     pub breaks: Vec<Break>,
+    /// The softening law's memory of each end spring and its damage
+    /// onsets (both empty for the brittle law).
+    pub softening: Vec<[History; 2]>,
+    pub onsets: Vec<Break>,
     pub contact: ContactState,
 }
 
@@ -124,6 +132,8 @@ impl Simulation {
             spring_normal: m.interfaces.normal.clone(),
             spring_shear: m.interfaces.shear.clone(),
             breaks: self.breaks.clone(),
+            softening: m.interfaces.softening.clone(),
+            onsets: self.onsets.clone(),
             contact: ContactState {
                 active: c.active.clone(),
                 broad: c.broad,
@@ -165,6 +175,8 @@ impl Simulation {
         m.interfaces.normal = s.spring_normal;
         m.interfaces.shear = s.spring_shear;
         self.breaks = s.breaks;
+        m.interfaces.softening = s.softening;
+        self.onsets = s.onsets;
         let c = &mut self.contacts;
         let k = s.contact;
         c.active_index.iter_mut().for_each(|i| *i = u32::MAX);
@@ -209,6 +221,7 @@ impl Simulation {
             ("interface states", s.spring_state.len(), interfaces),
             ("interface normal forces", s.spring_normal.len(), interfaces),
             ("interface shear forces", s.spring_shear.len(), interfaces),
+            ("softening interface memories", s.softening.len(), m.interfaces.softening.len()),
         ];
         for (what, n, here) in lengths {
             if n != here {
@@ -227,6 +240,11 @@ impl Simulation {
                 || !matches!(b.mode, SpringState::Tension | SpringState::Shear)
             {
                 return Err(format!("break {k}: interface {}, end {}, mode {:?}", b.interface, b.end, b.mode));
+            }
+        }
+        for (k, b) in s.onsets.iter().enumerate() {
+            if b.interface as usize >= interfaces || b.end > 1 || b.mode != SpringState::Intact {
+                return Err(format!("damage onset {k}: interface {}, end {}, mode {:?}", b.interface, b.end, b.mode));
             }
         }
         let c = &s.contact;

@@ -24,7 +24,15 @@ pub fn material(nu: f64, plane: Plane) -> Material {
 /// switched off in [`simulation`]).
 pub fn springs(m: &Material, beta: f64) -> Springs {
     let k = beta * m.youngs_modulus * m.thickness;
-    Springs { kn: k, ks: k, tensile_strength: 20e3, cohesion: 100e3, friction: 0.2, flaw_friction: 0.2 }
+    Springs {
+        kn: k,
+        ks: k,
+        tensile_strength: 20e3,
+        cohesion: 100e3,
+        friction: 0.2,
+        flaw_friction: 0.2,
+        softening: None,
+    }
 }
 
 /// A simulation of `mesh` with no boundary conditions yet, and no

@@ -33,16 +33,20 @@
 
 use super::Break;
 use super::mohr_coulomb::{Envelope, Outcome, check};
+use super::softening::{self, EndLaw, Event, History, Softening};
 use crate::model::{Interfaces, SpringState};
 
 /// Strengths for breaking: tensile strength and cohesion in Pa, friction
-/// coefficient, thickness in m.
+/// coefficient, thickness in m; and the law: brittle (`softening: None`,
+/// the seed's) or softening with the fracture energies given
+/// ([`super::softening`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Fracture {
     pub tensile_strength: f64,
     pub cohesion: f64,
     pub friction: f64,
     pub thickness: f64,
+    pub softening: Option<Softening>,
 }
 
 /// What one interface's springs did this step.
@@ -55,6 +59,9 @@ pub(super) struct Ends {
     pub(super) broke: u8,
     /// Normal and shear force of each end just before it broke, N.
     pub(super) before: [[f64; 2]; 2],
+    /// Bit k set: end k of a softening interface reached its envelope for
+    /// the first time this step.
+    pub(super) onset: u8,
 }
 
 /// The current unit normal and tangent of an interface, and the spring
@@ -88,6 +95,7 @@ pub(super) fn interface_ends(
     state: &mut [SpringState; 2],
     normal: &mut [f64; 2],
     shear: &mut [f64; 2],
+    history: Option<&mut [History; 2]>,
     pos: &[[f64; 2]],
     kn: f64,
     ks: f64,
@@ -100,6 +108,35 @@ pub(super) fn interface_ends(
         return out;
     }
     let ([nx, ny], [tx, ty], trial) = trial_forces(a, b, pos, kn, ks);
+    if let (Some(fr), Some(soft), Some(history)) = (fracture, fracture.and_then(|f| f.softening.as_ref()), history) {
+        let law = EndLaw::new(soft, fr.tensile_strength, fr.cohesion, fr.friction, kn, ks, 0.5 * fr.thickness * length);
+        for k in 0..2 {
+            if state[k] != SpringState::Intact {
+                normal[k] = 0.0;
+                shear[k] = 0.0;
+                continue;
+            }
+            let ([fnor, fsh], event) = softening::step(&law, trial[k], &mut history[k]);
+            match event {
+                Event::None => {}
+                Event::Onset(_) => out.onset |= 1 << k,
+                Event::Broke(mode) => {
+                    state[k] = mode;
+                    out.broke |= 1 << k;
+                    out.before[k] = [normal[k], shear[k]];
+                }
+                Event::Snapped(mode) => {
+                    state[k] = mode;
+                    out.broke |= 1 << k;
+                    out.before[k] = trial[k];
+                }
+            }
+            out.force[k] = [fnor * nx + fsh * tx, fnor * ny + fsh * ty];
+            normal[k] = fnor;
+            shear[k] = fsh;
+        }
+        return out;
+    }
     for k in 0..2 {
         if state[k] != SpringState::Intact {
             normal[k] = 0.0;
@@ -140,15 +177,26 @@ pub(super) fn record(i: usize, k: usize, mode: SpringState, before: [f64; 2]) ->
     }
 }
 
-/// Elastic energy `(Fn^2/kn + Fs^2/ks) / 2` stored in the intact springs, J.
+/// Elastic energy `(Fn^2/kn + Fs^2/ks) / 2` stored in the intact springs,
+/// J; a softening spring's is [`softening::stored`].
 pub fn spring_energy(ifs: &Interfaces, kn: f64, ks: f64) -> f64 {
     let mut e = 0.0;
     for i in 0..ifs.len() {
         for k in 0..2 {
             if ifs.state[i][k].is_intact() {
-                e += 0.5 * (ifs.normal[i][k].powi(2) / kn + ifs.shear[i][k].powi(2) / ks);
+                let (fnor, fsh) = (ifs.normal[i][k], ifs.shear[i][k]);
+                match ifs.softening.get(i).map(|h| h[k].damage()) {
+                    Some(d) if d > 0.0 => e += softening::stored(fnor, fsh, d, kn, ks),
+                    _ => e += 0.5 * (fnor.powi(2) / kn + fsh.powi(2) / ks),
+                }
             }
         }
     }
     e
+}
+
+/// Energy the softening springs have dissipated so far, J (zero for the
+/// brittle law).
+pub fn fracture_energy(ifs: &Interfaces) -> f64 {
+    ifs.softening.iter().flatten().map(|h| h.dissipated).sum()
 }

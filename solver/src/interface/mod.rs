@@ -5,6 +5,7 @@
 pub mod force_law;
 pub mod mohr_coulomb;
 mod rows;
+pub mod softening;
 pub mod spring;
 #[cfg(target_arch = "x86_64")]
 mod spring_avx2;

@@ -2,6 +2,7 @@
 //! interfaces, and where their end forces go (a [`Sink`]: straight into the
 //! force array, or a parallel range's own nodes and the forces it keeps).
 
+use super::softening::History;
 use crate::model::{Interfaces, SpringState};
 
 /// The rows of a run of consecutive interfaces, `first..first + a.len()`.
@@ -13,6 +14,8 @@ pub(super) struct Rows<'a> {
     pub state: &'a mut [[SpringState; 2]],
     pub normal: &'a mut [[f64; 2]],
     pub shear: &'a mut [[f64; 2]],
+    /// The softening law's memory of each end (empty for the brittle law).
+    pub softening: &'a mut [[History; 2]],
 }
 
 impl<'a> Rows<'a> {
@@ -26,6 +29,7 @@ impl<'a> Rows<'a> {
             state: &mut ifs.state,
             normal: &mut ifs.normal,
             shear: &mut ifs.shear,
+            softening: &mut ifs.softening,
         }
     }
 

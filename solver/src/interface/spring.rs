@@ -200,22 +200,33 @@ impl SpringStage {
         assert_eq!(self.deferred.len(), ifs.len().div_ceil(RANGE), "the stage was made for these interfaces");
         let shared = SharedForce::new(force);
         let (owner, owned_block) = (&self.owner, &self.owned_block);
+        let ranges = self.deferred.len();
+        // The softening law's memory per range, or an empty slice for each
+        // range under the brittle law.
+        let softening = if ifs.softening.is_empty() {
+            rayon::iter::Either::Left(rayon::iter::repeat_n((), ranges).map(|_| &mut [][..]))
+        } else {
+            rayon::iter::Either::Right(ifs.softening.par_chunks_mut(RANGE))
+        };
         (
-            ifs.a.par_chunks(RANGE),
-            ifs.b.par_chunks(RANGE),
-            ifs.length.par_chunks(RANGE),
-            ifs.state.par_chunks_mut(RANGE),
-            ifs.normal.par_chunks_mut(RANGE),
-            ifs.shear.par_chunks_mut(RANGE),
+            (
+                ifs.a.par_chunks(RANGE),
+                ifs.b.par_chunks(RANGE),
+                ifs.length.par_chunks(RANGE),
+                ifs.state.par_chunks_mut(RANGE),
+                ifs.normal.par_chunks_mut(RANGE),
+                ifs.shear.par_chunks_mut(RANGE),
+            ),
+            softening,
             self.deferred.par_iter_mut(),
             self.breaks.par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(r, (a, b, length, state, normal, shear, deferred, brk))| {
+            .for_each(|(r, ((a, b, length, state, normal, shear), softening, deferred, brk))| {
                 deferred.clear();
                 brk.clear();
-                let mut rows = Rows { first: r * RANGE, a, b, length, state, normal, shear };
+                let mut rows = Rows { first: r * RANGE, a, b, length, state, normal, shear, softening };
                 let w = RangeWriter { force: shared, owner, range: r as u32, kept: deferred };
                 let mut sink = Owned { w, owned_block };
                 run_rows(&mut rows, pos, kn, ks, fracture, &mut sink, brk);
@@ -245,7 +256,7 @@ mod tests {
         let model = explode(&structured(0.1, 0.1, 50, 50));
         let mut rnd = crate::testing::uniform(0x2545_f491_4f6c_dd1du64);
         let pos: Vec<[f64; 2]> = model.nodes.pos0.iter().map(|p| [p[0] + 5e-8 * rnd(), p[1] + 5e-8 * rnd()]).collect();
-        let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1 };
+        let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1, softening: None };
         for swapped in [false, true] {
             let mut ifs = model.interfaces.clone();
             if swapped {
@@ -291,7 +302,7 @@ mod tests {
             let mut rnd = crate::testing::uniform(0x9e37_79b9_7f4a_7c15u64);
             let pos: Vec<[f64; 2]> =
                 model.nodes.pos0.iter().map(|p| [p[0] + 8e-11 * rnd(), p[1] + 8e-11 * rnd()]).collect();
-            let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1 };
+            let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1, softening: None };
             let mut ifs = model.interfaces.clone();
             // Ends not intact: one end of every fifth interface, both of
             // every eleventh.

@@ -5,7 +5,9 @@
 //! the scalar loop adds them, so the result is the same bit for bit. Ends
 //! that are not intact are masked out (no force, stored forces zero), as
 //! the scalar loop skips them; a block of four in which any end breaks this
-//! step goes through the scalar loop instead (breaks are rare).
+//! step, or (softening law) reaches its envelope or has softened and not
+//! yet broken, goes through the scalar loop instead (breaks and process
+//! zones are rare).
 
 use std::arch::x86_64::*;
 
@@ -54,6 +56,8 @@ pub(super) unsafe fn run<S: Sink>(
         "interface rows of one length"
     );
     let nodes = pos.len();
+    let soft = fracture.is_some_and(|f| f.softening.is_some());
+    assert!(!soft || rows.softening.len() == n, "a softening law's memory for every interface");
     let pp = pos.as_ptr() as *const f64;
     let (kn_v, ks_v) = (_mm256_set1_pd(kn), _mm256_set1_pd(ks));
     let one = _mm256_set1_pd(1.0);
@@ -87,7 +91,13 @@ pub(super) unsafe fn run<S: Sink>(
             continue;
         }
         let in_bounds = a.iter().chain(b).all(|e| (e[0] as usize) < nodes && (e[1] as usize) < nodes);
-        if !in_bounds {
+        // A softening spring (damaged, not yet broken) follows its law in
+        // the scalar loop.
+        let softening = soft
+            && (rows.state[i..i + 4].iter().flatten())
+                .zip(rows.softening[i..i + 4].iter().flatten())
+                .any(|(st, h)| st.is_intact() && h.kappa > 0.0);
+        if !in_bounds || softening {
             run_rows_range(i..i + 4, rows, pos, kn, ks, fracture, sink, breaks);
             i += 4;
             continue;

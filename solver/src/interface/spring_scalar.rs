@@ -5,6 +5,7 @@
 use super::Break;
 use super::force_law::{Fracture, interface_ends, record};
 use super::rows::{Rows, Sink};
+use crate::model::SpringState;
 
 /// Rows `range` of `rows`, one interface at a time (the reference loop).
 #[allow(clippy::too_many_arguments)]
@@ -39,8 +40,13 @@ pub(super) fn one_interface<S: Sink>(
 ) {
     let (a, b) = (rows.a[j], rows.b[j]);
     let (state, normal, shear) = (&mut rows.state[j], &mut rows.normal[j], &mut rows.shear[j]);
-    let e = interface_ends(a, b, rows.length[j], state, normal, shear, pos, kn, ks, fracture);
+    let history = rows.softening.get_mut(j);
+    let e = interface_ends(a, b, rows.length[j], state, normal, shear, history, pos, kn, ks, fracture);
     for k in 0..2 {
+        if e.onset & (1 << k) != 0 {
+            // A damage onset: recorded as an event of an intact spring.
+            breaks.push(record(rows.first + j, k, SpringState::Intact, [normal[k], shear[k]]));
+        }
         if e.broke & (1 << k) != 0 {
             breaks.push(record(rows.first + j, k, state[k], e.before[k]));
         }

@@ -6,7 +6,10 @@
 //!
 //! Columns: `step` (the step count after the step in which the spring
 //! broke), `time` (s), `interface`, `end` (0 or 1), `mode` (`tension` or
-//! `shear`), `x, y` (m, the reference position of the end),
+//! `shear`; under the softening law also `damage_onset`, the step an end
+//! spring first reached its strength envelope and began to soften, with
+//! its forces then: the rows between an end's onset and its break are its
+//! process zone), `x, y` (m, the reference position of the end),
 //! `normal_force, shear_force` (N, just before the break, tension
 //! positive), `platen_load` (N, the y load on the first velocity boundary
 //! at that step, compression negative; NaN without one). Floats are in
@@ -23,7 +26,11 @@ use crate::model::SpringState;
 const HEADER: &str = "step,time,interface,end,mode,x,y,normal_force,shear_force,platen_load";
 
 fn write_row(w: &mut impl Write, b: &Break) -> std::io::Result<()> {
-    let mode = if b.mode == SpringState::Tension { "tension" } else { "shear" };
+    let mode = match b.mode {
+        SpringState::Tension => "tension",
+        SpringState::Intact => "damage_onset",
+        _ => "shear",
+    };
     writeln!(
         w,
         "{},{:e},{},{},{mode},{:e},{:e},{:e},{:e},{:e}",
@@ -31,11 +38,22 @@ fn write_row(w: &mut impl Write, b: &Break) -> std::io::Result<()> {
     )
 }
 
-/// Write `breaks` to `path` whole (atomically).
-pub fn write_csv(breaks: &[Break], path: &Path) -> Result<(), SolverError> {
+/// The rows of `breaks` and `onsets` (each in step order) merged in step
+/// order, an onset before a break of the same step.
+fn merged<'a>(breaks: &'a [Break], onsets: &'a [Break]) -> impl Iterator<Item = &'a Break> {
+    let (mut b, mut o) = (breaks.iter().peekable(), onsets.iter().peekable());
+    std::iter::from_fn(move || match (b.peek(), o.peek()) {
+        (Some(x), Some(y)) if y.step <= x.step => o.next(),
+        (Some(_), _) => b.next(),
+        (None, _) => o.next(),
+    })
+}
+
+/// Write `breaks` and the damage `onsets` to `path` whole (atomically).
+pub fn write_csv(breaks: &[Break], onsets: &[Break], path: &Path) -> Result<(), SolverError> {
     write_atomic(path, |w| {
         writeln!(w, "{HEADER}")?;
-        breaks.iter().try_for_each(|b| write_row(w, b))
+        merged(breaks, onsets).try_for_each(|b| write_row(w, b))
     })
 }
 
@@ -43,28 +61,29 @@ pub fn write_csv(breaks: &[Break], path: &Path) -> Result<(), SolverError> {
 pub struct BreaksFile {
     path: PathBuf,
     w: BufWriter<std::fs::File>,
-    /// How many of the run's breaks are in the file.
-    written: usize,
+    /// How many of the run's breaks and onsets are in the file.
+    written: [usize; 2],
 }
 
 impl BreaksFile {
     /// Write `breaks` to `path` (atomically: a resumed run's file is cut
     /// back to its checkpoint's breaks) and keep it open for appending.
-    pub fn start(path: &Path, breaks: &[Break]) -> Result<BreaksFile, SolverError> {
-        write_csv(breaks, path)?;
+    pub fn start(path: &Path, breaks: &[Break], onsets: &[Break]) -> Result<BreaksFile, SolverError> {
+        write_csv(breaks, onsets, path)?;
         let err = |source| SolverError::Output { file: path.to_path_buf(), source };
         let file = std::fs::OpenOptions::new().append(true).open(path).map_err(err)?;
-        Ok(BreaksFile { path: path.to_path_buf(), w: BufWriter::new(file), written: breaks.len() })
+        Ok(BreaksFile { path: path.to_path_buf(), w: BufWriter::new(file), written: [breaks.len(), onsets.len()] })
     }
 
-    /// Append the breaks of `all` not yet written and flush them.
-    pub fn append(&mut self, all: &[Break]) -> Result<(), SolverError> {
-        let new = all.get(self.written..).unwrap_or_default();
-        if new.is_empty() {
+    /// Append the breaks and onsets not yet written, and flush them.
+    pub fn append(&mut self, breaks: &[Break], onsets: &[Break]) -> Result<(), SolverError> {
+        let b = breaks.get(self.written[0]..).unwrap_or_default();
+        let o = onsets.get(self.written[1]..).unwrap_or_default();
+        if b.is_empty() && o.is_empty() {
             return Ok(());
         }
-        let r = new.iter().try_for_each(|b| write_row(&mut self.w, b)).and_then(|_| self.w.flush());
-        self.written = all.len();
+        let r = merged(b, o).try_for_each(|x| write_row(&mut self.w, x)).and_then(|_| self.w.flush());
+        self.written = [breaks.len(), onsets.len()];
         r.map_err(|source| SolverError::Output { file: self.path.clone(), source })
     }
 }

@@ -10,7 +10,8 @@
 //! compression on the top platen is negative `G_fy`). Then the energy
 //! balance ([`crate::measure::Energies`], J): `strain_energy`,
 //! `spring_energy`, `contact_energy`, `work_in`, `damped`, `friction`,
-//! `broken`; and the wall time spent so far in each stage of the step
+//! `broken` (and under the softening law `fracture`, the energy its damage
+//! dissipated); and the wall time spent so far in each stage of the step
 //! ([`crate::timing::StageTimes`], s): `seconds_elements`,
 //! `seconds_springs`, `seconds_contact_detection`, `seconds_contact_forces`,
 //! `seconds_integration` (the only columns that differ between two runs of
@@ -34,6 +35,8 @@ pub struct History {
     pub groups: Vec<usize>,
     pub header: Vec<String>,
     pub rows: Vec<Vec<f64>>,
+    /// Whether the rows carry the softening law's `fracture` energy.
+    pub fracture: bool,
 }
 
 impl History {
@@ -54,10 +57,14 @@ impl History {
         for e in ["strain_energy", "spring_energy", "contact_energy", "work_in", "damped", "friction", "broken"] {
             header.push(e.to_string());
         }
+        let fracture = sim.params().springs.softening.is_some();
+        if fracture {
+            header.push("fracture".to_string());
+        }
         for stage in StageTimes::NAMES {
             header.push(format!("seconds_{stage}"));
         }
-        History { groups, header, rows: Vec::new() }
+        History { groups, header, rows: Vec::new(), fracture }
     }
 
     /// Append the current state.
@@ -69,6 +76,9 @@ impl History {
         }
         let e = sim.energies();
         row.extend_from_slice(&[e.strain, e.spring, e.contact, e.work_in, e.damped, e.friction, e.broken]);
+        if self.fracture {
+            row.push(e.fracture);
+        }
         row.extend_from_slice(&sim.stage_times.values());
         self.rows.push(row);
     }

@@ -13,7 +13,9 @@
 //!   midpoints of its coincident node pairs. Cell data `state` (0 intact,
 //!   1 broken in tension, 2 broken in shear, 3 flaw; the larger of the two
 //!   end springs), `normal_force` and `shear_force` (N, mean of the two end
-//!   springs, tension positive), `flaw` (-1 for bulk interfaces).
+//!   springs, tension positive), `flaw` (-1 for bulk interfaces); under the
+//!   softening law `damage` (the larger of the two ends' `D`, 1 for a
+//!   broken end; [`crate::interface::softening`]).
 //!
 //! # Derived stress fields
 //!
@@ -425,6 +427,11 @@ pub fn write_interfaces(sim: &Simulation, options: &Options, path: &Path) -> Res
     f.array("normal_force", 1, ifs.normal.iter().map(|f| 0.5 * (f[0] + f[1])));
     f.array("shear_force", 1, ifs.shear.iter().map(|f| 0.5 * (f[0] + f[1])));
     f.array("flaw", 0, ifs.flaw.iter().map(|&f| if f == u32::MAX { -1 } else { f as i32 }));
+    if !ifs.softening.is_empty() {
+        // The larger damage of the two ends; a broken end counts as 1.
+        let end = |i: usize, k: usize| if ifs.state[i][k].is_intact() { ifs.softening[i][k].damage() } else { 1.0 };
+        f.array("damage", 0, (0..ni).map(|i| end(i, 0).max(end(i, 1))));
+    }
     f.line("      </CellData>");
     write_atomic(path, |w| f.write(w))
 }

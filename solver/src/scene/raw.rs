@@ -84,6 +84,12 @@ pub struct RawInterface {
     pub friction: f64,
     /// Friction coefficient of the flaw faces (default: `friction`).
     pub flaw_friction: Option<f64>,
+    /// `"brittle"` (default) or `"softening"`.
+    pub law: Option<String>,
+    /// `G_I`, J/m^2 (softening law).
+    pub fracture_energy: Option<f64>,
+    /// `G_II`, J/m^2 (softening law; default `fracture_energy`).
+    pub fracture_energy_shear: Option<f64>,
 }
 
 /// A point `[x, y]`: exactly two numbers (serde's `[f64; 2]` alone would

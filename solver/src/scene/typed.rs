@@ -66,6 +66,9 @@ pub struct Springs {
     /// Friction coefficient of the faces of pre-existing flaws (which have
     /// no cohesion).
     pub flaw_friction: f64,
+    /// The softening law's fracture energies; `None` for the seed's
+    /// brittle springs (`interface.law`, [`crate::interface::softening`]).
+    pub softening: Option<crate::interface::softening::Softening>,
 }
 
 /// A straight pre-existing flaw.

@@ -12,6 +12,7 @@ use super::typed::{
 };
 use crate::error::SceneError;
 use crate::geometry::segment_distance;
+use crate::interface::softening::Softening;
 
 /// The most elements the built-in mesher is asked for (about 1.5 GB of
 /// state); a larger `element_size` ratio is refused before meshing.
@@ -29,6 +30,10 @@ pub const SPECIMEN_SIZE: (f64, f64) = (1e-6, 1e6);
 /// sizes allow are finite and positive (a stiffness of 1e308 made the
 /// stable step 0).
 pub const MAGNITUDE: (f64, f64) = (1e-30, 1e30);
+
+/// The allowed range of a fracture energy, J/m^2: from far below any
+/// rock's (about 1 to 100 J/m^2 in mode I) to far above any material's.
+pub const FRACTURE_ENERGY: (f64, f64) = (1e-12, 1e9);
 
 /// A number as a person reads it: plain in [1e-3, 1e6), else exponential.
 fn num(v: f64) -> String {
@@ -279,7 +284,47 @@ fn springs(c: &Check, i: &RawInterface, material: &Material) -> Result<Springs, 
         cohesion: c.non_negative("interface.cohesion", i.cohesion)?,
         friction: c.non_negative("interface.friction", i.friction)?,
         flaw_friction: c.non_negative("interface.flaw_friction", i.flaw_friction.unwrap_or(i.friction))?,
+        softening: law(c, i)?,
     })
+}
+
+/// `interface.law` and its fracture energies (J/m^2). Whether they are
+/// large enough for the mesh's springs to soften is checked when the
+/// simulation is built ([`crate::interface::softening::Softening::smallest`]).
+fn law(c: &Check, i: &RawInterface) -> Result<Option<Softening>, SceneError> {
+    let energies = i.fracture_energy.is_some() || i.fracture_energy_shear.is_some();
+    match i.law.as_deref().unwrap_or("brittle") {
+        "brittle" => {
+            if energies {
+                let key = if i.fracture_energy.is_some() {
+                    "interface.fracture_energy"
+                } else {
+                    "interface.fracture_energy_shear"
+                };
+                return Err(c.err(key, "is for `law = \"softening\"`; the brittle law has no fracture energy"));
+            }
+            Ok(None)
+        }
+        "softening" => {
+            let g1 = i.fracture_energy.ok_or_else(|| {
+                c.err("interface.fracture_energy", "the softening law needs its mode I fracture energy G_I (J/m^2)")
+            })?;
+            let g1 = c.in_range("interface.fracture_energy", g1, FRACTURE_ENERGY, " J/m^2")?;
+            let g2 = c.in_range(
+                "interface.fracture_energy_shear",
+                i.fracture_energy_shear.unwrap_or(g1),
+                FRACTURE_ENERGY,
+                " J/m^2",
+            )?;
+            for (key, v) in [("interface.tensile_strength", i.tensile_strength), ("interface.cohesion", i.cohesion)] {
+                if !(v > 0.0) {
+                    return Err(c.err(key, format!("must be > 0 Pa for the softening law (got {})", num(v))));
+                }
+            }
+            Ok(Some(Softening { fracture_energy: g1, fracture_energy_shear: g2 }))
+        }
+        other => Err(c.err("interface.law", format!("must be \"brittle\" or \"softening\", got \"{other}\""))),
+    }
 }
 
 /// `[[boundary]]`: each boundary's kind and keys (the built-in specimen's

@@ -18,7 +18,15 @@ fn material() -> Material {
 }
 
 fn springs(friction: f64) -> Springs {
-    Springs { kn: 2e9, ks: 2e9, tensile_strength: 1e12, cohesion: 1e12, friction, flaw_friction: friction }
+    Springs {
+        kn: 2e9,
+        ks: 2e9,
+        tensile_strength: 1e12,
+        cohesion: 1e12,
+        friction,
+        flaw_friction: friction,
+        softening: None,
+    }
 }
 
 fn simulation(mesh: &ConformingMesh, friction: f64) -> Simulation {

@@ -57,6 +57,14 @@ mod paper {
     }
 
     pub fn springs() -> Springs {
-        Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, flaw_friction: 0.2 }
+        Springs {
+            kn: 1e11,
+            ks: 1e11,
+            tensile_strength: 2e4,
+            cohesion: 1e5,
+            friction: 0.2,
+            flaw_friction: 0.2,
+            softening: None,
+        }
     }
 }

@@ -597,8 +597,15 @@ fn simulation_of(a: &Assembly) -> fdem::Simulation {
     mesh.flaw_edges = shared.into_iter().zip(&a.flaws).filter(|&(_, &f)| f).map(|(e, _)| (e, 0)).collect();
     let material =
         Material { youngs_modulus: 2e10, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
-    let springs =
-        Springs { kn: 1e11, ks: 1e11, tensile_strength: 2e4, cohesion: 1e5, friction: 0.6, flaw_friction: 0.3 };
+    let springs = Springs {
+        kn: 1e11,
+        ks: 1e11,
+        tensile_strength: 2e4,
+        cohesion: 1e5,
+        friction: 0.6,
+        flaw_friction: 0.3,
+        softening: None,
+    };
     let mut sim = fdem::Simulation::from_model(fdem::mesh::explode::explode(&mesh), &material, &springs, 0.0, 1.0);
     let n = &mut sim.model.nodes;
     for i in 0..n.len() {

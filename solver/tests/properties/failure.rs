@@ -239,6 +239,7 @@ fn one_interface(length: f64) -> Interfaces {
         flaw: vec![u32::MAX],
         normal: vec![[0.0; 2]],
         shear: vec![[0.0; 2]],
+        softening: Vec::new(),
     }
 }
 
@@ -323,7 +324,13 @@ fn spring_case() -> impl Strategy<Value = SpringCase> {
             // T t L / 2 = kn d  with  d = d_ratio L.
             let kn = t * thickness / (2.0 * d_ratio);
             SpringCase {
-                fracture: Fracture { tensile_strength: t, cohesion: c_ratio * t, friction: mu, thickness },
+                fracture: Fracture {
+                    tensile_strength: t,
+                    cohesion: c_ratio * t,
+                    friction: mu,
+                    thickness,
+                    softening: None,
+                },
                 length,
                 kn,
                 ks: ks_ratio * kn,

@@ -11,6 +11,8 @@
 //!
 //! * [`failure`]: Mohr-Coulomb with a tension cut-off, on the kernel and
 //!   through the spring forces;
+//! * [`softening`]: the softening interface law's energy, damage,
+//!   envelope and unloading;
 //! * [`contact`]: semi-spring contact, and whole steps of a free assembly;
 //! * [`element`]: the corotational triangle;
 //! * [`timestep`]: the stable step against the model's eigenvalues;
@@ -33,6 +35,7 @@ mod contact;
 mod element;
 mod failure;
 mod meshing;
+mod softening;
 mod timestep;
 
 use proptest::prelude::*;

@@ -69,6 +69,10 @@ fn breaks(path: &Path) -> Result<Vec<BreakRow>> {
         if f.len() < 10 {
             return Err(bad());
         }
+        if f[4] == "damage_onset" {
+            // A softening spring's onset, not a break.
+            continue;
+        }
         out.push((
             f[0].parse().map_err(|_| bad())?,
             f[2].parse().map_err(|_| bad())?,
