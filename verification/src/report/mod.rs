@@ -13,7 +13,8 @@
 //! * [`bench`](mod@bench): the latest criterion results, where present;
 //! * [`plots`] and [`fields`] draw the figures (plotters, text from the
 //!   font bundled in `solver/assets/`, so nothing depends on the
-//!   machine's fonts); [`html`] writes the page, [`json`] the numbers.
+//!   machine's fonts); [`html`] writes the page, [`format`](mod@format)
+//!   how it shows numbers, [`json`] writes the numbers.
 //!
 //! Every number in a table of the page is read from the JSON value it is
 //! written from: each table row names its JSON pointer and each cell its
@@ -27,6 +28,7 @@ pub mod bench;
 pub mod elastic;
 pub mod error;
 pub mod fields;
+pub mod format;
 pub mod html;
 pub mod json;
 pub mod plan;
