@@ -3,7 +3,13 @@
 //! holds `estimates.json` (the median time per iteration in ns) and
 //! `benchmark.json` (its throughput, in elements for the step benches).
 //! Element-steps per second = elements / median time. All of it is timing:
-//! it differs from machine to machine and run to run.
+//! it differs from machine to machine and run to run, so the section
+//! records the machine, the thread count and the version beside it.
+//!
+//! A stage that did not run in the timed steps (the broad phase, rebuilt
+//! only when a face has moved far enough) takes a clock read's time, a
+//! negligible share of its step and an absurd rate: it is marked
+//! [`BenchRow::skipped`] and left out of the figure.
 
 use std::path::{Path, PathBuf};
 
@@ -17,12 +23,28 @@ pub struct BenchRow {
     pub elements: Option<u64>,
     pub median_seconds: f64,
     pub element_steps_per_second: Option<f64>,
+    /// For a stage (`stage/{stage}/{model}/{size}`): its median over the
+    /// median of the whole step of the same model (`step/{model}/{size}`).
+    pub share_of_step: Option<f64>,
+    /// A stage under [`SKIPPED_SHARE`] of its step, or a row without a
+    /// positive time: it did not run in the timed steps.
+    pub skipped: bool,
 }
+
+/// A stage that takes less than this share of its step did not run in the
+/// timed steps (a running stage takes a few percent at least).
+pub const SKIPPED_SHARE: f64 = 0.01;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct Performance {
     /// Where the results were read, relative to the workspace if inside it.
     pub source: String,
+    /// The processor and its logical cores ([`fdem::run::machine`]) and
+    /// the threads of the pool, as the process that read the results sees
+    /// them: the benchmarks run on the same default pool unless
+    /// `RAYON_NUM_THREADS` was set for them.
+    pub machine: String,
+    pub threads: usize,
     pub rows: Vec<BenchRow>,
     pub figure: Option<String>,
 }
@@ -74,7 +96,27 @@ fn row(new: &Path) -> Option<BenchRow> {
         elements,
         median_seconds,
         element_steps_per_second: elements.map(|n| n as f64 / median_seconds),
+        share_of_step: None,
+        skipped: !(median_seconds > 0.0 && median_seconds.is_finite()),
     })
+}
+
+/// The share of its step each stage row takes, and which stages were
+/// skipped.
+fn mark_stages(rows: &mut [BenchRow]) {
+    let step: Vec<(String, f64)> =
+        rows.iter().filter(|r| r.id.starts_with("step/")).map(|r| (r.id.clone(), r.median_seconds)).collect();
+    for r in rows.iter_mut() {
+        let Some(rest) = r.id.strip_prefix("stage/") else { continue };
+        // `stage/{stage}/{model}/{size}` against `step/{model}/{size}`.
+        let Some((_, model_size)) = rest.split_once('/') else { continue };
+        let whole = format!("step/{model_size}");
+        if let Some((_, t)) = step.iter().find(|(id, _)| *id == whole) {
+            let share = r.median_seconds / t;
+            r.share_of_step = Some(share);
+            r.skipped |= share.is_nan() || share < SKIPPED_SHARE;
+        }
+    }
 }
 
 /// The results of the first folder that has any.
@@ -83,7 +125,8 @@ pub fn collect(dirs: &[PathBuf]) -> Option<Performance> {
         let root = d.join("criterion");
         let mut found = Vec::new();
         walk(&root, &mut found);
-        let rows: Vec<BenchRow> = found.iter().filter_map(|p| row(p)).collect();
+        let mut rows: Vec<BenchRow> = found.iter().filter_map(|p| row(p)).collect();
+        mark_stages(&mut rows);
         if !rows.is_empty() {
             let ws = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
             let source = match (root.canonicalize(), ws.canonicalize()) {
@@ -92,8 +135,48 @@ pub fn collect(dirs: &[PathBuf]) -> Option<Performance> {
                 }
                 _ => root.display().to_string(),
             };
-            return Some(Performance { source, rows, figure: None });
+            return Some(Performance {
+                source,
+                machine: fdem::run::machine(),
+                threads: rayon::current_num_threads(),
+                rows,
+                figure: None,
+            });
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(id: &str, median_seconds: f64) -> BenchRow {
+        BenchRow {
+            id: id.into(),
+            elements: Some(10_000),
+            median_seconds,
+            element_steps_per_second: Some(10_000.0 / median_seconds),
+            share_of_step: None,
+            skipped: false,
+        }
+    }
+
+    #[test]
+    fn a_stage_that_did_not_run_is_marked_skipped() {
+        let mut rows = vec![
+            row("step/cracked/10k", 5.7e-4),
+            row("stage/elements/cracked/10k", 6.6e-5),
+            row("stage/contact_detection/cracked/10k", 1.0e-7),
+            row("stage/elements/intact/10k", 6.6e-5),
+            row("broad_phase/grid/10k", 1.9e-3),
+        ];
+        mark_stages(&mut rows);
+        let skipped: Vec<&str> = rows.iter().filter(|r| r.skipped).map(|r| r.id.as_str()).collect();
+        assert_eq!(skipped, ["stage/contact_detection/cracked/10k"]);
+        assert!((rows[1].share_of_step.unwrap() - 6.6e-5 / 5.7e-4).abs() < 1e-12);
+        // No whole step of the intact model to compare with: no share.
+        assert_eq!(rows[3].share_of_step, None);
+        assert_eq!(rows[4].share_of_step, None);
+    }
 }

@@ -164,7 +164,7 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
         plots::scene_figures(r, d, &figures)?;
     }
     if let Some(p) = &mut report.performance {
-        plots::performance_figure(p, &figures)?;
+        plots::performance_figure(p, &report.fdem_version, &figures)?;
     }
     progress.finish("figures drawn");
     report.total_wall_seconds = start.elapsed().as_secs_f64();

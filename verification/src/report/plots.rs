@@ -320,33 +320,47 @@ pub fn scene_figures(r: &mut SceneResult, d: &SceneData, dir: &Path) -> Result<(
     Ok(())
 }
 
-/// Element-steps per second of each benchmark that states its elements.
-pub fn performance_figure(p: &mut Performance, dir: &Path) -> Result<(), ReportError> {
-    let rows: Vec<(String, f64)> =
-        p.rows.iter().filter_map(|r| r.element_steps_per_second.map(|v| (r.id.clone(), v))).collect();
+/// Element-steps per second of each benchmark that states its elements
+/// and was not skipped, as bars on a log axis (the rates span decades),
+/// with the machine, the threads and the version in the title.
+pub fn performance_figure(p: &mut Performance, version: &str, dir: &Path) -> Result<(), ReportError> {
+    let rows: Vec<(String, f64)> = p
+        .rows
+        .iter()
+        .filter(|r| !r.skipped)
+        .filter_map(|r| r.element_steps_per_second.map(|v| (r.id.clone(), v)))
+        .filter(|r| r.1 > 0.0 && r.1.is_finite())
+        .collect();
     if rows.is_empty() {
         return Ok(());
     }
     let name = "performance.png".to_string();
     let path = dir.join(&name);
     {
-        let height = 120 + 40 * rows.len() as u32;
+        let height = 140 + 40 * rows.len() as u32;
         let root = BitMapBackend::new(&path, (900, height)).into_drawing_area();
         root.fill(&WHITE).map_err(fig_err(&path))?;
-        let max = rows.iter().map(|r| r.1).fold(0.0, f64::max) * 1e-6 * 1.15;
+        let range = log_range(rows.iter().map(|r| r.1));
         let n = rows.len() as f64;
+        let caption = format!(
+            "element-steps per second: {}, {} thread{}, fdem {version}",
+            p.machine,
+            p.threads,
+            if p.threads == 1 { "" } else { "s" }
+        );
         let mut chart = ChartBuilder::on(&root)
-            .caption("benchmarks: element-steps per second", ("sans-serif", 18))
+            .caption(caption, ("sans-serif", 16))
             .margin(12)
             .x_label_area_size(42)
             .y_label_area_size(10)
-            .build_cartesian_2d(0.0..max, 0.0..n)
+            .build_cartesian_2d(range.clone().log_scale(), 0.0..n)
             .map_err(fig_err(&path))?;
         chart
             .configure_mesh()
             .disable_y_mesh()
             .disable_y_axis()
-            .x_desc("million element-steps per second")
+            .x_desc("element-steps per second (log axis; skipped stages left out)")
+            .x_label_formatter(&log_label)
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(fig_err(&path))?;
@@ -354,14 +368,14 @@ pub fn performance_figure(p: &mut Performance, dir: &Path) -> Result<(), ReportE
             let y = n - 1.0 - i as f64;
             chart
                 .draw_series(std::iter::once(Rectangle::new(
-                    [(0.0, y + 0.2), (v * 1e-6, y + 0.8)],
+                    [(range.start, y + 0.2), (*v, y + 0.75)],
                     COLOURS[0].filled(),
                 )))
                 .map_err(fig_err(&path))?;
             chart
                 .draw_series(std::iter::once(Text::new(
-                    format!("{id}: {:.2} M", v * 1e-6),
-                    (max * 0.01, y + 0.95),
+                    format!("{id}: {}", super::format::num(*v, 3)),
+                    (range.start * 1.1, y + 0.97),
                     ("sans-serif", 13).into_font(),
                 )))
                 .map_err(fig_err(&path))?;
