@@ -49,5 +49,20 @@ if [ -n "$broken" ]; then
 fi
 echo "chromium opened the page: $images images, none broken, no console error"
 
+# The page's text is for people: with the style sheet and the tags left
+# out, no Some(, None, true or false, and no float of seven or more
+# significant digits (the digits of its mantissa from the first non-zero).
+text="$out/text.txt"
+sed -e 's|<style>.*</style>||' -e 's|<[^>]*>| |g' "$out/index.html" > "$text"
+raw=$(grep -noP 'Some\(|\bNone\b|\btrue\b|\bfalse\b' "$text" || true)
+long=$(grep -noP '(?<![\w.])\d+(\.\d+([eE][-+]?\d+)?|[eE][-+]?\d+)' "$text" \
+  | awk -F: '{ m = $2; sub(/[eE].*/, "", m); gsub(/\./, "", m); sub(/^0+/, "", m); if (length(m) >= 7) print }' || true)
+if [ -n "$raw$long" ]; then
+  echo "the page shows raw values (line:text of $text):"
+  printf '%s\n' "$raw" "$long" | sed '/^$/d'
+  exit 1
+fi
+echo "the page's text has no raw values"
+
 # Numbers other than timings must equal the committed report's.
 cargo run --release -q -p fdem-verification --bin report -- --compare "$out/report.json" reports/report.json

@@ -115,10 +115,6 @@ pub struct ProblemResult {
     /// Figure file names (in `figures/`), filled in when drawn.
     pub figure_time: Option<String>,
     pub figure_convergence: Option<String>,
-    /// Where FDEM stands against P1 at equal error (depends on timings, so
-    /// shown on the page but kept out of the JSON).
-    #[serde(skip)]
-    pub standing: String,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -230,7 +226,6 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
         tick(&line);
     }
     let slopes = slopes(name, &fdem, &libraries);
-    let standing = standing(&fdem, &libraries);
     Ok(ProblemResult {
         name: name.into(),
         skipped,
@@ -241,7 +236,6 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
         slopes,
         figure_time: None,
         figure_convergence: None,
-        standing,
     })
 }
 
@@ -310,42 +304,4 @@ fn slopes(name: &str, fdem: &[FdemPoint], libraries: &[LibraryPoint]) -> Vec<Slo
         }
     }
     out
-}
-
-/// A sentence on where FDEM stands: for each FDEM point, the fastest P1
-/// solution of either library with an error at most as large.
-fn standing(fdem: &[FdemPoint], libraries: &[LibraryPoint]) -> String {
-    if fdem.is_empty() {
-        return String::new();
-    }
-    let best = fdem.iter().min_by(|a, b| a.u_error_p2.total_cmp(&b.u_error_p2)).expect("non-empty");
-    let mut ratios = Vec::new();
-    let mut unmatched = 0;
-    for p in fdem {
-        let t =
-            libraries.iter().filter(|l| l.u_error_p2 <= p.u_error_p2).map(|l| l.solve_seconds).min_by(f64::total_cmp);
-        match t {
-            Some(t) => ratios.push(p.wall_seconds / t),
-            None => unmatched += 1,
-        }
-    }
-    let mut s = format!(
-        "FDEM's smallest displacement error is {:.2e} (level {}, beta = {}, {} steps, {:.2} s).",
-        best.u_error_p2, best.level, best.beta, best.steps, best.wall_seconds
-    );
-    if !ratios.is_empty() {
-        ratios.sort_by(f64::total_cmp);
-        s += &format!(
-            " For {} of its {} points a P1 solve on one of the same meshes reaches an error at least as small, \
-             {:.0} to {:.0} times faster (the libraries' recorded solve times).",
-            ratios.len(),
-            fdem.len(),
-            ratios[0],
-            ratios[ratios.len() - 1]
-        );
-    }
-    if unmatched > 0 {
-        s += &format!(" For {unmatched} points no P1 level of the data is as accurate.");
-    }
-    s
 }

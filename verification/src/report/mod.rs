@@ -13,8 +13,9 @@
 //! * [`bench`](mod@bench): the latest criterion results, where present;
 //! * [`plots`] and [`fields`] draw the figures (plotters, text from the
 //!   font bundled in `solver/assets/`, so nothing depends on the
-//!   machine's fonts); [`html`] writes the page, [`format`](mod@format)
-//!   how it shows numbers, [`json`] writes the numbers.
+//!   machine's fonts); [`html`] writes the page from the JSON value,
+//!   [`format`](mod@format) how it shows numbers, [`json`] writes the
+//!   numbers.
 //!
 //! Every number in a table of the page is read from the JSON value it is
 //! written from: each table row names its JSON pointer and each cell its
@@ -170,7 +171,7 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
     report.total_wall_seconds = start.elapsed().as_secs_f64();
     let value = serde_json::to_value(&report).map_err(ReportError::Json)?;
     json::write(&value, &out.join("report.json"))?;
-    html::write(&report, &value, &out.join("index.html"))?;
+    html::write(&value, &out.join("index.html"))?;
     Ok(report)
 }
 

@@ -1,12 +1,17 @@
 //! The comparison report: every figure the page links exists
-//! and is a non-empty PNG, and every number in the page's tables is the
-//! number `report.json` holds at the row's JSON pointer and the cell's key
-//! (to the digits shown). Checked on a quick report written to a temporary
-//! folder, and on the committed `reports/`.
+//! and is a non-empty PNG, every number in the page's tables is the
+//! number `report.json` (or the study file the row names) holds at the
+//! row's JSON pointer and the cell's key (to the digits shown), and the
+//! page's text is for people (no `Some(`, `None`, `true`, `false`, no
+//! float of seven or more significant digits). Checked on a quick report
+//! written to a temporary folder, and on the committed `reports/`.
 
 use std::path::{Path, PathBuf};
 
 use fdem_verification::report::elastic::Damping;
+use fdem_verification::report::format::{MISSING, text, unreadable};
+use fdem_verification::report::html::table::{RANGE, at};
+use fdem_verification::report::html::{render, visible_text};
 use fdem_verification::report::{Config, Silent, generate, json};
 use serde_json::Value;
 
@@ -28,24 +33,48 @@ fn links(html: &str) -> Vec<String> {
     out
 }
 
-/// Every table cell of the page: (row pointer, key, shown text).
-fn cells(html: &str) -> Vec<(String, String, String)> {
+/// One table cell of the page: the file its row shows (`None` for
+/// `report.json`), the row's pointer, the cell's key, the text shown.
+struct Cell {
+    file: Option<String>,
+    pointer: String,
+    key: String,
+    text: String,
+}
+
+/// The value of attribute `name` in the tag text `tag`.
+fn attr(tag: &str, name: &str) -> Option<String> {
+    let at = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+    let end = tag[at..].find('"').expect("closed attribute");
+    Some(tag[at..at + end].to_string())
+}
+
+/// Every keyed table cell of the page.
+fn cells(html: &str) -> Vec<Cell> {
     let mut out = Vec::new();
     let mut rest = html;
-    while let Some(i) = rest.find("<tr data-json=\"") {
-        rest = &rest[i + 15..];
-        let end = rest.find('"').expect("closed pointer");
-        let pointer = rest[..end].to_string();
+    while let Some(i) = rest.find("<tr ") {
+        rest = &rest[i..];
+        let tag_end = rest.find('>').expect("closed row tag");
+        let tag = &rest[..tag_end];
         let row_end = rest.find("</tr>").expect("closed row");
-        let mut row = &rest[..row_end];
-        while let Some(j) = row.find("<td data-key=\"") {
-            row = &row[j + 14..];
-            let k = row.find('"').expect("closed key");
-            let key = row[..k].to_string();
-            let open = row.find('>').expect("cell opens") + 1;
-            let close = row.find("</td>").expect("cell closes");
-            out.push((pointer.clone(), key, row[open..close].to_string()));
-            row = &row[close..];
+        if let Some(pointer) = attr(tag, "data-json") {
+            let file = attr(tag, "data-file");
+            let mut row = &rest[tag_end..row_end];
+            while let Some(j) = row.find("<td data-key=\"") {
+                row = &row[j + 14..];
+                let k = row.find('"').expect("closed key");
+                let key = row[..k].to_string();
+                let open = row.find('>').expect("cell opens") + 1;
+                let close = row.find("</td>").expect("cell closes");
+                out.push(Cell {
+                    file: file.clone(),
+                    pointer: pointer.clone(),
+                    key,
+                    text: row[open..close].to_string(),
+                });
+                row = &row[close..];
+            }
         }
         rest = &rest[row_end..];
     }
@@ -57,7 +86,7 @@ fn unescape(s: &str) -> String {
 }
 
 /// Half a unit in the last digit shown by `text` (a plain or scientific
-/// number).
+/// number, thousands separators removed).
 fn half_unit(text: &str) -> f64 {
     let (mantissa, exp) = match text.split_once('e') {
         Some((m, e)) => (m, e.parse::<i32>().expect("exponent")),
@@ -67,42 +96,75 @@ fn half_unit(text: &str) -> f64 {
     0.5 * 10f64.powi(exp - decimals)
 }
 
-/// Whether the shown `text` is the JSON value `v`.
-fn agrees(v: Option<&Value>, text: &str) -> Result<(), String> {
-    let text = unescape(text);
+/// Whether the shown `text` is the JSON value `v`: a number to the digits
+/// shown, a string as the page's text shows it, a list or a range item by
+/// item.
+fn agrees(v: Option<&Value>, text_shown: &str) -> Result<(), String> {
+    let shown = unescape(text_shown);
     match v {
-        None | Some(Value::Null) => (text == "-").then_some(()).ok_or(format!("shows {text:?} for a null")),
+        None | Some(Value::Null) => (shown == MISSING).then_some(()).ok_or(format!("shows {shown:?} for a null")),
         Some(Value::Bool(b)) => {
-            (text == if *b { "yes" } else { "no" }).then_some(()).ok_or(format!("shows {text:?} for {b}"))
+            (shown == if *b { "yes" } else { "no" }).then_some(()).ok_or(format!("shows {shown:?} for {b}"))
         }
-        Some(Value::String(s)) => (*s == text).then_some(()).ok_or(format!("shows {text:?} for {s:?}")),
+        Some(Value::String(s)) => (text(s) == shown).then_some(()).ok_or(format!("shows {shown:?} for {s:?}")),
         Some(Value::Number(n)) => {
             let want = n.as_f64().expect("a number");
-            let got: f64 = text.parse().map_err(|_| format!("shows {text:?} for the number {want}"))?;
-            let tol = half_unit(&text) * (1.0 + 1e-9) + 1e-12 * want.abs();
-            ((got - want).abs() <= tol).then_some(()).ok_or(format!("shows {text} for {want:e} (tolerance {tol:e})"))
+            let plain = shown.replace(',', "");
+            let got: f64 = plain.parse().map_err(|_| format!("shows {shown:?} for the number {want}"))?;
+            let tol = half_unit(&plain) * (1.0 + 1e-9) + 1e-12 * want.abs();
+            ((got - want).abs() <= tol).then_some(()).ok_or(format!("shows {shown} for {want:e} (tolerance {tol:e})"))
+        }
+        Some(Value::Array(items)) => {
+            let parts: Vec<&str> =
+                if shown.contains(RANGE) { shown.split(RANGE).collect() } else { shown.split(", ").collect() };
+            if parts.len() != items.len() {
+                return Err(format!("shows {shown:?} for {} items", items.len()));
+            }
+            items.iter().zip(parts).try_for_each(|(x, t)| agrees(Some(x), t))
         }
         Some(other) => Err(format!("a table shows the JSON value {other}, which is neither number nor string")),
     }
 }
 
-/// The mismatches between the page's tables and the JSON; panics if the
-/// page has no table cells at all.
-fn mismatches(html: &str, report: &Value) -> Vec<String> {
+/// The mismatches between the page's tables and the JSON (`report`, and
+/// the files of `dir` that rows name); panics if the page has no table
+/// cells at all.
+fn mismatches(html: &str, report: &Value, dir: Option<&Path>) -> Vec<String> {
     let cells = cells(html);
     assert!(cells.len() > 20, "the page has only {} table cells", cells.len());
+    let mut files: Vec<(String, Value)> = Vec::new();
     let mut bad = Vec::new();
-    for (pointer, key, text) in cells {
-        match report.pointer(&pointer) {
-            None => bad.push(format!("{pointer}: no such JSON value")),
+    for c in cells {
+        let root = match (&c.file, dir) {
+            (None, _) => report,
+            (Some(f), Some(d)) => {
+                if !files.iter().any(|(n, _)| n == f) {
+                    let text = std::fs::read_to_string(d.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+                    files.push((f.clone(), serde_json::from_str(&text).unwrap_or_else(|e| panic!("{f}: {e}"))));
+                }
+                &files.iter().find(|(n, _)| n == f).expect("just read").1
+            }
+            (Some(f), None) => {
+                bad.push(format!("{f}{}: a row of a file with no folder to read it from", c.pointer));
+                continue;
+            }
+        };
+        let name = c.file.as_deref().unwrap_or("report.json");
+        match root.pointer(&c.pointer) {
+            None => bad.push(format!("{name}{}: no such JSON value", c.pointer)),
             Some(row) => {
-                if let Err(e) = agrees(row.get(&key), &text) {
-                    bad.push(format!("{pointer}/{key}: {e}"));
+                if let Err(e) = agrees(at(row, &c.key), &c.text) {
+                    bad.push(format!("{name}{}/{}: {e}", c.pointer, c.key));
                 }
             }
         }
     }
     bad
+}
+
+/// What of the page's text a person should not have to read.
+fn unreadable_text(html: &str) -> Vec<String> {
+    unreadable(&visible_text(html))
 }
 
 /// Read a report folder, check its links and its numbers.
@@ -122,8 +184,10 @@ fn check(dir: &Path) -> (String, Value) {
             assert!(bytes.len() > 2000, "{} holds only {} bytes", p.display(), bytes.len());
         }
     }
-    let bad = mismatches(&html, &report);
+    let bad = mismatches(&html, &report, Some(dir));
     assert!(bad.is_empty(), "{} table cells differ from report.json:\n{}", bad.len(), bad.join("\n"));
+    let bad = unreadable_text(&html);
+    assert!(bad.is_empty(), "the page shows {} raw values:\n{}", bad.len(), bad.join("\n"));
     (html, report)
 }
 
@@ -171,11 +235,35 @@ fn quick_report_links_existing_figures_and_shows_the_json_numbers() {
     assert!(diffs.is_empty(), "two quick reports differ:\n{}", diffs.join("\n"));
 }
 
+fn committed_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("reports")
+}
+
 #[test]
 fn committed_report_links_existing_figures_and_shows_the_json_numbers() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("reports");
-    let (_, json) = check(&dir);
+    let dir = committed_dir();
+    let (html, json) = check(&dir);
     assert_eq!(json["mode"], "full", "the committed report is not a full one");
+    // The summary and the performance figure are there.
+    for part in ["id=\"summary\"", "performance.png"] {
+        assert!(html.contains(part), "the committed page has no {part}");
+    }
+}
+
+/// The page the committed `report.json` renders to is for people, and its
+/// tables show the JSON's numbers.
+#[test]
+fn the_committed_report_renders_for_people() {
+    let dir = committed_dir();
+    let report: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).expect("report.json")).expect("JSON");
+    let page = render(&report);
+    let bad = unreadable_text(&page);
+    assert!(bad.is_empty(), "the page shows {} raw values:\n{}", bad.len(), bad.join("\n"));
+    let bad = mismatches(&page, &report, Some(&dir));
+    assert!(bad.is_empty(), "{} table cells differ from the JSON:\n{}", bad.len(), bad.join("\n"));
+    // A page that showed the JSON's own forms would be caught.
+    assert_eq!(unreadable_text("<p>step Some(244), finite: true, ratio 2.255973186038317e2</p>").len(), 3);
 }
 
 /// The table check and the comparison can fail: a changed digit in the
@@ -194,10 +282,30 @@ fn the_checks_catch_a_changed_number() {
         )
     };
     let page = |steps: &str, err: &str| row(steps, err).repeat(6);
-    assert!(mismatches(&page("4400", "2.476e-2"), &json).is_empty());
-    assert_eq!(mismatches(&page("4401", "2.476e-2"), &json).len(), 6);
-    assert_eq!(mismatches(&page("4400", "2.477e-2"), &json).len(), 6);
-    assert!(mismatches(&page("4400", "2.48e-2"), &json).is_empty(), "a value shown with fewer digits is the same");
+    assert!(mismatches(&page("4400", "2.476e-2"), &json, None).is_empty());
+    assert!(mismatches(&page("4,400", "2.476e-2"), &json, None).is_empty());
+    assert_eq!(mismatches(&page("4401", "2.476e-2"), &json, None).len(), 6);
+    assert_eq!(mismatches(&page("4400", "2.477e-2"), &json, None).len(), 6);
+    assert!(
+        mismatches(&page("4400", "2.48e-2"), &json, None).is_empty(),
+        "a value shown with fewer digits is the same"
+    );
+
+    // A row of a study's file is read from that file.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-cells");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("study.json"), r#"{"cases": [{"angles": [84.43, null], "load": [60.4, 101.4]}]}"#).unwrap();
+    let study = |angles: &str, load: &str| {
+        format!(
+            "<tr data-file=\"study.json\" data-json=\"/cases/0\"><td data-key=\"angles\">{angles}</td>\
+             <td data-key=\"load\">{load}</td></tr>"
+        )
+        .repeat(11)
+    };
+    let (dash, range) = (MISSING, RANGE);
+    assert!(mismatches(&study(&format!("84.4, {dash}"), &format!("60.4{range}101.4")), &json, Some(&dir)).is_empty());
+    assert_eq!(mismatches(&study(&format!("84.5, {dash}"), &format!("60.4{range}101.4")), &json, Some(&dir)).len(), 11);
+    assert_eq!(mismatches(&study("84.4", &format!("60.4{range}101.4")), &json, Some(&dir)).len(), 11);
 
     let mut other = json.clone();
     other["rows"][0]["wall_seconds"] = 9.0.into();
