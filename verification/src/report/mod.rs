@@ -11,6 +11,8 @@
 //!   snapshots of the crack pattern and the displacement field;
 //! * [`stability`]: the stiff and extreme cases of the stability suite, where present;
 //! * [`bench`](mod@bench): the latest criterion results, where present;
+//! * [`studies`]: the mesh and loading-rate studies' results beside the
+//!   page (their programs write them; the report shows them);
 //! * [`plots`] and [`fields`] draw the figures (plotters, text from the
 //!   font bundled in `solver/assets/`, so nothing depends on the
 //!   machine's fonts); [`html`] writes the page from the JSON value,
@@ -19,7 +21,8 @@
 //!
 //! Every number in a table of the page is read from the JSON value it is
 //! written from: each table row names its JSON pointer and each cell its
-//! key (`data-json`, `data-key`), which `tests/report` checks. Timings are
+//! key (`data-json`, `data-key`; a study's rows also name its file,
+//! `data-file`), which `tests/report` checks. Timings are
 //! the only numbers that differ between runs; their keys end in `_seconds`
 //! or `_per_second` (and the `performance` section is all timings), so
 //! [`json::compare`] can check everything else. The solver is bit-identical
@@ -36,6 +39,7 @@ pub mod plan;
 pub mod plots;
 pub mod scenes;
 pub mod stability;
+pub mod studies;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -167,11 +171,16 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
     if let Some(p) = &mut report.performance {
         plots::performance_figure(p, &report.fdem_version, &figures)?;
     }
+    // The studies' results: those beside the page, else the committed ones
+    // copied beside it.
+    studies::copy_missing(&default_out(), out)?;
+    let mut found = studies::read(out);
+    found.figure = plots::study_figure(&found, &figures)?;
     progress.finish("figures drawn");
     report.total_wall_seconds = start.elapsed().as_secs_f64();
     let value = serde_json::to_value(&report).map_err(ReportError::Json)?;
     json::write(&value, &out.join("report.json"))?;
-    html::write(&value, &out.join("index.html"))?;
+    html::write(&value, &found, &out.join("index.html"))?;
     Ok(report)
 }
 

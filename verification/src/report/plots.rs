@@ -1,7 +1,8 @@
 //! The report's charts, drawn with plotters into PNG files: error against
 //! wall time and the convergence plots of the elastic problems, platen
-//! stress against strain and the cumulative break count of the scenes, and
-//! the benchmark throughputs. The scene charts are drawn by the solver's
+//! stress against strain and the cumulative break count of the scenes,
+//! the benchmark throughputs, and the mesh studies' loads and angles
+//! against element size. The scene charts are drawn by the solver's
 //! own [`fdem::plot`], as `fdem plot` draws them for a user's run. Text
 //! comes from the font bundled with the solver
 //! (`solver/assets/DejaVuSans.ttf`, registered by [`register_font`]):
@@ -13,11 +14,13 @@ use std::path::Path;
 pub use fdem::plot::{SHEAR, TENSION, series_legend};
 use plotters::coord::combinators::IntoLogRange;
 use plotters::prelude::*;
+use serde_json::Value;
 
 use super::ReportError;
 use super::bench::Performance;
 use super::elastic::ElasticResult;
-use super::scenes::{SceneData, SceneResult};
+use super::scenes::{MTS_WING_ANGLE, SceneData, SceneResult};
+use super::studies::{FIGURE, Kind, Studies};
 
 /// Make the bundled font plotters' `sans-serif`.
 pub fn register_font() -> Result<(), ReportError> {
@@ -384,4 +387,117 @@ pub fn performance_figure(p: &mut Performance, version: &str, dir: &Path) -> Res
     }
     p.figure = Some(name);
     Ok(())
+}
+
+/// One study's points in a panel of [`study_figure`].
+type Points = (String, RGBColor, Vec<(f64, f64)>);
+
+/// A scatter of `series` against element size in `area`; `band` is a
+/// centre line and its half-width, dashed; the legend in the upper left.
+fn size_scatter<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    y_desc: &str,
+    series: &[Points],
+    y: Range<f64>,
+    band: Option<(f64, f64)>,
+    legend: bool,
+) -> Result<(), String> {
+    let xs = || series.iter().flat_map(|s| s.2.iter().map(|p| p.0));
+    let (lo, hi) = (xs().fold(f64::INFINITY, f64::min), xs().fold(f64::NEG_INFINITY, f64::max));
+    let pad = ((hi - lo) * 0.08).max(1e-6);
+    let x = lo - pad..hi + pad;
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 16))
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(56)
+        .build_cartesian_2d(x.clone(), y)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("element size h, m")
+        .y_desc(y_desc)
+        .x_labels(6)
+        .x_label_formatter(&|v| super::format::num(*v, 2))
+        .y_label_formatter(&|v| super::format::num(*v, 3))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    if let Some((centre, half)) = band {
+        for (v, w) in [(centre, 2), (centre - half, 1), (centre + half, 1)] {
+            chart
+                .draw_series(DashedLineSeries::new(vec![(x.start, v), (x.end, v)], 6, 4, BLACK.stroke_width(w)))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    for (label, colour, points) in series {
+        let c = *colour;
+        let drawn =
+            chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, c.filled()))).map_err(|e| e.to_string())?;
+        if legend {
+            drawn.label(label.as_str()).legend(move |(x, y)| Circle::new((x + 9, y), 4, c.filled()));
+        }
+    }
+    if legend {
+        series_legend(&mut chart).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// Every run of the mesh studies against its element size: the load at
+/// wing onset, the peak load and the initiation angles (with the maximum
+/// tangential stress prediction and its 15-degree band), one colour per
+/// study; `None` when there is no mesh study.
+pub fn study_figure(studies: &Studies, dir: &Path) -> Result<Option<String>, ReportError> {
+    let mesh: Vec<_> = studies.list.iter().filter(|s| s.known.kind == Kind::Mesh).collect();
+    if mesh.is_empty() {
+        return Ok(None);
+    }
+    let get = |c: &Value, k: &str| c.get(k).and_then(Value::as_f64);
+    let (mut onset, mut peak, mut angles) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, st) in mesh.iter().enumerate() {
+        let cases = st.json.get("cases").and_then(Value::as_array).map_or(&[][..], Vec::as_slice);
+        let colour = COLOURS[i % COLOURS.len()];
+        let of = |k: &str| -> Vec<(f64, f64)> {
+            cases.iter().filter_map(|c| Some((get(c, "element_size")?, get(c, k)?))).collect()
+        };
+        let wings: Vec<(f64, f64)> = cases
+            .iter()
+            .filter_map(|c| Some((get(c, "element_size")?, c.get("wing_angles")?.as_array()?)))
+            .flat_map(|(h, a)| a.iter().filter_map(Value::as_f64).map(move |a| (h, a)))
+            .collect();
+        let label = st.known.name.to_string();
+        onset.push((label.clone(), colour, of("onset_load")));
+        peak.push((label.clone(), colour, of("peak_load")));
+        angles.push((label, colour, wings));
+    }
+    let top = |s: &[Points]| s.iter().flat_map(|s| s.2.iter().map(|p| p.1)).fold(0.0, f64::max);
+    let (alo, ahi) = angles
+        .iter()
+        .flat_map(|s| s.2.iter().map(|p| p.1))
+        .fold((MTS_WING_ANGLE - 15.0, MTS_WING_ANGLE + 15.0), |(lo, hi), a| (lo.min(a), hi.max(a)));
+    let name = FIGURE.to_string();
+    let path = dir.join(&name);
+    {
+        let root = BitMapBackend::new(&path, (1500, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(fig_err(&path))?;
+        let panels = root.split_evenly((1, 3));
+        size_scatter(&panels[0], "platen load at wing onset", "load, N", &onset, 0.0..top(&onset) * 1.35, None, true)
+            .map_err(fig_err(&path))?;
+        size_scatter(&panels[1], "peak platen load", "load, N", &peak, 0.0..top(&peak) * 1.15, None, false)
+            .map_err(fig_err(&path))?;
+        size_scatter(
+            &panels[2],
+            "initiation angles (MTS 70.5 \u{b1} 15 dashed)",
+            "angle from the flaw plane, deg",
+            &angles,
+            alo - 5.0..ahi + 5.0,
+            Some((MTS_WING_ANGLE, 15.0)),
+            false,
+        )
+        .map_err(fig_err(&path))?;
+        root.present().map_err(fig_err(&path))?;
+    }
+    Ok(Some(name))
 }

@@ -12,7 +12,7 @@ use fdem_verification::report::elastic::Damping;
 use fdem_verification::report::format::{MISSING, text, unreadable};
 use fdem_verification::report::html::table::{RANGE, at};
 use fdem_verification::report::html::{render, visible_text};
-use fdem_verification::report::{Config, Silent, generate, json};
+use fdem_verification::report::{Config, Silent, generate, json, studies};
 use serde_json::Value;
 
 /// The local links of a page: `src` and `href` values that are not
@@ -244,20 +244,22 @@ fn committed_report_links_existing_figures_and_shows_the_json_numbers() {
     let dir = committed_dir();
     let (html, json) = check(&dir);
     assert_eq!(json["mode"], "full", "the committed report is not a full one");
-    // The summary and the performance figure are there.
-    for part in ["id=\"summary\"", "performance.png"] {
+    // The summary, the studies and the performance section are there.
+    for part in
+        ["id=\"summary\"", "mesh-sensitivity-wings.png", "data-file=\"rate-sensitivity.json\"", "performance.png"]
+    {
         assert!(html.contains(part), "the committed page has no {part}");
     }
 }
 
-/// The page the committed `report.json` renders to is for people, and its
-/// tables show the JSON's numbers.
+/// The page the committed `report.json` renders to (with the committed
+/// studies) is for people, and its tables show the JSON's numbers.
 #[test]
 fn the_committed_report_renders_for_people() {
     let dir = committed_dir();
     let report: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).expect("report.json")).expect("JSON");
-    let page = render(&report);
+    let page = render(&report, &studies::read(&dir));
     let bad = unreadable_text(&page);
     assert!(bad.is_empty(), "the page shows {} raw values:\n{}", bad.len(), bad.join("\n"));
     let bad = mismatches(&page, &report, Some(&dir));

@@ -1,16 +1,18 @@
 //! `index.html`: one static page (no script, no external resource),
-//! written from the report's JSON value alone, so that the committed
-//! `report.json` renders the committed page. Its tables name the JSON they show ([`table`]); every number and
+//! written from the report's JSON value alone (and the study results
+//! beside it), so that the committed `report.json` renders the committed
+//! page. Its tables name the JSON they show ([`table`]); every number and
 //! word goes through [`super::format`].
 //!
 //! * [`summary`]: the summary at the top;
-//! * [`elastic`], [`stability`], [`scenes`], [`performance`]: the
-//!   sections, in the page's order.
+//! * [`elastic`], [`stability`], [`scenes`], [`studies`](mod@studies),
+//!   [`performance`]: the sections, in the page's order.
 
 pub mod elastic;
 pub mod performance;
 pub mod scenes;
 pub mod stability;
+pub mod studies;
 pub mod summary;
 pub mod table;
 
@@ -21,6 +23,7 @@ use serde_json::Value;
 
 use super::ReportError;
 use super::format::num;
+use super::studies::Studies;
 use table::{escape, str_at};
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}\
@@ -28,8 +31,9 @@ table{border-collapse:collapse;margin:0.8em 0;font-size:0.9em}th,td{border:1px s
 th{background:#eee}td{font-variant-numeric:tabular-nums}figure{margin:1em 0}img{max-width:100%;border:1px solid #ddd}\
 figcaption{font-size:0.9em;color:#444}h2{border-bottom:1px solid #ccc;margin-top:2em}.note{color:#555}";
 
-/// The page for the report `v` (as written to `report.json`).
-pub fn render(v: &Value) -> String {
+/// The page for the report `v` (as written to `report.json`) and the
+/// studies beside it.
+pub fn render(v: &Value, studies: &Studies) -> String {
     let mut s = String::new();
     let _ = write!(
         s,
@@ -48,21 +52,23 @@ pub fn render(v: &Value) -> String {
     );
     s += "<ul><li><a href=\"#summary\">Summary</a></li><li><a href=\"#time\">Error against run time</a></li>\
           <li><a href=\"#convergence\">Convergence</a></li><li><a href=\"#stability\">Stability</a></li>\
-          <li><a href=\"#scenes\">The paper's cases</a></li><li><a href=\"#performance\">Performance</a></li></ul>\n";
+          <li><a href=\"#scenes\">The paper's cases</a></li><li><a href=\"#studies\">Mesh and loading-rate \
+          studies</a></li><li><a href=\"#performance\">Performance</a></li></ul>\n";
     summary::section(&mut s, v);
     elastic::time_section(&mut s, v);
     elastic::convergence_section(&mut s, v);
     stability::section(&mut s, v);
     scenes::section(&mut s, v);
+    studies::section(&mut s, studies);
     performance::section(&mut s, v);
     s += "</body>\n</html>\n";
     s
 }
 
 /// Write the page to `path` (through a temporary file).
-pub fn write(v: &Value, path: &Path) -> Result<(), ReportError> {
+pub fn write(v: &Value, studies: &Studies, path: &Path) -> Result<(), ReportError> {
     let tmp = path.with_extension("html.tmp");
-    std::fs::write(&tmp, render(v)).map_err(|e| ReportError::io(&tmp, e))?;
+    std::fs::write(&tmp, render(v, studies)).map_err(|e| ReportError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| ReportError::io(path, e))
 }
 

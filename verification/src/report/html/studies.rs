@@ -1,0 +1,216 @@
+//! The study programs' results on the page: for each study found beside
+//! it, its figure and its tables, built from its `.json` file (each row
+//! names the file, `data-file`, and its pointer in it).
+
+use std::fmt::Write as _;
+
+use serde_json::Value;
+
+use super::table::{Col, Fmt, escape, figure, head, rows_table, td, tr};
+use crate::report::format::{MISSING, int, num};
+use crate::report::studies::{Kind, Studies, Study, mesh_groups};
+
+/// The band of the fracture tests' angle checks, degrees.
+const BAND: f64 = 15.0;
+
+pub fn section(s: &mut String, studies: &Studies) {
+    *s += "<h2 id=\"studies\">Mesh and loading-rate studies</h2>\n";
+    if studies.list.is_empty() {
+        *s += "<p class=\"note\">No study results were found beside the page (the <code>mesh-study</code> and \
+              <code>rate-study</code> programs write them into <code>reports/</code>).</p>\n";
+        return;
+    }
+    *s += "<p>The single-flaw case on many meshes and at several platen speeds, as the study programs last wrote \
+          it into <code>reports/</code> (the report does not rerun them: each takes 8 to 21 minutes). SI units: \
+          element sizes in m, loads in N (compressive), travel in m; angles in degrees, initiation from the flaw \
+          plane (maximum tangential stress: 70.5), end orientation from horizontal (loading axis: 90) when the \
+          wing reaches the flaw's length.</p>\n";
+    let mesh_studies = studies.list.iter().filter(|st| st.known.kind == Kind::Mesh).count();
+    if mesh_studies > 0 {
+        figure(
+            s,
+            studies.figure.as_deref(),
+            "wing-onset load, peak load and initiation angles against element size",
+            "Every run of the mesh studies against its element size: the platen load at wing onset (left), the \
+             peak platen load (middle) and the wings' initiation angles (right, the maximum tangential stress \
+             prediction dashed with its band of 15 degrees either side).",
+        );
+    }
+    for st in &studies.list {
+        let name = st.known.name;
+        let _ = writeln!(s, "<h3 id=\"{name}\">{}</h3>", escape(st.known.title));
+        let mut files = format!("<a href=\"{name}.json\">{name}.json</a>");
+        if st.markdown {
+            let _ = write!(files, ", <a href=\"{name}.md\">{name}.md</a>");
+        }
+        let _ = writeln!(s, "<p>Written by <code>{}</code> ({files}).</p>", escape(st.known.command));
+        match st.known.kind {
+            Kind::Mesh => mesh(s, st),
+            Kind::Rate => rate(s, st),
+        }
+    }
+}
+
+fn mesh(s: &mut String, st: &Study) {
+    let (file, json) = (format!("{}.json", st.known.name), &st.json);
+    let reach = json.get("reach_m").and_then(Value::as_f64).unwrap_or(f64::NAN);
+    if st.figure {
+        figure(
+            s,
+            Some(&st.known.figure()),
+            &format!("{} crack patterns", st.known.name),
+            &format!(
+                "Each panel: the broken bulk interfaces (red in tension, blue in shear) about the flaw (grey) when \
+                 both wings had reached {} m, the flaw's length (the grey circles about the tips), with each wing's \
+                 spine, along which its angles were taken, in black; the caption gives the initiation angles and the \
+                 end orientations, the lower tip's first. Axes in mm.",
+                num(reach, 2)
+            ),
+        );
+    }
+    *s += "<p>Each run: until both wings have reached the flaw's length and the platen load has fallen to half \
+          its peak. Steps at which the first tensile break at a tip (onset), the first at the other tip, the first \
+          bulk shear break and the wings' reach happened; \"order as expected\" is onset, then the other tip, then \
+          the reach, with any bulk shear break after onset.</p>\n";
+    *s += &rows_table(
+        Some(&file),
+        json,
+        "/cases",
+        &[
+            Col("nominal h, m", "nominal_size", Fmt::Num(3)),
+            Col("h, m", "element_size", Fmt::Num(4)),
+            Col("elements", "elements", Fmt::Int),
+            Col("onset step", "onset_step", Fmt::Int),
+            Col("onset load, N", "onset_load", Fmt::Num(4)),
+            Col("other tip, step", "second_tip_step", Fmt::Int),
+            Col("first shear, step", "first_shear_step", Fmt::Int),
+            Col("reach step", "reach_step", Fmt::Int),
+            Col("initiation angles, deg", "wing_angles", Fmt::List(4)),
+            Col("end orientations, deg", "end_orientations", Fmt::List(4)),
+            Col("peak load, N", "peak_load", Fmt::Num(4)),
+            Col("peak step", "peak_step", Fmt::Int),
+            Col("half-peak step", "half_peak_step", Fmt::Int),
+            Col("order as expected", "order_ok", Fmt::Text),
+            Col("wall time, s", "wall_seconds", Fmt::Num(3)),
+        ],
+    );
+    // The ranges per size, then over all runs; the sizes and the angle
+    // counts from the runs, where the groups line up with the ranges.
+    let groups = mesh_groups(json);
+    let ranges = json.get("ranges").and_then(Value::as_array).map_or(&[][..], Vec::as_slice);
+    let aligned = groups.len() + 1 == ranges.len();
+    let count = |cases: &[&Value], key: &str| {
+        cases
+            .iter()
+            .flat_map(|c| c.get(key).and_then(Value::as_array).into_iter().flatten())
+            .filter(|a| !a.is_null())
+            .count()
+    };
+    let all: Vec<&Value> = groups.iter().flat_map(|g| g.1.iter().copied()).collect();
+    let _ = writeln!(
+        s,
+        "<p>Per element size and over all runs: ranges, means and standard deviations of the angles, and how many \
+         lie within {} degrees of 70.5 (initiation) and 90 (end).</p>\n<table>",
+        num(BAND, 2)
+    );
+    s.push_str(&head([
+        "nominal h, m",
+        "onset load range, N",
+        "initiation angle range",
+        "initiation mean",
+        "sd",
+        "end orientation range",
+        "end mean",
+        "sd",
+        "initiation within band",
+        "of",
+        "end within band",
+        "of",
+        "peak load range, N",
+    ]));
+    for (i, r) in ranges.iter().enumerate() {
+        let cases: &[&Value] = if !aligned {
+            &[]
+        } else if i < groups.len() {
+            &groups[i].1
+        } else {
+            &all
+        };
+        let of = |key: &str| if aligned { int(count(cases, key) as i64) } else { MISSING.into() };
+        s.push_str(&tr(Some(&file), &format!("/ranges/{i}")));
+        // The study's own label (the size in mm) where the runs do not
+        // line up with its ranges.
+        match (aligned, groups.get(i)) {
+            (true, Some(g)) => {
+                let _ = write!(s, "<td>{}</td>", num(g.0, 3));
+            }
+            (true, None) => s.push_str("<td>all</td>"),
+            _ => s.push_str(&td(r, "size_mm", Fmt::Text)),
+        }
+        for (key, fmt) in [
+            ("onset_load", Fmt::Range(3)),
+            ("initiation_angle", Fmt::Range(4)),
+            ("mean_initiation_angle", Fmt::Num(3)),
+            ("sd_initiation_angle", Fmt::Num(2)),
+            ("end_orientation", Fmt::Range(4)),
+            ("mean_end_orientation", Fmt::Num(3)),
+            ("sd_end_orientation", Fmt::Num(2)),
+            ("initiation_within_band", Fmt::Int),
+        ] {
+            s.push_str(&td(r, key, fmt));
+        }
+        let _ = write!(s, "<td>{}</td>", of("wing_angles"));
+        s.push_str(&td(r, "ends_within_band", Fmt::Int));
+        let _ = write!(s, "<td>{}</td>", of("end_orientations"));
+        s.push_str(&td(r, "peak_load", Fmt::Range(3)));
+        s.push_str("</tr>\n");
+    }
+    s.push_str("</table>\n");
+    *s += "<p>Were each wing's angles independent normal draws with the means and standard deviations over all \
+          runs:</p>\n<table>\n";
+    for (title, key, fmt) in [
+        ("chance a wing starts within the band of 70.5", "normal_model/p_initiation_in_band", Fmt::Num(3)),
+        ("chance a wing ends within the band of 90", "normal_model/p_end_in_band", Fmt::Num(3)),
+        ("chance every angle of a study this size lies in its band", "normal_model/p_all_in_band", Fmt::Num(3)),
+        ("order of events the same in every run", "order_same_everywhere", Fmt::Text),
+    ] {
+        let _ = writeln!(s, "{}<th>{}</th>{}</tr>", tr(Some(&file), ""), escape(title), td(json, key, fmt));
+    }
+    s.push_str("</table>\n");
+}
+
+fn rate(s: &mut String, st: &Study) {
+    let (file, json) = (format!("{}.json", st.known.name), &st.json);
+    if st.figure {
+        let every = json.get("load_every_steps").and_then(Value::as_f64).unwrap_or(f64::NAN);
+        figure(
+            s,
+            Some(&st.known.figure()),
+            "platen load against travel at each platen speed",
+            &format!(
+                "Each line: the platen load against its travel at one speed, read every {} steps; the dot marks \
+                 its peak.",
+                num(every, 3)
+            ),
+        );
+    }
+    *s += "<p>The embedded single-flaw scene (its own 2.6 mm mesh) at fractions of the paper's platen speed \
+          (1e-5 m/s), each run until its platen load has fallen to half its peak; the wings' angles as the crack \
+          analysis takes them, the lower tip's first.</p>\n";
+    *s += &rows_table(
+        Some(&file),
+        json,
+        "/speeds",
+        &[
+            Col("speed, x the paper's", "factor", Fmt::Num(4)),
+            Col("steps", "steps", Fmt::Int),
+            Col("wing-onset load, N", "onset_load", Fmt::Num(4)),
+            Col("peak load, N", "peak_load", Fmt::Num(4)),
+            Col("travel at the peak, m", "peak_travel", Fmt::Num(3)),
+            Col("fell to half the peak", "half_peak", Fmt::Text),
+            Col("initiation angles, deg", "wing_angles", Fmt::List(4)),
+            Col("end orientations, deg", "end_orientations", Fmt::List(4)),
+            Col("wall time, s", "wall_seconds", Fmt::Num(3)),
+        ],
+    );
+}

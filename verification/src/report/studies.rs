@@ -1,0 +1,170 @@
+//! The study programs' results beside the report: `mesh-study` writes
+//! `mesh-sensitivity`, `mesh-sample` and `mesh-fine` (`.json`, `.md` and
+//! `figures/NAME-wings.png`), `rate-study` writes `rate-sensitivity`
+//! (`.json`, `.md`, `figures/rate-sensitivity.png`). The report does not
+//! rerun them (they take 8 to 21 minutes each); it shows the results it
+//! finds, their tables built from the `.json` files.
+//!
+//! A report written elsewhere than `reports/` copies the committed
+//! results it finds there beside its page, so that the page's links and
+//! figures resolve wherever it is opened.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use super::ReportError;
+
+/// What a study measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// `mesh-study`: runs per mesh (`cases`), ranges per size (`ranges`).
+    Mesh,
+    /// `rate-study`: runs per platen speed (`speeds`).
+    Rate,
+}
+
+/// One study the page knows of.
+#[derive(Debug, Clone, Copy)]
+pub struct Known {
+    /// The files' stem.
+    pub name: &'static str,
+    pub kind: Kind,
+    /// What it asks.
+    pub title: &'static str,
+    /// The command that writes it.
+    pub command: &'static str,
+}
+
+/// Every study, in the page's order.
+pub const KNOWN: [Known; 4] = [
+    Known {
+        name: "mesh-sensitivity",
+        kind: Kind::Mesh,
+        title: "The mesh sensitivity of the single-flaw case (three meshes at each of four element sizes)",
+        command: "cargo run --release -p fdem-verification --bin mesh-study",
+    },
+    Known {
+        name: "mesh-sample",
+        kind: Kind::Mesh,
+        title: "How often one mesh of the scene's size (nine meshes of about 10,000 elements) puts a wing angle \
+                outside its band",
+        command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.00245,0.0026,0.00275 \
+                  --name mesh-sample",
+    },
+    Known {
+        name: "mesh-fine",
+        kind: Kind::Mesh,
+        title: "Whether finer meshes (1.7 and 1.4 mm, 24,000 to 38,000 elements) narrow the wing angles' scatter",
+        command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0017,0.0014 --name mesh-fine",
+    },
+    Known {
+        name: "rate-sensitivity",
+        kind: Kind::Rate,
+        title: "What the platen speed does to the single-flaw case past wing onset (the load against travel, the \
+                peak, the wing angles)",
+        command: "cargo run --release -p fdem-verification --bin rate-study",
+    },
+];
+
+impl Known {
+    /// The study program's figure, in `figures/`.
+    pub fn figure(&self) -> String {
+        match self.kind {
+            Kind::Mesh => format!("{}-wings.png", self.name),
+            Kind::Rate => format!("{}.png", self.name),
+        }
+    }
+
+    /// Its files, relative to the report's folder.
+    fn files(&self) -> [PathBuf; 3] {
+        [
+            PathBuf::from(format!("{}.json", self.name)),
+            PathBuf::from(format!("{}.md", self.name)),
+            Path::new("figures").join(self.figure()),
+        ]
+    }
+}
+
+/// A study found beside the page.
+#[derive(Debug, Clone)]
+pub struct Study {
+    pub known: Known,
+    /// Its `.json` file.
+    pub json: Value,
+    /// Whether its `.md` file and its figure are there too.
+    pub markdown: bool,
+    pub figure: bool,
+}
+
+/// The studies found, and the report's own figure of the mesh studies.
+#[derive(Debug, Clone, Default)]
+pub struct Studies {
+    pub list: Vec<Study>,
+    /// Wing-onset load, peak load and initiation angles against element
+    /// size over every mesh study, in `figures/` (drawn by
+    /// [`super::plots::study_figure`]).
+    pub figure: Option<String>,
+}
+
+/// The name of the report's own figure of the mesh studies.
+pub const FIGURE: &str = "studies-mesh.png";
+
+/// The studies whose `.json` is in `dir` (one that does not parse is left
+/// out), and the mesh studies' figure if it is in `dir/figures`.
+pub fn read(dir: &Path) -> Studies {
+    let list = KNOWN
+        .iter()
+        .filter_map(|k| {
+            let [json, md, figure] = k.files();
+            let text = std::fs::read_to_string(dir.join(json)).ok()?;
+            let json: Value = serde_json::from_str(&text).ok()?;
+            Some(Study { known: *k, json, markdown: dir.join(md).is_file(), figure: dir.join(figure).is_file() })
+        })
+        .collect();
+    let figure = dir.join("figures").join(FIGURE).is_file().then(|| FIGURE.to_string());
+    Studies { list, figure }
+}
+
+/// Copy into `out` the files of each study that `from` has and `out` has
+/// not (nothing when they are the same folder); returns how many files.
+pub fn copy_missing(from: &Path, out: &Path) -> Result<usize, ReportError> {
+    let same = match (from.canonicalize(), out.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        return Ok(0);
+    }
+    let mut copied = 0;
+    for k in &KNOWN {
+        if out.join(format!("{}.json", k.name)).is_file() {
+            continue;
+        }
+        for f in k.files() {
+            let (src, dst) = (from.join(&f), out.join(&f));
+            if src.is_file() {
+                if let Some(d) = dst.parent() {
+                    std::fs::create_dir_all(d).map_err(|e| ReportError::io(d, e))?;
+                }
+                std::fs::copy(&src, &dst).map_err(|e| ReportError::io(&dst, e))?;
+                copied += 1;
+            }
+        }
+    }
+    Ok(copied)
+}
+
+/// The runs of a mesh study grouped by nominal size, in the order the
+/// study ran them (the order of its `ranges` before `all`).
+pub fn mesh_groups(json: &Value) -> Vec<(f64, Vec<&Value>)> {
+    let mut groups: Vec<(f64, Vec<&Value>)> = Vec::new();
+    for c in json.get("cases").and_then(Value::as_array).into_iter().flatten() {
+        let n = c.get("nominal_size").and_then(Value::as_f64).unwrap_or(f64::NAN);
+        match groups.iter_mut().find(|g| g.0 == n) {
+            Some(g) => g.1.push(c),
+            None => groups.push((n, vec![c])),
+        }
+    }
+    groups
+}
