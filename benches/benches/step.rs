@@ -7,6 +7,10 @@
 //! * `stage/{stage}/{intact,cracked}/{size}`: the wall time one stage takes
 //!   inside real steps, read from the step's own stage timers
 //!   ([`fdem::timing`]), per step.
+//! * `law/{brittle,softening}/{size}`: one step of the cracked specimen
+//!   with breaking on under each interface law (strengths out of reach, and
+//!   under the softening law one intact interface in 25 softening), for the
+//!   cost of the softening law's path.
 //! * `broad_phase/{grid,all_pairs}/{size}`: one rebuild of the contact
 //!   candidates of every active face of the cracked specimen, by the cell
 //!   grid and by the all-pairs scan (which is only run where it takes less
@@ -24,7 +28,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use fdem::Simulation;
 use fdem::contact::broad_phase::{Method, Scratch, candidates};
 use fdem::timing::StageTimes;
-use fdem_benches::{broken, cracked, intact, memory, peak_memory, sizes};
+use fdem_benches::{broken, cracked, cracked_law, intact, memory, peak_memory, sizes};
 
 /// What a benchmark times, read off the stage timers of its steps; `None`
 /// for the whole wall time.
@@ -128,5 +132,23 @@ fn broad_phase(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, steps, broad_phase);
+/// The cracked step under each interface law, breaking on, in one run so
+/// that their ratio is measured on the same machine state.
+fn laws(c: &mut Criterion) {
+    for (label, n) in sizes() {
+        for (variant, softening) in [("brittle", false), ("softening", true)] {
+            let mut sim = cracked_law(n, 5, softening);
+            let elements = sim.model.elements.len() as u64;
+            let mut g = c.benchmark_group(format!("law/{variant}"));
+            configure(&mut g, n);
+            g.throughput(Throughput::Elements(elements));
+            g.bench_function(BenchmarkId::from_parameter(label), |b| {
+                b.iter_custom(|iters| timed(&mut sim, iters, |_| None))
+            });
+            g.finish();
+        }
+    }
+}
+
+criterion_group!(benches, steps, laws, broad_phase);
 criterion_main!(benches);

@@ -11,6 +11,7 @@
 
 use fdem::Simulation;
 use fdem::contact::edge_of;
+use fdem::interface::softening::{History, Softening};
 use fdem::mesh::explode::explode;
 use fdem::mesh::generate::{morton_ordered, structured};
 use fdem::model::SpringState;
@@ -43,9 +44,6 @@ const PLATEN: f64 = -1e-5;
 /// The intact specimen with `4 n^2` elements, breaking off (an intact
 /// mesh stays intact).
 pub fn intact(n: usize) -> Simulation {
-    let mesh = morton_ordered(&structured(0.1, 0.2, n, 2 * n));
-    let mat =
-        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
     let springs = Springs {
         kn: 1e11,
         ks: 1e11,
@@ -55,8 +53,18 @@ pub fn intact(n: usize) -> Simulation {
         flaw_friction: 0.2,
         softening: None,
     };
-    let mut sim = Simulation::from_model(explode(&mesh), &mat, &springs, 0.8, 1e6);
+    let mut sim = specimen(n, &springs);
     sim.set_fracture(false);
+    sim
+}
+
+/// The specimen with `4 n^2` elements and `springs`, its platen and
+/// rollers set.
+fn specimen(n: usize, springs: &Springs) -> Simulation {
+    let mesh = morton_ordered(&structured(0.1, 0.2, n, 2 * n));
+    let mat =
+        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
+    let mut sim = Simulation::from_model(explode(&mesh), &mat, springs, 0.8, 1e6);
     let top = sim.model.group("top").unwrap().nodes.clone();
     for i in top {
         sim.model.nodes.fixed[i as usize] |= 0b10;
@@ -90,7 +98,41 @@ impl Sequence {
 /// are busy everywhere, as in a crushed specimen. `every = 5` breaks about
 /// a fifth of the interfaces.
 pub fn cracked(n: usize, every: u64) -> Simulation {
-    let mut sim = intact(n);
+    crack(intact(n), every)
+}
+
+/// [`cracked`] with breaking on under each law, with strengths no force of
+/// the benchmark reaches (so that the state does not drift from one
+/// iteration to the next): the brittle law, or (`softening`) the
+/// softening law with one intact interface in 25 softening (damage 0.89,
+/// both ends; about the share of the coarse single flaw's interfaces that
+/// soften at its peak, 3%), so that the law's own path runs every step.
+pub fn cracked_law(n: usize, every: u64, softening: bool) -> Simulation {
+    let law = softening.then_some(Softening { fracture_energy: 1e3, fracture_energy_shear: 1e3 });
+    let springs = Springs {
+        kn: 1e11,
+        ks: 1e11,
+        tensile_strength: 1e12,
+        cohesion: 1e12,
+        friction: 0.2,
+        flaw_friction: 0.2,
+        softening: law,
+    };
+    let mut sim = crack(specimen(n, &springs), every);
+    if softening {
+        let mut rnd = Sequence(0x2545_f491_4f6c_dd1d);
+        let ifs = &mut sim.model.interfaces;
+        for i in 0..ifs.len() {
+            if ifs.state[i][0].is_intact() && rnd.next().is_multiple_of(25) {
+                ifs.softening[i] = [History { kappa: 0.5, onset: 0.1, dissipated: 0.0 }; 2];
+            }
+        }
+        ifs.mark_softening();
+    }
+    sim
+}
+
+fn crack(mut sim: Simulation, every: u64) -> Simulation {
     let mut rnd = Sequence(0x9e37_79b9_7f4a_7c15);
     for i in 0..sim.model.interfaces.len() {
         if rnd.next().is_multiple_of(every) {

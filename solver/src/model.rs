@@ -111,6 +111,12 @@ pub struct Interfaces {
     /// What each end spring of the softening law remembers
     /// ([`crate::interface::softening`]); empty for the brittle law.
     pub softening: Vec<[crate::interface::softening::History; 2]>,
+    /// Per interface under the softening law, bit k set where end k is
+    /// softening (intact, damage above zero): derived from `state` and
+    /// `softening` ([`Interfaces::mark_softening`]) and kept by the spring
+    /// stage, so that its vector kernel finds the blocks that need the law
+    /// from one byte an interface. Empty for the brittle law.
+    pub soft: Vec<u8>,
 }
 
 impl Interfaces {
@@ -120,6 +126,16 @@ impl Interfaces {
 
     pub fn is_empty(&self) -> bool {
         self.a.is_empty()
+    }
+
+    /// Set [`Interfaces::soft`] from the states and the softening law's
+    /// memory (after they were written other than by a step).
+    pub fn mark_softening(&mut self) {
+        self.soft = (0..self.softening.len())
+            .map(|i| {
+                (0..2).map(|k| u8::from(self.state[i][k].is_intact() && self.softening[i][k].kappa > 0.0) << k).sum()
+            })
+            .collect();
     }
 
     /// The two elements of interface `i`.

@@ -199,6 +199,7 @@ impl Simulation {
         }
         if springs.softening.is_some() {
             model.interfaces.softening = vec![Default::default(); model.interfaces.len()];
+            model.interfaces.soft = vec![0; model.interfaces.len()];
         }
         let lame = material.plane_lame();
         let (dt_free, dt_node) = stable_step(&model, lame, t, springs.kn, springs.ks);

@@ -176,6 +176,7 @@ impl Simulation {
         m.interfaces.shear = s.spring_shear;
         self.breaks = s.breaks;
         m.interfaces.softening = s.softening;
+        m.interfaces.mark_softening();
         self.onsets = s.onsets;
         let c = &mut self.contacts;
         let k = s.contact;

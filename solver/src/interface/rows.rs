@@ -16,6 +16,8 @@ pub(super) struct Rows<'a> {
     pub shear: &'a mut [[f64; 2]],
     /// The softening law's memory of each end (empty for the brittle law).
     pub softening: &'a mut [[History; 2]],
+    /// [`Interfaces::soft`] of the rows (empty for the brittle law).
+    pub soft: &'a mut [u8],
 }
 
 impl<'a> Rows<'a> {
@@ -30,6 +32,7 @@ impl<'a> Rows<'a> {
             normal: &mut ifs.normal,
             shear: &mut ifs.shear,
             softening: &mut ifs.softening,
+            soft: &mut ifs.soft,
         }
     }
 

@@ -166,8 +166,11 @@ pub struct EndLaw {
     pub ks: f64,
     /// Strengths `T A_s`, `C A_s` (N) and friction.
     pub envelope: Envelope,
-    /// `d_nf`, `d_sf` (m).
-    pub final_separation: [f64; 2],
+    /// `2 G_I`, `2 G_II` (J/m^2) and `T`, `C` (Pa), whose ratios are the
+    /// final separations ([`EndLaw::final_separation`]; worked out only for
+    /// a spring past its elastic range).
+    twice_energy: [f64; 2],
+    strength: [f64; 2],
 }
 
 impl EndLaw {
@@ -183,16 +186,19 @@ impl EndLaw {
         ks: f64,
         area: f64,
     ) -> Self {
-        // d_nf = 2 G_I / T; a zero strength breaks at once (d = 0).
         EndLaw {
             kn,
             ks,
             envelope: Envelope::new(tensile_strength, cohesion, friction, area),
-            final_separation: [
-                2.0 * law.fracture_energy / tensile_strength,
-                2.0 * law.fracture_energy_shear / cohesion,
-            ],
+            twice_energy: [2.0 * law.fracture_energy, 2.0 * law.fracture_energy_shear],
+            strength: [tensile_strength, cohesion],
         }
+    }
+
+    /// `[d_nf, d_sf] = [2 G_I / T, 2 G_II / C]`, m.
+    #[inline]
+    pub fn final_separation(&self) -> [f64; 2] {
+        [self.twice_energy[0] / self.strength[0], self.twice_energy[1] / self.strength[1]]
     }
 }
 
@@ -225,7 +231,7 @@ pub enum Event {
 /// its two normalised separations (tension on a tie).
 #[inline]
 fn mode(law: &EndLaw, dn: f64, ds: f64) -> SpringState {
-    let [nf, sf] = law.final_separation;
+    let [nf, sf] = law.final_separation();
     if dn.max(0.0) * sf >= ds.abs() * nf { SpringState::Tension } else { SpringState::Shear }
 }
 
@@ -252,17 +258,18 @@ fn envelope_scale(env: &Envelope, fnor: f64, fsh: f64) -> f64 {
 #[inline]
 pub fn step(law: &EndLaw, trial: [f64; 2], h: &mut History) -> ([f64; 2], Event) {
     let [tn, ts] = trial;
-    let (dn, ds) = (tn / law.kn, ts / law.ks);
-    let [nf, sf] = law.final_separation;
-    let xi = (dn.max(0.0) / nf).hypot(ds / sf);
     let env = &law.envelope;
+    // Elastic so far, and inside the envelope: the brittle law's test on
+    // the trial forces (most springs, most steps).
+    if h.kappa == 0.0 && tn <= env.tension && ts.abs() <= env.shear_limit(tn) {
+        return (trial, Event::None);
+    }
+    let (dn, ds) = (tn / law.kn, ts / law.ks);
+    let [nf, sf] = law.final_separation();
+    let (xn, xs) = (dn.max(0.0) / nf, ds / sf);
+    let xi = (xn * xn + xs * xs).sqrt();
     let mut event = Event::None;
     if h.kappa == 0.0 {
-        // Elastic so far: the brittle law's test on the trial forces.
-        let shear_limit = env.shear_limit(tn);
-        if tn <= env.tension && ts.abs() <= shear_limit {
-            return (trial, Event::None);
-        }
         // The scale s of the separation that puts it on the envelope along
         // the straight path from zero: tension s tn = T A_s; shear
         // s |ts| = C A_s + mu max(-s tn, 0).

@@ -204,9 +204,9 @@ impl SpringStage {
         // The softening law's memory per range, or an empty slice for each
         // range under the brittle law.
         let softening = if ifs.softening.is_empty() {
-            rayon::iter::Either::Left(rayon::iter::repeat_n((), ranges).map(|_| &mut [][..]))
+            rayon::iter::Either::Left(rayon::iter::repeat_n((), ranges).map(|_| (&mut [][..], &mut [][..])))
         } else {
-            rayon::iter::Either::Right(ifs.softening.par_chunks_mut(RANGE))
+            rayon::iter::Either::Right(ifs.softening.par_chunks_mut(RANGE).zip(ifs.soft.par_chunks_mut(RANGE)))
         };
         (
             (
@@ -223,10 +223,10 @@ impl SpringStage {
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(r, ((a, b, length, state, normal, shear), softening, deferred, brk))| {
+            .for_each(|(r, ((a, b, length, state, normal, shear), (softening, soft), deferred, brk))| {
                 deferred.clear();
                 brk.clear();
-                let mut rows = Rows { first: r * RANGE, a, b, length, state, normal, shear, softening };
+                let mut rows = Rows { first: r * RANGE, a, b, length, state, normal, shear, softening, soft };
                 let w = RangeWriter { force: shared, owner, range: r as u32, kept: deferred };
                 let mut sink = Owned { w, owned_block };
                 run_rows(&mut rows, pos, kn, ks, fracture, &mut sink, brk);
@@ -340,6 +340,98 @@ mod tests {
             }
         }
     }
+    /// Under the softening law, over steps that load the springs further:
+    /// the AVX2 loop and the parallel stage give the scalar loop's forces,
+    /// stored forces, states, the law's memory and the records of onsets
+    /// and breaks bit for bit, with springs softening, snapping and
+    /// breaking after softening.
+    #[test]
+    fn softening_kernels_match_the_scalar_loop() {
+        use crate::interface::softening::Softening;
+        let model = explode(&structured(0.1, 0.1, 50, 50));
+        let mut rnd = crate::testing::uniform(0x5851_f42d_4c95_7f2du64);
+        let jitter: Vec<[f64; 2]> = model.nodes.pos0.iter().map(|_| [rnd(), rnd()]).collect();
+        let soft = Softening { fracture_energy: 4e-6, fracture_energy_shear: 5.5e-6 };
+        let fr =
+            Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1, softening: Some(soft) };
+        let mut ifs = model.interfaces.clone();
+        ifs.softening = vec![Default::default(); ifs.len()];
+        ifs.soft = vec![0; ifs.len()];
+        let n = model.nodes.len();
+        let (mut s_ifs, mut v_ifs, mut p_ifs) = (ifs.clone(), ifs.clone(), ifs.clone());
+        let mut stage = SpringStage::new(&ifs, n);
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");
+        let (mut s_breaks, mut v_breaks, mut p_breaks) = (Vec::new(), Vec::new(), Vec::new());
+        let avx2 = cfg!(target_arch = "x86_64") && crate::simd::avx2();
+        for step in 1..=6 {
+            // Displacements growing step by step, so that springs load on.
+            let amp = 8e-11 * step as f64;
+            let pos: Vec<[f64; 2]> =
+                model.nodes.pos0.iter().zip(&jitter).map(|(p, j)| [p[0] + amp * j[0], p[1] + amp * j[1]]).collect();
+            let (mut s_force, mut v_force, mut p_force) = (vec![[0.0; 2]; n], vec![[0.0; 2]; n], vec![[0.0; 2]; n]);
+            let mut rows = Rows::all(&mut s_ifs);
+            run_rows_range(
+                0..rows.len(),
+                &mut rows,
+                &pos,
+                1e11,
+                1e11,
+                Some(&fr),
+                &mut Direct(&mut s_force),
+                &mut s_breaks,
+            );
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                let mut rows = Rows::all(&mut v_ifs);
+                // SAFETY: AVX2 is present (checked above).
+                unsafe {
+                    super::super::spring_avx2::run(
+                        &mut rows,
+                        &pos,
+                        1e11,
+                        1e11,
+                        Some(&fr),
+                        &mut Direct(&mut v_force),
+                        &mut v_breaks,
+                    )
+                };
+            }
+            pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut p_force, &mut p_breaks));
+            let bits = |v: &[[f64; 2]]| v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
+            let key = |b: &Break| (b.interface, b.end, b.mode, b.normal.to_bits(), b.shear.to_bits());
+            let memory = |f: &Interfaces| {
+                f.softening
+                    .iter()
+                    .flatten()
+                    .map(|h| [h.kappa, h.onset, h.dissipated].map(f64::to_bits))
+                    .collect::<Vec<_>>()
+            };
+            let mut others = vec![("parallel", &p_ifs, &p_force, &p_breaks)];
+            if avx2 {
+                others.push(("avx2", &v_ifs, &v_force, &v_breaks));
+            }
+            for (what, o_ifs, o_force, o_breaks) in others {
+                assert!(bits(&s_force) == bits(o_force), "step {step}, {what}: forces differ");
+                assert!(bits(&s_ifs.normal) == bits(&o_ifs.normal) && bits(&s_ifs.shear) == bits(&o_ifs.shear));
+                assert_eq!(s_ifs.state, o_ifs.state, "step {step}, {what}");
+                assert!(memory(&s_ifs) == memory(o_ifs), "step {step}, {what}: the law's memory differs");
+                assert_eq!(s_ifs.soft, o_ifs.soft, "step {step}, {what}");
+                assert!(s_breaks.iter().map(key).eq(o_breaks.iter().map(key)), "step {step}, {what}: records differ");
+            }
+        }
+        let onsets = s_breaks.iter().filter(|b| b.mode == SpringState::Intact).count();
+        let softening = s_ifs.soft.iter().filter(|&&b| b != 0).count();
+        let softened_broken = (0..s_ifs.len())
+            .flat_map(|i| (0..2).map(move |k| (i, k)))
+            .filter(|&(i, k)| !s_ifs.state[i][k].is_intact() && s_ifs.softening[i][k].kappa > 0.0)
+            .count();
+        let breaks = s_breaks.len() - onsets;
+        assert!(
+            onsets > 100 && softening > 50 && softened_broken > 20 && breaks > softened_broken,
+            "{onsets} onsets, {softening} interfaces softening, {softened_broken} ends broken after softening, {breaks} breaks"
+        );
+    }
+
     /// A block writes without looking up exactly the nodes no earlier range
     /// acts on (what makes the unchecked writes race-free and in order),
     /// and most blocks write all their nodes so.

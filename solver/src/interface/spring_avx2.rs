@@ -5,16 +5,18 @@
 //! the scalar loop adds them, so the result is the same bit for bit. Ends
 //! that are not intact are masked out (no force, stored forces zero), as
 //! the scalar loop skips them; a block of four in which any end breaks this
-//! step, or (softening law) reaches its envelope or has softened and not
-//! yet broken, goes through the scalar loop instead (breaks and process
-//! zones are rare).
+//! step, or (softening law) reaches its envelope, goes through the scalar
+//! loop instead (breaks are rare). Under the softening law an interface
+//! with an end that has softened and not yet broken goes through the
+//! scalar loop alone, in its place in the order, and the block's other
+//! lanes through the vector code.
 
 use std::arch::x86_64::*;
 
 use super::Break;
 use super::force_law::Fracture;
 use super::rows::{ALL_OWNED, Rows, Sink};
-use super::spring_scalar::run_rows_range;
+use super::spring_scalar::{one_interface, run_rows_range};
 use crate::simd::LANE_MASKS as LANES;
 use crate::simd::gather;
 
@@ -57,7 +59,10 @@ pub(super) unsafe fn run<S: Sink>(
     );
     let nodes = pos.len();
     let soft = fracture.is_some_and(|f| f.softening.is_some());
-    assert!(!soft || rows.softening.len() == n, "a softening law's memory for every interface");
+    assert!(
+        !soft || (rows.softening.len() == n && rows.soft.len() == n),
+        "a softening law's memory for every interface"
+    );
     let pp = pos.as_ptr() as *const f64;
     let (kn_v, ks_v) = (_mm256_set1_pd(kn), _mm256_set1_pd(ks));
     let one = _mm256_set1_pd(1.0);
@@ -91,13 +96,17 @@ pub(super) unsafe fn run<S: Sink>(
             continue;
         }
         let in_bounds = a.iter().chain(b).all(|e| (e[0] as usize) < nodes && (e[1] as usize) < nodes);
-        // A softening spring (damaged, not yet broken) follows its law in
-        // the scalar loop.
-        let softening = soft
-            && (rows.state[i..i + 4].iter().flatten())
-                .zip(rows.softening[i..i + 4].iter().flatten())
-                .any(|(st, h)| st.is_intact() && h.kappa > 0.0);
-        if !in_bounds || softening {
+        // Bit l: interface i + l has a softening end (damaged, not yet
+        // broken), which follows its law in the scalar loop, in its place
+        // in the order; the vector lanes leave it out.
+        let mut soft_lanes = 0usize;
+        if soft {
+            for l in 0..4 {
+                soft_lanes |= usize::from(rows.soft[i + l] != 0) << l;
+            }
+            live = live.map(|m| m & !soft_lanes);
+        }
+        if !in_bounds || live == [0, 0] {
             run_rows_range(i..i + 4, rows, pos, kn, ks, fracture, sink, breaks);
             i += 4;
             continue;
@@ -147,10 +156,16 @@ pub(super) unsafe fn run<S: Sink>(
         // Stored forces: zero (+0.0, as the scalar loop) at ends not intact.
         let (n0, n1) = (_mm256_and_pd(fnor[0], mask[0]), _mm256_and_pd(fnor[1], mask[1]));
         let (s0, s1) = (_mm256_and_pd(fsh[0], mask[0]), _mm256_and_pd(fsh[1], mask[1]));
+        // The softening lanes keep their stored forces for the scalar loop
+        // (which reads them as the forces before a break).
+        let kept: [[[f64; 2]; 2]; 4] = std::array::from_fn(|l| [rows.normal[i + l], rows.shear[i + l]]);
         // SAFETY: rows i..i + 4 of normal and shear: 8 doubles each.
         unsafe {
             store_pairs(rows.normal.as_mut_ptr().add(i) as *mut f64, n0, n1);
             store_pairs(rows.shear.as_mut_ptr().add(i) as *mut f64, s0, s1);
+        }
+        for l in (0..4).filter(|l| soft_lanes & (1 << l) != 0) {
+            [rows.normal[i + l], rows.shear[i + l]] = kept[l];
         }
         // The end forces fn n + fs tau, then added in interface order.
         let mut f = [[[0.0f64; 4]; 2]; 2];
@@ -165,6 +180,10 @@ pub(super) unsafe fn run<S: Sink>(
         }
         let owned = sink.block_owned(rows.first + i);
         for l in 0..4 {
+            if soft_lanes & (1 << l) != 0 {
+                one_interface(i + l, rows, pos, kn, ks, fracture, sink, breaks);
+                continue;
+            }
             for k in 0..2 {
                 if live[k] & (1 << l) != 0 {
                     let end = [f[k][0][l], f[k][1][l]];

@@ -42,6 +42,10 @@ pub(super) fn one_interface<S: Sink>(
     let (state, normal, shear) = (&mut rows.state[j], &mut rows.normal[j], &mut rows.shear[j]);
     let history = rows.softening.get_mut(j);
     let e = interface_ends(a, b, rows.length[j], state, normal, shear, history, pos, kn, ks, fracture);
+    if let (Some(soft), Some(h)) = (rows.soft.get_mut(j), rows.softening.get(j)) {
+        *soft = u8::from(state[0].is_intact() && h[0].kappa > 0.0)
+            | u8::from(state[1].is_intact() && h[1].kappa > 0.0) << 1;
+    }
     for k in 0..2 {
         if e.onset & (1 << k) != 0 {
             // A damage onset: recorded as an event of an intact spring.

@@ -240,6 +240,7 @@ fn one_interface(length: f64) -> Interfaces {
         normal: vec![[0.0; 2]],
         shear: vec![[0.0; 2]],
         softening: Vec::new(),
+        soft: Vec::new(),
     }
 }
 

@@ -149,7 +149,7 @@ proptest! {
     fn damage_grows_and_forces_stay_in_the_envelope(s in spring(), walk in path()) {
         let law = s.law();
         let env = Envelope::new(s.t, s.c, s.mu, s.area);
-        let [nf, sf] = law.final_separation;
+        let [nf, sf] = law.final_separation();
         let mut h = History::default();
         let (mut d_before, mut w_before) = (0.0, 0.0);
         for (a, b) in walk {
@@ -182,7 +182,7 @@ proptest! {
         back in prop::collection::vec(0.01..1.0f64, 1..20),
     ) {
         let law = s.law();
-        let [nf, _] = law.final_separation;
+        let [nf, _] = law.final_separation();
         let d0 = s.t * s.area / s.kn;
         // A peak between the onset and the final separation.
         let top = d0 + peak * (nf - d0) * 0.999;
