@@ -349,7 +349,7 @@ impl Simulation {
             thickness: p.elastic.thickness,
             softening: p.springs.softening,
         };
-        let first_new = self.breaks.len();
+        let (first_new, first_onset) = (self.breaks.len(), self.onsets.len());
         self.springs.run(
             &mut m.interfaces,
             &m.nodes.pos,
@@ -410,11 +410,11 @@ impl Simulation {
             let (pos, vel) = (&m.nodes.pos, &m.nodes.vel);
             self.friction_work += self.contact_stage.run(c, pos, vel, &cp, self.drift, &mut m.nodes.force);
         }
-        if first_new < self.breaks.len()
+        if (first_new < self.breaks.len() || first_onset < self.onsets.len())
             && let Some(g) = self.platen
         {
             let load = self.group_load(g).0[1];
-            for b in &mut self.breaks[first_new..] {
+            for b in self.breaks[first_new..].iter_mut().chain(&mut self.onsets[first_onset..]) {
                 b.platen_load = load;
             }
         }

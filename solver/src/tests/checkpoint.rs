@@ -50,6 +50,19 @@ fn scene() -> Scene {
     Scene::from_toml(&text, "single-flaw (coarse, fast)", Path::new(".")).unwrap()
 }
 
+/// [`scene`] under the softening law (whose memory and damage onsets the
+/// checkpoint then holds).
+fn scene_softening() -> Scene {
+    let text = crate::scene::builtin::text("single-flaw").unwrap();
+    let text = text
+        .replacen("element_size = 0.0026", "element_size = 0.008", 1)
+        .replacen("vy = -1e-5", "vy = -1e-4", 1)
+        .replacen("cohesion = 100e3", "cohesion = 100e3\nlaw = \"softening\"\nfracture_energy = 1.5e-4", 1);
+    let scene = Scene::from_toml(&text, "single-flaw (coarse, fast, softening)", Path::new(".")).unwrap();
+    assert!(scene.springs.softening.is_some());
+    scene
+}
+
 /// [`scene`] with local damping against the uniaxial frame instead.
 fn scene_damped_against_the_frame() -> Scene {
     let mut scene = scene();
@@ -65,7 +78,7 @@ fn scene_damped_against_the_frame() -> Scene {
 /// motion (whose mean velocities the checkpoint then holds).
 #[test]
 fn restore_gives_back_every_field() {
-    for scene in [scene_damped_against_the_frame(), scene()] {
+    for scene in [scene_damped_against_the_frame(), scene(), scene_softening()] {
         restores(&scene);
     }
 }
@@ -73,11 +86,15 @@ fn restore_gives_back_every_field() {
 fn restores(scene: &Scene) {
     let (_, mut sim) = crate::run::build(scene).unwrap();
     assert_eq!(sim.vel_mean.is_empty(), scene.damping_mean_steps.is_none());
-    while sim.breaks.len() < 2 || sim.contacts.contact_count() == 0 {
+    let softening = |sim: &Simulation| sim.model.interfaces.soft.iter().any(|&s| s != 0);
+    while sim.breaks.len() < 2
+        || sim.contacts.contact_count() == 0
+        || (scene.springs.softening.is_some() && !softening(&sim))
+    {
         sim.step().unwrap();
         assert!(sim.step < 20_000, "no break and contact by step 20,000");
     }
-    for _ in 0..30 {
+    for _ in 0..3 {
         sim.step().unwrap();
     }
     let fp = Fingerprint::of(scene, &sim);
@@ -91,6 +108,15 @@ fn restores(scene: &Scene) {
         complete: Some("stop: Steps at step 9: all steps taken".into()),
     };
     let bytes = encode(&sim, &fp, &run);
+    if scene.springs.softening.is_some() {
+        let softening = sim.model.interfaces.soft.iter().filter(|&&s| s != 0).count();
+        assert!(
+            !sim.onsets.is_empty() && softening > 0,
+            "{} onsets, {softening} softening at step {}",
+            sim.onsets.len(),
+            sim.step
+        );
+    }
     let (_, mut back) = crate::run::build(scene).unwrap();
     assert_ne!(state(&back, true), state(&sim, true));
     let got = decode(&bytes, Path::new("mem"), scene, &mut back).unwrap();

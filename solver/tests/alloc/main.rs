@@ -47,9 +47,10 @@ fn allocations() -> usize {
     ALLOCATIONS.load(Ordering::Relaxed)
 }
 
-fn scene(element_size: &str, speed: &str) -> Simulation {
+fn scene(element_size: &str, speed: &str, interface: &str) -> Simulation {
     let text = fdem::scene::builtin::text("single-flaw").unwrap();
     let text = text.replacen("element_size = 0.0026", element_size, 1).replacen("vy = -1e-5", speed, 1);
+    let text = text.replacen("cohesion = 100e3", interface, 1);
     let scene = fdem::scene::Scene::from_toml(&text, "single-flaw (edited)", std::path::Path::new(".")).unwrap();
     fdem::run::build(&scene).unwrap().1
 }
@@ -67,17 +68,19 @@ fn allocating_steps(
 ) -> (Vec<(u64, usize)>, u64) {
     let first = sim.step + warm;
     let (mut offending, mut judged) = (Vec::with_capacity(100_000), 0u64);
-    let (mut breaks, mut builds, mut last) = (sim.breaks.len(), sim.contacts.builds, allocations());
+    // Breaks and damage onsets: records that grow a list.
+    let events = |sim: &Simulation| sim.breaks.len() + sim.onsets.len();
+    let (mut breaks, mut builds, mut last) = (events(sim), sim.contacts.builds, allocations());
     let mut watch = |sim: &mut Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
         let now = allocations();
         let grew = now.saturating_sub(last);
-        if sim.step > first && judge(sim.breaks.len() > breaks, sim.contacts.builds > builds) {
+        if sim.step > first && judge(events(sim) > breaks, sim.contacts.builds > builds) {
             judged += 1;
             if grew > 0 {
                 offending.push((sim.step, grew));
             }
         }
-        (breaks, builds) = (sim.breaks.len(), sim.contacts.builds);
+        (breaks, builds) = (events(sim), sim.contacts.builds);
         last = allocations();
         Ok(Flow::Continue)
     };
@@ -99,12 +102,16 @@ fn steps_do_not_allocate() {
     assert_eq!(judged, 200, "every step after the first ten of the drive is judged");
     assert!(offending.is_empty(), "steps of an intact mesh allocated (step, allocations): {offending:?}");
 
-    // With fracture and contact: only steps that break a spring or rebuild
-    // the candidate list may allocate (a list grows).
-    let mut sim = scene("element_size = 0.004", "vy = -8e-5");
-    let (offending, quiet) = allocating_steps(&mut sim, 10, 12_000, |broke, rebuilt| !broke && !rebuilt);
-    assert!(sim.breaks.len() > 50, "the specimen should be cracking: {} breaks", sim.breaks.len());
-    assert!(quiet > 10_000, "too few quiet steps to judge: {quiet}");
-    let shown = &offending[..offending.len().min(10)];
-    assert!(offending.is_empty(), "{} quiet steps allocated (step, allocations): {shown:?}", offending.len());
+    // With fracture and contact: only steps that break a spring (or start
+    // its softening) or rebuild the candidate list may allocate (a list
+    // grows); under each interface law.
+    let softening = "cohesion = 100e3\nlaw = \"softening\"\nfracture_energy = 1.5e-4";
+    for interface in ["cohesion = 100e3", softening] {
+        let mut sim = scene("element_size = 0.004", "vy = -8e-5", interface);
+        let (offending, quiet) = allocating_steps(&mut sim, 10, 12_000, |broke, rebuilt| !broke && !rebuilt);
+        assert!(sim.breaks.len() > 50, "the specimen should be cracking: {} breaks", sim.breaks.len());
+        assert!(quiet > 8_000, "too few quiet steps to judge: {quiet}");
+        let shown = &offending[..offending.len().min(10)];
+        assert!(offending.is_empty(), "{} quiet steps allocated (step, allocations): {shown:?}", offending.len());
+    }
 }

@@ -78,6 +78,33 @@ fn balance_closes_through_breaking_and_sliding() {
     assert!(worst < 0.01, "the balance misses {:.3}% of the energy in", 100.0 * worst);
 }
 
+/// Under the softening law the damage's dissipation is a term of its own
+/// (and a spring that softened to its break releases nothing more): the
+/// balance closes as tightly, and at the end leaving the fracture term out
+/// misses by ten times more than the balance does with it (a control that the term
+/// is carried; it is a small share of the energy in: most of the work goes
+/// into strain and damping before the wings run).
+#[test]
+fn balance_closes_under_the_softening_law() {
+    let law = ("cohesion = 100e3", "cohesion = 100e3\nlaw = \"softening\"\nfracture_energy = 1.5e-4");
+    // Eight times the scene's rate, so the wing cracks grow within the run.
+    let (_, mut sim) = build(&scene(&[law, ("vy = -1e-5", "vy = -8e-5")])).unwrap();
+    let (worst, _) = balance(&mut sim, 24, 500);
+    let e = sim.energies();
+    let softened =
+        sim.breaks.iter().filter(|b| sim.model.interfaces.softening[b.interface as usize][b.end as usize].kappa > 0.0);
+    assert!(softened.count() > 10, "springs must soften to their break: {} breaks", sim.breaks.len());
+    assert!(e.fracture > 0.0 && e.friction > 0.0 && e.damped > 0.0, "every term in play: {e:?}");
+    assert!(worst < 0.01, "the balance misses {:.3}% of the energy in", 100.0 * worst);
+    let scale = e.work_in + e.initial;
+    let (with, without) = (e.balance_residual().abs() / scale, (e.balance_residual() + e.fracture).abs() / scale);
+    assert!(
+        without > 10.0 * with,
+        "at the end the balance misses {with:.2e} of the energy in, without fracture {without:.2e}"
+    );
+    println!("fracture {:.3e} J of {:.3e} J in; residual {:.2e}", e.fracture, e.work_in, worst);
+}
+
 #[test]
 fn balance_closes_when_damping_takes_a_loading_wave() {
     let (_, mut sim) =

@@ -448,3 +448,65 @@ fn dt_error_names_its_key_once() {
     let msg = build(&load(&text).unwrap()).map(|_| ()).unwrap_err().to_string();
     assert_eq!(msg.matches("key `time.dt`").count(), 1, "{msg}");
 }
+
+#[test]
+fn unknown_interface_law() {
+    let text = edited("cohesion = 100e3", "cohesion = 100e3\nlaw = \"plastic\"");
+    assert_invalid(load(&text), "interface.law", &["must be \"brittle\" or \"softening\"", "got \"plastic\""]);
+}
+
+#[test]
+fn fracture_energy_without_the_softening_law() {
+    let text = edited("cohesion = 100e3", "cohesion = 100e3\nfracture_energy = 10.0");
+    assert_invalid(load(&text), "interface.fracture_energy", &["is for `law = \"softening\"`"]);
+}
+
+#[test]
+fn softening_law_without_its_fracture_energy() {
+    let text = edited("cohesion = 100e3", "cohesion = 100e3\nlaw = \"softening\"");
+    assert_invalid(load(&text), "interface.fracture_energy", &["needs its mode I fracture energy G_I (J/m^2)"]);
+}
+
+#[test]
+fn softening_fracture_energies_out_of_range() {
+    let text = edited("cohesion = 100e3", "cohesion = 100e3\nlaw = \"softening\"\nfracture_energy = -1.0");
+    assert_invalid(load(&text), "interface.fracture_energy", &["must be > 0", "got -1"]);
+    let text = edited(
+        "cohesion = 100e3",
+        "cohesion = 100e3\nlaw = \"softening\"\nfracture_energy = 1.0\nfracture_energy_shear = 0.0",
+    );
+    assert_invalid(load(&text), "interface.fracture_energy_shear", &["must be > 0", "got 0"]);
+}
+
+#[test]
+fn softening_law_needs_positive_strengths() {
+    let text = edited("tensile_strength = 20e3", "tensile_strength = 0.0\nlaw = \"softening\"\nfracture_energy = 1.0");
+    assert_invalid(load(&text), "interface.tensile_strength", &["must be > 0 Pa for the softening law"]);
+}
+
+/// A fracture energy below the elastic energy a spring stores at its
+/// strength (per unit area, on this mesh's longest interface) is refused
+/// when the simulation is built, with the smallest value it accepts:
+/// T^2 A_s / (2 kn) for T = 20 kPa, kn = 100 GN/m, A_s = t L / 2.
+#[test]
+fn softening_fracture_energy_below_the_smallest() {
+    let text = edited("cohesion = 100e3", "cohesion = 100e3\nlaw = \"softening\"\nfracture_energy = 1e-9");
+    let scene = load(&text).unwrap_or_else(|e| panic!("the smallest energy is checked only on the mesh: {e}"));
+    let msg = assert_invalid(
+        build(&scene).map(|(_, sim)| sim),
+        "interface.fracture_energy",
+        &["below the smallest the softening law accepts on this mesh", "cannot soften"],
+    );
+    let (_, sim) = build(&load(&edited("steps = 100", "steps = 100")).unwrap()).unwrap();
+    let longest = sim.model.interfaces.length.iter().fold(0.0f64, |m, &l| m.max(l));
+    let area = 0.5 * scene.material.thickness * longest;
+    let least = 20e3 * 20e3 * area / (2.0 * 100e9);
+    assert!(msg.contains(&format!("{least:.4e} J/m^2")), "{msg} (expected {least:.4e})");
+    // At that value the scene builds.
+    let ok = edited("cohesion = 100e3", &format!("cohesion = 100e3\nlaw = \"softening\"\nfracture_energy = {least:e}"));
+    let scene = load(&ok).unwrap();
+    let g2 = 100e3 * 100e3 * area / (2.0 * 100e9);
+    let ok =
+        ok.replacen("law = \"softening\"", &format!("law = \"softening\"\nfracture_energy_shear = {:e}", g2 * 1.01), 1);
+    assert!(build(&load(&ok).unwrap()).is_ok());
+}
