@@ -317,7 +317,7 @@ fn law(c: &Check, i: &RawInterface) -> Result<Option<Softening>, SceneError> {
                 " J/m^2",
             )?;
             for (key, v) in [("interface.tensile_strength", i.tensile_strength), ("interface.cohesion", i.cohesion)] {
-                if !(v > 0.0) {
+                if v <= 0.0 {
                     return Err(c.err(key, format!("must be > 0 Pa for the softening law (got {})", num(v))));
                 }
             }
