@@ -15,7 +15,7 @@ use fdem::interface::softening::{History, Softening};
 use fdem::mesh::explode::explode;
 use fdem::mesh::generate::{morton_ordered, structured};
 use fdem::model::SpringState;
-use fdem::scene::{Material, Plane, Springs};
+use fdem::scene::{Material, Springs};
 
 /// The mesh sizes of the benchmarks: (label, n) with `4 n^2` elements.
 pub const SIZES: [(&str, usize); 4] = [("1k", 16), ("10k", 50), ("100k", 158), ("1M", 500)];
@@ -44,15 +44,7 @@ const PLATEN: f64 = -1e-5;
 /// The intact specimen with `4 n^2` elements, breaking off (an intact
 /// mesh stays intact).
 pub fn intact(n: usize) -> Simulation {
-    let springs = Springs {
-        kn: 1e11,
-        ks: 1e11,
-        tensile_strength: 2e4,
-        cohesion: 1e5,
-        friction: 0.2,
-        flaw_friction: 0.2,
-        softening: None,
-    };
+    let springs = Springs::paper();
     let mut sim = specimen(n, &springs);
     sim.set_fracture(false);
     sim
@@ -62,8 +54,7 @@ pub fn intact(n: usize) -> Simulation {
 /// rollers set.
 fn specimen(n: usize, springs: &Springs) -> Simulation {
     let mesh = morton_ordered(&structured(0.1, 0.2, n, 2 * n));
-    let mat =
-        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
+    let mat = Material::paper();
     let mut sim = Simulation::from_model(explode(&mesh), &mat, springs, 0.8, 1e6);
     let top = sim.model.group("top").unwrap().nodes.clone();
     for i in top {

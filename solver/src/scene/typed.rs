@@ -26,6 +26,12 @@ pub struct Material {
 }
 
 impl Material {
+    /// The seed paper's rock specimen: E = 20 GPa, nu = 0.25, 2,700 kg/m^3,
+    /// 0.1 m thick, plane strain (the embedded scenes' material).
+    pub const fn paper() -> Material {
+        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain }
+    }
+
     /// The in-plane Lame constants `(lambda', mu)` that give
     /// `sigma = lambda' tr(eps) I + 2 mu eps` for the in-plane components:
     /// plane strain uses lambda; plane stress uses `2 lambda mu / (lambda + 2 mu)`.
@@ -69,6 +75,23 @@ pub struct Springs {
     /// The softening law's fracture energies; `None` for the seed's
     /// brittle springs (`interface.law`, [`crate::interface::softening`]).
     pub softening: Option<crate::interface::softening::Softening>,
+}
+
+impl Springs {
+    /// The seed paper's springs: 100 GN/m per end spring in both
+    /// directions, T = 20 kPa, C = 100 kPa, mu = 0.2 (also on the flaw
+    /// faces), brittle (the embedded scenes' interface).
+    pub const fn paper() -> Springs {
+        Springs {
+            kn: 1e11,
+            ks: 1e11,
+            tensile_strength: 2e4,
+            cohesion: 1e5,
+            friction: 0.2,
+            flaw_friction: 0.2,
+            softening: None,
+        }
+    }
 }
 
 /// A straight pre-existing flaw.

@@ -15,18 +15,9 @@ use crate::mesh::generate::structured;
 #[test]
 fn skipping_pairs_changes_nothing_in_a_run() {
     use crate::pipeline::Simulation;
-    use crate::scene::{Material, Plane, Springs};
-    let mat =
-        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain };
-    let springs = Springs {
-        kn: 1e11,
-        ks: 1e11,
-        tensile_strength: 2e4,
-        cohesion: 1e5,
-        friction: 0.2,
-        flaw_friction: 0.2,
-        softening: None,
-    };
+    use crate::scene::{Material, Springs};
+    let mat = Material::paper();
+    let springs = Springs::paper();
     let make = || {
         let mut sim = Simulation::from_model(explode(&structured(0.1, 0.2, 24, 48)), &mat, &springs, 0.8, 1e6);
         let top = sim.model.group("top").expect("a top edge").nodes.clone();

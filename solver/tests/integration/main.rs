@@ -40,7 +40,7 @@ fn temp_dir(suite: &str, name: &str) -> std::path::PathBuf {
 mod paper {
     use fdem::mesh::ConformingMesh;
     use fdem::mesh::generate::specimen;
-    use fdem::scene::{Flaw, Material, Plane, Specimen, Springs};
+    use fdem::scene::{Flaw, Material, Specimen, Springs};
 
     pub fn mesh(element_size: f64) -> ConformingMesh {
         let flaw = Flaw { center: [0.05, 0.1], length: 0.03, angle: 45f64.to_radians(), width: 0.0 };
@@ -53,18 +53,10 @@ mod paper {
     }
 
     pub fn material() -> Material {
-        Material { youngs_modulus: 20e9, poisson_ratio: 0.25, density: 2700.0, thickness: 0.1, plane: Plane::Strain }
+        Material::paper()
     }
 
     pub fn springs() -> Springs {
-        Springs {
-            kn: 1e11,
-            ks: 1e11,
-            tensile_strength: 2e4,
-            cohesion: 1e5,
-            friction: 0.2,
-            flaw_friction: 0.2,
-            softening: None,
-        }
+        Springs::paper()
     }
 }
