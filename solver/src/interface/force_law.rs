@@ -198,5 +198,6 @@ pub fn spring_energy(ifs: &Interfaces, kn: f64, ks: f64) -> f64 {
 /// Energy the softening springs have dissipated so far, J (zero for the
 /// brittle law).
 pub fn fracture_energy(ifs: &Interfaces) -> f64 {
-    ifs.softening.iter().flatten().map(|h| h.dissipated).sum()
+    // (From +0.0: an empty sum of floats is -0.0.)
+    ifs.softening.iter().flatten().fold(0.0, |w, h| w + h.dissipated)
 }
