@@ -421,9 +421,14 @@ impl Simulation {
         self.stage_times.contact_forces += lap.lap();
         let m = &mut self.model;
         // 5. Damping and integration.
+        // A kinetic-damping restart (velocities zeroed in the last step, its
+        // kinetic energy recorded as 0; at rest at the start too) starts
+        // from rest with a half kick ([`integrate`]).
+        let (peak, restart) = (self.kinetic, p.damping == Damping::Kinetic && self.kinetic == 0.0);
         let out = integrate(
             &mut m.nodes,
             p.step.dt,
+            if restart { 0.5 * p.step.dt } else { p.step.dt },
             p.damping.alpha(),
             &p.damping.frame(),
             p.damping.mean_steps(),
@@ -434,9 +439,12 @@ impl Simulation {
         self.stage_times.integration += lap.lap();
         self.step += 1;
         self.time += p.step.dt;
-        if p.damping == Damping::Kinetic && out.kinetic < self.kinetic {
+        self.kinetic = out.kinetic;
+        if p.damping == Damping::Kinetic && out.kinetic < peak {
             // Past a peak of the kinetic energy: stop every free component.
-            // The energy taken counts as damping.
+            // The energy taken counts as damping; the kinetic energy is
+            // then 0, and the next step a restart.
+            self.kinetic = 0.0;
             let n = &mut m.nodes;
             for i in 0..n.len() {
                 for c in 0..2 {
@@ -447,7 +455,6 @@ impl Simulation {
                 }
             }
         }
-        self.kinetic = out.kinetic;
         self.drift = out.drift;
         self.damping_work += out.damped;
         self.external_work += out.work_in;

@@ -4,7 +4,9 @@
 //!
 //! [`Simulation::new`] is the scene's order: explode the mesh and build the
 //! model's constants ([`Simulation::from_model`]: masses, reference shapes,
-//! the Gershgorin time-step limit), apply the `[[boundary]]` list, start
+//! the Gershgorin time-step limit), set nodal masses where `time.mass`
+//! asks for them and kinetic damping where `damping.kind` does, apply the
+//! `[[boundary]]` list, start
 //! on the uniaxial motion where `time.initial_velocity` asks for it,
 //! damp against the mean motion where `damping.mean_steps` does, and take
 //! the step the scene's time-step policy gives
@@ -13,13 +15,14 @@
 use crate::contact::edge_of;
 use crate::contact::semi_spring;
 use crate::dynamics::damping::{Against, Damping, DampingFrame};
+use crate::dynamics::mass::{MassRule, nodal_masses};
 use crate::dynamics::timestep::{TimeStep, damped_limit, limit_with_extra, scene_dt, stable_step};
 use crate::error::SceneError;
 use crate::interface::softening::Softening;
 use crate::mesh::ConformingMesh;
 use crate::mesh::explode::explode;
 use crate::pipeline::{Params, Simulation};
-use crate::scene::{Axis, BoundaryKind, InitialVelocity, Plane, Scene};
+use crate::scene::{Axis, BoundaryKind, DampingKind, InitialVelocity, Plane, Scene};
 
 /// Whether the softening law's fracture energies are large enough for every
 /// spring of the model to soften ([`Softening::smallest`] at the longest
@@ -62,6 +65,12 @@ impl Simulation {
         if let Some(soft) = scene.springs.softening {
             check_softening(&sim, &soft).map_err(|(key, reason)| err(key, reason))?;
         }
+        if scene.time.mass == MassRule::Nodal {
+            sim.use_nodal_masses();
+        }
+        if scene.damping_kind == DampingKind::Kinetic {
+            sim.set_damping(Damping::Kinetic);
+        }
         apply_boundaries(&mut sim, scene)?;
         sim.model.nodes.force.copy_from_slice(&sim.model.nodes.ext);
         if scene.time.initial_velocity == InitialVelocity::Uniaxial {
@@ -98,6 +107,16 @@ impl Simulation {
             self.vel_mean.clear();
         }
         self.params.damping = damping;
+    }
+
+    /// Set every node's mass from its own stiffness, so that each sits at
+    /// the stability limit of the current step
+    /// ([`crate::dynamics::mass`]): the step and its limit are unchanged,
+    /// no node becomes heavier. For static relaxation and quasi-static
+    /// loading; call it before the first step.
+    pub fn use_nodal_masses(&mut self) {
+        let p = self.params;
+        nodal_masses(&mut self.model, p.elastic.lame, p.elastic.thickness, p.springs.kn, p.springs.ks);
     }
 
     /// Use the time step `dt` (s), whatever the limit: a step above it is

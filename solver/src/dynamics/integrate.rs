@@ -90,6 +90,9 @@ pub(crate) struct Rows<'a> {
 #[derive(Clone, Copy)]
 pub(crate) struct Consts {
     pub dt: f64,
+    /// The interval of the velocity update, s: `dt`, or `dt / 2` for the
+    /// first step from rest of a kinetic-damping restart ([`integrate`]).
+    pub kick: f64,
     pub alpha: f64,
     pub frame: DampingFrame,
     /// The steps tau of each node's mean velocity, which damping then
@@ -136,7 +139,7 @@ fn node(p: &mut [f64; 2], vel: &mut [f64; 2], mean: &mut [[f64; 2]], r: &Rows, j
     let mut v = old;
     let x0 = r.pos0[j];
     let rel = if k.mean_steps > 0.0 { mean[j] } else { k.frame.velocity(x0) };
-    let dtm = k.dt / m;
+    let dtm = k.kick / m;
     let lane = 2 * (j % 2);
     for c in 0..2 {
         let f = r.force[j][c];
@@ -239,6 +242,7 @@ mod avx2 {
             r.vel_bc.as_ptr() as *const f64,
         );
         let dt = _mm256_set1_pd(k.dt);
+        let kick = _mm256_set1_pd(k.kick);
         let neg_alpha = _mm256_set1_pd(-k.alpha);
         let (half, one, zero) = (_mm256_set1_pd(0.5), _mm256_set1_pd(1.0), _mm256_setzero_pd());
         let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
@@ -281,7 +285,7 @@ mod avx2 {
                 _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(dv, zero), one),
             );
             let fd = _mm256_mul_pd(_mm256_mul_pd(neg_alpha, _mm256_and_pd(f, abs)), sign);
-            let dtm = _mm256_div_pd(dt, m2);
+            let dtm = _mm256_div_pd(kick, m2);
             let free = _mm256_add_pd(old, _mm256_mul_pd(_mm256_add_pd(f, fd), dtm));
             let v = if bits == 0 { free } else { _mm256_blendv_pd(free, unsafe { _mm256_loadu_pd(bcp.add(o)) }, mask) };
             let central = _mm256_mul_pd(half, _mm256_add_pd(old, v));
@@ -355,10 +359,22 @@ mod avx2 {
 /// frame, the damping then opposes the motion relative to the mean, not
 /// the velocity itself, so its work may have either sign in a step; the
 /// energy balance counts it as it is.
+///
+/// `kick` is the interval the velocity is advanced over, s: `dt` in every
+/// step but the first from rest after a kinetic-damping restart, which
+/// takes `dt / 2`: velocities zeroed at time t make `v(t) = 0`, and the
+/// central-difference start from rest is `v(t + dt/2) = a(t) dt / 2`.
+/// A full kick instead starts the motion from `v(t - dt/2) = 0`, which is
+/// a start half a step earlier, at a displacement up to
+/// `1 / sqrt(1 - (omega dt / 2)^2)` times the one at t for a mode of
+/// frequency omega: 2.3 times for a mode at 0.9 of the stable step. With
+/// every node near its limit (nodal masses) repeated restarts then pumped
+/// the highest modes up until the springs broke.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate(
     nodes: &mut Nodes,
     dt: f64,
+    kick: f64,
     alpha: f64,
     frame: &DampingFrame,
     mean_steps: f64,
@@ -374,7 +390,7 @@ pub fn integrate(
     assert_eq!(partials.len(), nodes.pos.len().div_ceil(CHUNK), "one partial per chunk of nodes");
     let by_mean = mean_steps > 0.0;
     assert!(!by_mean || mean.len() == nodes.pos.len(), "a mean velocity per node");
-    let consts = Consts { dt, alpha, frame: *frame, mean_steps, max2 };
+    let consts = Consts { dt, kick, alpha, frame: *frame, mean_steps, max2 };
     let kernel = |chunk_index: usize, pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], mean: &mut [[f64; 2]]| {
         // The chunk's own rows of every field, all of one length.
         let rows = chunk_index * CHUNK..chunk_index * CHUNK + pos.len();
@@ -467,8 +483,9 @@ mod tests {
                     })
                     .collect();
                 let bits = |v: &[[f64; 2]]| v.iter().flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
-                for mean_steps in [0.0, 1000.0] {
-                    let k = Consts { dt: 1e-3, alpha: 0.8, frame, mean_steps, max2: 0.25 };
+                // The half kick of a kinetic-damping restart too.
+                for (mean_steps, kick) in [(0.0, 1e-3), (1000.0, 1e-3), (0.0, 5e-4)] {
+                    let k = Consts { dt: 1e-3, kick, alpha: 0.8, frame, mean_steps, max2: 0.25 };
                     let (mut p1, mut v1, mut m1) = (pos.clone(), vel.clone(), mean0.clone());
                     let (mut p2, mut v2, mut m2) = (pos.clone(), vel.clone(), mean0.clone());
                     let a = chunk_scalar(&mut p1, &mut v1, &mut m1, &r, &k);
@@ -482,7 +499,7 @@ mod tests {
                     assert_eq!(sums(&a), sums(&b), "sums differ (n = {n}, tau {mean_steps})");
                     assert_eq!(a.bad, b.bad);
                 }
-                let k = Consts { dt: 1e-3, alpha: 0.8, frame, mean_steps: 0.0, max2: 0.25 };
+                let k = Consts { dt: 1e-3, kick: 1e-3, alpha: 0.8, frame, mean_steps: 0.0, max2: 0.25 };
                 // A node beyond the travel limit, and a non-finite one, are
                 // seen by both.
                 for poison in [[10.0, 0.0], [f64::NAN, 0.0]] {

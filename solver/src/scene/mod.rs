@@ -27,8 +27,8 @@ mod validate;
 use std::path::Path;
 
 pub use typed::{
-    Axis, Boundary, BoundaryKind, Flaw, InitialVelocity, Material, MeshSource, OutputControl, Plane, Scene, Specimen,
-    Springs, TimeControl, UnstableDt,
+    Axis, Boundary, BoundaryKind, DampingKind, Flaw, InitialVelocity, Material, MeshSource, OutputControl, Plane,
+    Scene, Specimen, Springs, TimeControl, UnstableDt,
 };
 pub use validate::validate;
 

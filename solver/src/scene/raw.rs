@@ -139,6 +139,8 @@ pub enum RawBoundaryKind {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawDamping {
+    /// `"local"` (default) or `"kinetic"`.
+    pub kind: Option<String>,
     pub alpha: Option<f64>,
     /// Steps of each node's mean velocity that damping measures motion
     /// against; absent for the damping frame.
@@ -154,6 +156,8 @@ pub struct RawTime {
     pub unstable_dt: Option<String>,
     pub safety: Option<f64>,
     pub density_scale: Option<f64>,
+    /// `"uniform"` (default) or `"nodal"`: how the nodal masses are set.
+    pub mass: Option<String>,
     pub stop_unbalanced_ratio: Option<f64>,
     pub stop_below_peak: Option<f64>,
     /// `"rest"` (default) or `"uniaxial"`: the velocity the body starts with.

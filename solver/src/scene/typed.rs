@@ -4,6 +4,8 @@
 
 use std::path::PathBuf;
 
+use crate::dynamics::mass::MassRule;
+
 /// Plane strain (`eps_zz = 0`) or plane stress (`sigma_zz = 0`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Plane {
@@ -177,6 +179,18 @@ pub struct Boundary {
 }
 
 /// What a user-given step above the stability limit does.
+/// `[damping] kind`: how a scene's motion is damped
+/// ([`crate::dynamics::damping::Damping`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum DampingKind {
+    /// Local non-viscous damping of coefficient `[damping] alpha` (the
+    /// default).
+    Local,
+    /// Kinetic damping: every free velocity set to zero at each peak of
+    /// the kinetic energy; for static relaxation.
+    Kinetic,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum UnstableDt {
     Error,
@@ -194,6 +208,8 @@ pub struct TimeControl {
     pub safety: f64,
     /// Density multiplier for quasi-static dynamic relaxation.
     pub density_scale: f64,
+    /// How the nodal masses are set ([`crate::dynamics::mass`]).
+    pub mass: MassRule,
     /// Stop when the unbalanced-force ratio falls below this.
     pub stop_unbalanced_ratio: Option<f64>,
     /// Stop once the platen load (read at every history row) has fallen
@@ -259,7 +275,11 @@ pub struct Scene {
     pub material: Material,
     pub springs: Springs,
     pub boundaries: Vec<Boundary>,
-    /// Local non-viscous damping coefficient alpha (seed eq. 9).
+    /// How motion is damped: local damping (of coefficient `damping`) or
+    /// kinetic damping.
+    pub damping_kind: DampingKind,
+    /// Local non-viscous damping coefficient alpha (seed eq. 9); 0 under
+    /// kinetic damping.
     pub damping: f64,
     /// `[damping] mean_steps`: damp each node's motion against its own
     /// mean velocity over about this many steps instead of the frame of

@@ -7,9 +7,10 @@ use super::raw::{
     RawStiffness, RawTime,
 };
 use super::typed::{
-    Axis, Boundary, BoundaryKind, Flaw, InitialVelocity, Material, MeshSource, OutputControl, Plane, Scene, Specimen,
-    Springs, TimeControl, UnstableDt,
+    Axis, Boundary, BoundaryKind, DampingKind, Flaw, InitialVelocity, Material, MeshSource, OutputControl, Plane,
+    Scene, Specimen, Springs, TimeControl, UnstableDt,
 };
+use crate::dynamics::mass::MassRule;
 use crate::error::SceneError;
 use crate::geometry::segment_distance;
 use crate::interface::softening::Softening;
@@ -97,7 +98,7 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
     let material = material(&c, &raw.material)?;
     let springs = springs(&c, &raw.interface, &material)?;
     let boundaries = boundaries(&c, &raw.boundary, &mesh)?;
-    let (damping, damping_mean_steps) = damping(&c, raw.damping.as_ref())?;
+    let (damping_kind, damping, damping_mean_steps) = damping(&c, raw.damping.as_ref())?;
     let time = time(&c, &raw.time, &material, &boundaries)?;
     let output = output(&c, raw.output.as_ref(), &time)?;
 
@@ -109,6 +110,7 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
         material,
         springs,
         boundaries,
+        damping_kind,
         damping,
         damping_mean_steps,
         time,
@@ -397,8 +399,28 @@ fn boundaries(c: &Check, raw: &[RawBoundary], mesh: &MeshSource) -> Result<Vec<B
     Ok(boundaries)
 }
 
-/// `[damping]`: its `alpha` and `mean_steps`.
-fn damping(c: &Check, d: Option<&RawDamping>) -> Result<(f64, Option<f64>), SceneError> {
+/// `[damping]`: its `kind`, `alpha` and `mean_steps` (kinetic damping
+/// takes neither of the last two).
+fn damping(c: &Check, d: Option<&RawDamping>) -> Result<(DampingKind, f64, Option<f64>), SceneError> {
+    match d.and_then(|d| d.kind.as_deref()) {
+        None | Some("local") => {}
+        Some("kinetic") => {
+            for (key, given) in
+                [("damping.alpha", d.and_then(|d| d.alpha)), ("damping.mean_steps", d.and_then(|d| d.mean_steps))]
+            {
+                if given.is_some() {
+                    return Err(c.err(
+                        key,
+                        "applies to local damping only; kinetic damping (`damping.kind = \"kinetic\"`) has no coefficient: remove it".to_string(),
+                    ));
+                }
+            }
+            return Ok((DampingKind::Kinetic, 0.0, None));
+        }
+        Some(other) => {
+            return Err(c.err("damping.kind", format!("must be \"local\" or \"kinetic\", got \"{other}\"")));
+        }
+    }
     let damping = match d {
         Some(d) => d.alpha.unwrap_or(0.8),
         None => 0.8,
@@ -413,7 +435,7 @@ fn damping(c: &Check, d: Option<&RawDamping>) -> Result<(f64, Option<f64>), Scen
         Some(tau) => return Err(c.err("damping.mean_steps", format!("must lie in [1, 1e9] steps, got {tau}"))),
         None => None,
     };
-    Ok((damping, damping_mean_steps))
+    Ok((DampingKind::Local, damping, damping_mean_steps))
 }
 
 /// `[time]` (a `stop_below_peak` needs one of the `boundaries` to be a
@@ -436,8 +458,16 @@ fn time(c: &Check, t: &RawTime, material: &Material, boundaries: &[Boundary]) ->
             return Err(c.err("time.initial_velocity", format!("must be \"rest\" or \"uniaxial\", got \"{other}\"")));
         }
     };
+    let mass = match t.mass.as_deref() {
+        None | Some("uniform") => MassRule::Uniform,
+        Some("nodal") => MassRule::Nodal,
+        Some(other) => {
+            return Err(c.err("time.mass", format!("must be \"uniform\" or \"nodal\", got \"{other}\"")));
+        }
+    };
     Ok(TimeControl {
         steps: t.steps,
+        mass,
         dt: t.dt.map(|v| c.positive("time.dt", v)).transpose()?,
         unstable_dt,
         // At least 1e-6: a safety of 5e-324 made the step underflow to 0.
@@ -499,7 +529,7 @@ fn output(c: &Check, o: Option<&RawOutput>, time: &TimeControl) -> Result<Output
         history_every,
         vtu: o.and_then(|o| o.vtu).unwrap_or(true),
         compress: o.and_then(|o| o.compress).unwrap_or(true),
-        velocity: o.and_then(|o| o.velocity).unwrap_or(time.density_scale == 1.0),
+        velocity: o.and_then(|o| o.velocity).unwrap_or(time.density_scale == 1.0 && time.mass == MassRule::Uniform),
         checkpoint_every,
     })
 }

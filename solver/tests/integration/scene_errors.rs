@@ -307,6 +307,47 @@ fn damping_mean_not_finite() {
 }
 
 #[test]
+fn damping_kind_unknown() {
+    let text = edited("alpha = 0.8", "kind = \"viscous\"");
+    assert_invalid(load(&text), "damping.kind", &["must be \"local\" or \"kinetic\", got \"viscous\""]);
+}
+
+#[test]
+fn kinetic_damping_with_a_coefficient() {
+    let text = edited("alpha = 0.8", "kind = \"kinetic\"\nalpha = 0.8");
+    assert_invalid(load(&text), "damping.alpha", &["local damping only", "remove it"]);
+    let text = edited("alpha = 0.8", "kind = \"kinetic\"\nmean_steps = 1000");
+    assert_invalid(load(&text), "damping.mean_steps", &["local damping only"]);
+}
+
+#[test]
+fn time_mass_unknown() {
+    let text = edited("steps = 100", "steps = 100\nmass = \"lumped\"");
+    assert_invalid(load(&text), "time.mass", &["must be \"uniform\" or \"nodal\", got \"lumped\""]);
+}
+
+/// Nodal masses and kinetic damping build: the step and its limit are the
+/// uniform-mass scene's (the masses are set to it), no node is heavier,
+/// and the frames carry no velocity by default (the masses are
+/// fictitious).
+#[test]
+fn nodal_masses_and_kinetic_damping_build() {
+    let physical = |text: String| text.replacen("density_scale = 1e6", "density_scale = 1", 1);
+    let uniform = load(&physical(edited("alpha = 0.8", "alpha = 0.0"))).unwrap();
+    assert!(uniform.output.velocity, "the physical mass: velocities in the frames");
+    let (_, uniform) = build(&uniform).unwrap();
+    let text = edited("alpha = 0.8", "kind = \"kinetic\"").replacen("steps = 100", "steps = 100\nmass = \"nodal\"", 1);
+    let scene = load(&physical(text)).unwrap();
+    assert!(!scene.output.velocity, "fictitious masses: no velocities by default");
+    let (_, sim) = build(&scene).unwrap();
+    assert_eq!(sim.params().damping, fdem::dynamics::damping::Damping::Kinetic);
+    assert_eq!(sim.params().step, uniform.params().step);
+    let (m, m0) = (&sim.model.nodes.mass, &uniform.model.nodes.mass);
+    assert!(m.iter().zip(m0).all(|(a, b)| a <= b), "no node heavier");
+    assert!(m.iter().zip(m0).any(|(a, b)| *a < 0.9 * b), "the larger elements' nodes lighter");
+}
+
+#[test]
 fn zero_time_steps() {
     let text = edited("steps = 100", "steps = 0");
     assert_invalid(load(&text), "time.steps", &["must lie in [1, 1e10], got 0"]);
