@@ -348,6 +348,51 @@ fn field(sim: &Simulation, problem: &Problem, start: Instant, ratio: f64) -> Fde
     }
 }
 
+/// Relax `problem` on `mesh` (springs `beta E t`) with nodal masses
+/// ([`fdem::dynamics::mass`]: every node at the stability limit of the one
+/// step) and kinetic damping, to the unbalanced-force ratio `tol` (checked
+/// every 50 steps) within `max_steps`; the relaxed simulation is returned
+/// beside the field. No load scale other than the problem's, no pin
+/// release, the full step: measured on the committed levels, this takes
+/// 2 to 13 times fewer steps to 1e-5 than local damping at the tuned
+/// [`alpha`] with the physical masses (the table in `docs/results.md`,
+/// "Static relaxation").
+pub fn solve_nodal_keeping(
+    problem: &Problem,
+    mesh: &ConformingMesh,
+    beta: f64,
+    tol: f64,
+    max_steps: u64,
+) -> Result<(FdemField, Simulation), String> {
+    let start = Instant::now();
+    let mut sim = setup(problem, mesh, beta, 0.0)?;
+    sim.use_nodal_masses();
+    sim.set_damping(fdem::dynamics::damping::Damping::Kinetic);
+    let mut rules = Rules::until(max_steps).converged(tol, 50);
+    drive_bare(&mut sim, &mut rules).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
+    let ratio = rules.readings.ratio;
+    if ratio >= tol {
+        return Err(format!(
+            "{} (beta {beta:e}, {} elements, nodal masses): no convergence to {tol:e} in {max_steps} steps (ratio \
+             {ratio:e})",
+            problem.name,
+            mesh.triangles.len()
+        ));
+    }
+    Ok((field(&sim, problem, start, ratio), sim))
+}
+
+/// [`solve_nodal_keeping`]'s field.
+pub fn solve_nodal(
+    problem: &Problem,
+    mesh: &ConformingMesh,
+    beta: f64,
+    tol: f64,
+    max_steps: u64,
+) -> Result<FdemField, String> {
+    solve_nodal_keeping(problem, mesh, beta, tol, max_steps).map(|(f, _)| f)
+}
+
 /// Steps over which a kinetic relaxation must lower its unbalanced-force
 /// ratio by [`KINETIC_STALL`] to go on.
 pub const KINETIC_WINDOW: u64 = 100_000;

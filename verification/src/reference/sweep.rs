@@ -18,10 +18,10 @@ use serde::{Serialize, Serializer};
 
 use super::case::Case;
 use super::data::{displacement_error, per_vertex, stress_error};
-use super::fdem_run::{FdemField, solve, solve_kinetic, sweep_tol};
+use super::fdem_run::{FdemField, solve, solve_kinetic, solve_nodal, sweep_tol};
 
 /// How a sweep's relaxations are damped; serialised as its kind alone,
-/// `"local"` or `"kinetic"`.
+/// `"local"`, `"kinetic"` or `"nodal"`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Damping {
     /// Local damping `alpha` ([`solve`]).
@@ -29,6 +29,8 @@ pub enum Damping {
     /// Kinetic damping ([`solve_kinetic`]): for the slender cantilever,
     /// which local damping relaxes too slowly.
     Kinetic,
+    /// Nodal masses and kinetic damping ([`solve_nodal`]).
+    Nodal,
 }
 
 impl Serialize for Damping {
@@ -36,6 +38,7 @@ impl Serialize for Damping {
         s.serialize_str(match self {
             Damping::Local { .. } => "local",
             Damping::Kinetic => "kinetic",
+            Damping::Nodal => "nodal",
         })
     }
 }
@@ -139,6 +142,7 @@ impl Sweep {
         let field = match self.damping {
             Damping::Local { alpha } => solve(&case.problem, mesh, beta, alpha, tol, self.max_steps)?,
             Damping::Kinetic => solve_kinetic(&case.problem, mesh, beta, tol, self.max_steps)?,
+            Damping::Nodal => solve_nodal(&case.problem, mesh, beta, tol, self.max_steps)?,
         };
         let (p1, p2) = (per_vertex(cracked, &lv.u), per_vertex(cracked, &lv.fine_u));
         Ok(Point {

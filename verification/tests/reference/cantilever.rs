@@ -11,18 +11,22 @@
 //! rate: the fitted rate is asserted within 0.3 of 2 and of P1's.
 //!
 //! Local damping does not relax this beam in a test's time, so it is
-//! relaxed by kinetic damping (`fdem_run::solve_kinetic`, which says why) to 1e-5
-//! or until the ratio stops falling (near 3e-5 on level 1, 1.0e-4 on level
-//! 2), and the comparison with P1 on the same triangles (the spring
+//! relaxed with nodal masses and kinetic damping (`fdem_run::solve_nodal`)
+//! to 1e-5, and the comparison with P1 on the same triangles (the spring
 //! compliance `C / beta` plus what the relaxation left, asserted below
 //! 2e-3) checks the result.
 //!
-//! Measured (beta = 1e3, this machine, 221 s in all): 43,000, 300,000 and
+//! Measured before nodal masses, with kinetic damping on the physical
+//! masses (`fdem_run::solve_kinetic`), which stalled near 3e-5 on level 1
+//! and 1.0e-4 on level 2 (beta = 1e3, this machine, 221 s in all): 43,000, 300,000 and
 //! 600,000 steps on levels 0-2 (135, 542, 2098 elements); FDEM against P2
 //! 1.047e-1, 2.611e-2, 6.466e-3 (rate 2.008), P1 1.056e-1, 2.697e-2,
 //! 7.365e-3 (rate 1.921); FDEM against P1 on the same triangles 1.0e-3,
 //! 8.9e-4, 9.1e-4; tip deflection on level 2 -8.842e-3 m against
-//! Timoshenko's -8.900e-3 (0.65%).
+//! Timoshenko's -8.900e-3 (0.65%). With nodal masses and kinetic damping
+//! (2026-12-21, same machine, 42 s in all): 24,500, 65,850 and 165,150
+//! steps, each to 1e-5; FDEM against P2 1.046e-1, 2.617e-2, 6.466e-3; FDEM
+//! against P1 on the same triangles 1.03e-3, 8.3e-4, 9.1e-4.
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex};
 use fdem_verification::reference::problem::Shape;
@@ -33,12 +37,11 @@ use crate::references::tip_value;
 
 /// Unbalanced-force ratio the relaxation aims at.
 const KINETIC_TOL: f64 = 1e-5;
-/// A cap far above the steps a level needs (600,000 on level 2, where
-/// the relaxation stalls).
+/// A cap far above the steps a level needs (165,150 on level 2).
 const MAX_STEPS: u64 = 3_000_000;
 
 #[test]
-#[ignore = "heavy: about 1.4e9 element-steps (about 4 minutes); run by .ci/run"]
+#[ignore = "heavy: about 3.9e8 element-steps (about 45 s); run by .ci/run"]
 fn cantilever_fdem_converges_at_the_p1_rate_to_timoshenkos_tip_deflection() {
     let c = case("cantilever");
     let Shape::Cantilever { length, depth, .. } = c.problem.shape else { panic!("cantilever") };
@@ -49,7 +52,7 @@ fn cantilever_fdem_converges_at_the_p1_rate_to_timoshenkos_tip_deflection() {
     let levels = c.skfem.levels.len();
     let meshes = c.all_meshes().unwrap_or_else(|e| panic!("{e}"));
     let all: Vec<usize> = (0..levels).collect();
-    let sweep = Sweep::grid(&all, &[beta], Damping::Kinetic, Tol::Fixed(KINETIC_TOL), MAX_STEPS);
+    let sweep = Sweep::grid(&all, &[beta], Damping::Nodal, Tol::Fixed(KINETIC_TOL), MAX_STEPS);
     for p in sweep.points(&c, &meshes) {
         let p = p.unwrap_or_else(|e| panic!("{e}"));
         let (level, lv, m, f) = (p.level, &c.skfem.levels[p.level], p.cracked, &p.field);

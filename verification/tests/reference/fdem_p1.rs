@@ -18,11 +18,12 @@
 //! error by 3e-5, 8.511e-3 against 8.537e-3; at beta = 1e4 a tolerance of
 //! 1e-5 left the error 20% below C / beta and the stress error twice it.)
 //!
-//! Damping: local damping `alpha` of 0.1 or 0.2 ([`alpha`]), not the
-//! paper's 0.8. The relaxed state is the static equilibrium whatever the
-//! damping; only the number of steps to reach it changes, and on these
-//! meshes it changes by up to 30 times. Measured, steps to the ratio 1e-5
-//! at beta = 1e3 (1e-4 at beta = 100) on this machine:
+//! Relaxation: nodal masses and kinetic damping
+//! (`fdem_run::solve_nodal`). The relaxed state is the static equilibrium
+//! whatever the masses and the damping; only the number of steps to reach
+//! it changes, and on these meshes it changes by up to 30 times. Measured
+//! before nodal masses, with the physical masses, steps to the ratio 1e-5
+//! at beta = 1e3 (1e-4 at beta = 100) under local damping:
 //!
 //! | mesh | alpha 0.8 | 0.3 | 0.2 | 0.1 |
 //! | --- | --- | --- | --- | --- |
@@ -32,18 +33,19 @@
 //! | Griffith level 0 (365 el), beta 100 | | 338,200 | | 15,700 |
 //!
 //! The errors against P1 agree to a few percent across alpha (what the
-//! tolerance leaves).
+//! tolerance leaves). With nodal masses and kinetic damping, Kirsch level 0
+//! takes 6,700 steps to 1e-5 at beta = 1e3, level 1 11,350, and Griffith
+//! level 0 26,600 (`docs/results.md`, "Static relaxation").
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use fdem_verification::reference::fdem_run::alpha;
 use fdem_verification::reference::sweep::{Damping, Sweep, Tol};
 
 use crate::common::{Row, case, record};
 
-/// `betas` on the coarsest level of `problem`, by its local damping
-/// ([`alpha`]), each to `1e-2 / beta`.
-fn beta_sweep(problem: &str, betas: &[f64]) -> Sweep {
-    Sweep::grid(&[0], betas, Damping::Local { alpha: alpha(problem) }, Tol::OfBeta, 4_000_000)
+/// `betas` on the coarsest level of a problem, with nodal masses and
+/// kinetic damping, each to `1e-2 / beta`.
+fn beta_sweep(betas: &[f64]) -> Sweep {
+    Sweep::grid(&[0], betas, Damping::Nodal, Tol::OfBeta, 4_000_000)
 }
 
 /// Kirsch's plate, coarsest mesh: the FDEM field tends to P1 as 1 / beta.
@@ -57,7 +59,7 @@ fn kirsch_fdem_tends_to_p1_as_one_over_beta() {
     let mut du = Vec::new();
     let mut ds = Vec::new();
     let mut rows = Vec::new();
-    for p in beta_sweep("kirsch", &betas).points(&c, &meshes) {
+    for p in beta_sweep(&betas).points(&c, &meshes) {
         let p = p.unwrap_or_else(|e| panic!("{e}"));
         let (f, eu, es) = (&p.field, p.u_p1, p.stress_p1);
         println!(
@@ -132,7 +134,7 @@ fn uniaxial_fdem_differs_from_p1_by_the_spring_compliance() {
         let meshes = c.all_meshes().unwrap_or_else(|e| panic!("{e}"));
         let mut errs = Vec::new();
         let betas = [1e1, 1e2, 1e3];
-        for p in beta_sweep(name, &betas).points(&c, &meshes) {
+        for p in beta_sweep(&betas).points(&c, &meshes) {
             let p = p.unwrap_or_else(|e| panic!("{e}"));
             let (f, eu, es, beta) = (&p.field, p.u_p1, p.stress_p1, p.beta);
             println!(
@@ -165,7 +167,7 @@ fn griffith_fdem_tends_to_p1_with_an_open_crack() {
     let betas = [1e1, 1e2, 1e3];
     let mut du = Vec::new();
     let mut rows = Vec::new();
-    for p in beta_sweep("griffith", &betas).points(&c, &meshes) {
+    for p in beta_sweep(&betas).points(&c, &meshes) {
         let p = p.unwrap_or_else(|e| panic!("{e}"));
         let (f, eu, es) = (&p.field, p.u_p1, p.stress_p1);
         println!(

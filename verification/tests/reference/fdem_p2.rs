@@ -17,24 +17,29 @@
 //! damping: local damping does not relax that slender beam in a test's
 //! time).
 //!
-//! Measured (alpha = 0.2, beta = 1e3, to 1e-5, on this shared machine):
+//! Relaxed with nodal masses and kinetic damping
+//! (`fdem_run::solve_nodal`). Measured before them, with the physical
+//! masses and local damping (alpha = 0.2, beta = 1e3, to 1e-5, on this
+//! shared machine):
 //! 44,300 steps on level 0 (106 elements), 66,000 on level 1 (379),
 //! 128,850 on level 2 (1447), 70 s in all: about 2.2e8 element-steps
 //! (with alpha = 0.3, level 2 took 870,250 steps). Ignored by default to
 //! keep `cargo test` quick; `.ci/run` runs it. FDEM against P2: 2.476e-2,
 //! 1.057e-2, 3.442e-3 (rate 1.42); P1: 2.521e-2, 1.104e-2, 3.865e-3 (rate
 //! 1.35); hoop stress next to the side 2.821 S against Kirsch's 2.735 S at
-//! the same centroids (+3.1%).
+//! the same centroids (+3.1%). With nodal masses and kinetic damping
+//! (2026-12-21, same machine, 4.4 s in all): 6,700, 11,350 and 25,100
+//! steps; FDEM against P2 2.478e-2, 1.062e-2, 3.362e-3.
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use fdem_verification::reference::fdem_run::{TOL, alpha};
+use fdem_verification::reference::fdem_run::TOL;
 use fdem_verification::reference::problem::Shape;
 use fdem_verification::reference::sweep::{Damping, Sweep, Tol};
 
 use crate::common::{Row, case, record};
 
 #[test]
-#[ignore = "heavy: about 2.2e8 element-steps (a minute); run by .ci/run"]
+#[ignore = "heavy: about 4e7 element-steps (5 s); run by .ci/run"]
 fn kirsch_fdem_converges_to_p2_at_the_p1_rate() {
     let c = case("kirsch");
     let beta = 1e3;
@@ -43,7 +48,7 @@ fn kirsch_fdem_converges_to_p2_at_the_p1_rate() {
     let mut rows = Vec::new();
     let meshes = c.all_meshes().unwrap_or_else(|e| panic!("{e}"));
     let levels: Vec<usize> = (0..c.skfem.levels.len()).collect();
-    let sweep = Sweep::grid(&levels, &[beta], Damping::Local { alpha: alpha("kirsch") }, Tol::Fixed(TOL), 20_000_000);
+    let sweep = Sweep::grid(&levels, &[beta], Damping::Nodal, Tol::Fixed(TOL), 20_000_000);
     for p in sweep.points(&c, &meshes) {
         let p = p.unwrap_or_else(|e| panic!("{e}"));
         let (level, lv, m, f) = (p.level, &c.skfem.levels[p.level], p.cracked, &p.field);

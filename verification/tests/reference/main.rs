@@ -29,4 +29,5 @@ mod common;
 mod fdem_p1;
 mod fdem_p2;
 mod references;
+mod relaxation;
 mod single_flaw;

@@ -28,10 +28,12 @@
 //!   within 5% of P1's on each, and the fitted rates within 0.3 of each
 //!   other.
 //!
-//! Relaxed at a thousand times the platen displacement and half the
-//! stable step (`fdem_run::FLAW_LOAD_SCALE` and `FLAW_STEP` say why; the
-//! field and forces are scaled back), to the other problems' tolerance
-//! 1e-5. Until 2026-12-17 it was relaxed at its own load and the full step
+//! Relaxed at a thousand times the platen displacement
+//! (`fdem_run::FLAW_LOAD_SCALE` says why; the field and forces are scaled
+//! back), with nodal masses and kinetic damping (`fdem_run::solve_nodal`),
+//! to the other problems' tolerance 1e-5. Until nodal masses it was
+//! relaxed with local damping at half the stable step (`fdem_run::FLAW_STEP`),
+//! the corner pin released first, which the table below measured. Until 2026-12-17 it was relaxed at its own load and the full step
 //! to 2e-4 only, and level 2 did not relax at all (its ratio stayed at 5e-4
 //! to 2e-3 for millions of steps, the field 5e-3 to 4e-2 from P1), so
 //! FDEM's rate rested on two levels.
@@ -58,7 +60,7 @@ use fdem::interface::mohr_coulomb::{Envelope, Outcome, check};
 use fdem::mesh::ConformingMesh;
 use fdem::scene::{MeshSource, builtin};
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
-use fdem_verification::reference::fdem_run::{FdemField, alpha, solve_keeping};
+use fdem_verification::reference::fdem_run::{FdemField, solve_nodal_keeping};
 use fdem_verification::reference::problem::{Problem, Shape};
 
 use crate::common::{Row, case, record};
@@ -69,7 +71,7 @@ const BETA: f64 = 1e3;
 /// other problems' 1e-5. Relaxed at its own 3.2 kPa it had a floor of 5e-5
 /// to 3.5e-4 (the round-off of positions near 0.2 m in springs of 2e12
 /// N/m) and needed 2e-4; it is now relaxed at a thousand times the load
-/// (`fdem_run::FLAW_LOAD_SCALE`), and at half the stable step.
+/// (`fdem_run::FLAW_LOAD_SCALE`).
 pub const FLAW_TOL: f64 = fdem_verification::reference::fdem_run::TOL;
 /// Steps allowed per relaxation.
 const MAX_STEPS: u64 = 1_000_000;
@@ -170,8 +172,7 @@ struct Run {
 }
 
 fn run(p: &Problem, mesh: &ConformingMesh) -> Run {
-    let (field, sim) =
-        solve_keeping(p, mesh, BETA, alpha(&p.name), FLAW_TOL, MAX_STEPS).unwrap_or_else(|e| panic!("{e}"));
+    let (field, sim) = solve_nodal_keeping(p, mesh, BETA, FLAW_TOL, MAX_STEPS).unwrap_or_else(|e| panic!("{e}"));
     let top = sim.model.groups.iter().position(|g| g.name == "top").expect("group top");
     // The simulation's forces are at the relaxation's load scale.
     let s = field.load_scale;

@@ -1,0 +1,62 @@
+//! Steps to a static state: one reference problem's level relaxed to the
+//! unbalanced-force ratio 1e-5 (springs `1e3 E t`) by each way of
+//! relaxing it, with the steps and wall time of each.
+//!
+//! ```text
+//! cargo run --release -p fdem-verification --example relaxation -- kirsch 1
+//! cargo run --release -p fdem-verification --example relaxation -- single-flaw 0 local,nodal-kinetic
+//! ```
+//!
+//! Ways (comma-separated; all four by default): `local` (the physical
+//! masses, local damping at the problem's tuned `fdem_run::alpha`),
+//! `kinetic` (the physical masses, kinetic damping), `nodal-kinetic`
+//! (nodal masses, kinetic damping: `fdem_run::solve_nodal`), `nodal-local`
+//! (nodal masses, local damping). Every way runs the same setup (boundary
+//! conditions and load scale of `fdem_run::setup`) and stops at 1e-5 or
+//! after the step cap (third argument, default 2,000,000).
+
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use fdem::drive::{Rules, drive_bare};
+use fdem::dynamics::damping::Damping;
+use fdem_verification::reference::case::Case;
+use fdem_verification::reference::fdem_run::{alpha, setup};
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (Some(name), Some(level)) = (args.first(), args.get(1)) else {
+        bail!("usage: relaxation PROBLEM LEVEL [WAYS [MAX_STEPS]]");
+    };
+    let level: usize = level.parse().context("LEVEL")?;
+    let ways = args.get(2).map(String::as_str).unwrap_or("local,kinetic,nodal-kinetic,nodal-local");
+    let max: u64 = args.get(3).map(|s| s.parse()).transpose().context("MAX_STEPS")?.unwrap_or(2_000_000);
+    let case = Case::load(name).map_err(anyhow::Error::msg)?;
+    let mesh = case.meshes(level).map_err(anyhow::Error::msg)?.0;
+    for way in ways.split(',') {
+        let start = Instant::now();
+        let a = if way.ends_with("local") { alpha(name) } else { 0.0 };
+        let mut sim = setup(&case.problem, &mesh, 1e3, a).map_err(anyhow::Error::msg)?;
+        match way {
+            "local" => {}
+            "kinetic" => sim.set_damping(Damping::Kinetic),
+            "nodal-kinetic" => {
+                sim.use_nodal_masses();
+                sim.set_damping(Damping::Kinetic);
+            }
+            "nodal-local" => sim.use_nodal_masses(),
+            other => bail!("unknown way {other:?}: local, kinetic, nodal-kinetic or nodal-local"),
+        }
+        let mut rules = Rules::until(max).converged(1e-5, 50);
+        let out = drive_bare(&mut sim, &mut rules);
+        println!(
+            "{name} level {level} ({} elements) {way}: {} after {} steps, ratio {:.2e}, {:.2} s",
+            mesh.triangles.len(),
+            out.stop.name(),
+            sim.step,
+            rules.readings.ratio,
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}

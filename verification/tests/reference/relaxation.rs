@@ -1,0 +1,114 @@
+//! Static relaxation on a graded mesh: nodal masses with kinetic damping
+//! (`[time] mass = "nodal"`, `[damping] kind = "kinetic"`) against the
+//! physical masses with local damping, both to the unbalanced-force ratio
+//! 1e-5.
+//!
+//! The mesh is `verification/data/graded-plate.msh`
+//! (`references/graded_plate.py`, gmsh 4.13.1): a 0.2 m square plate with
+//! a central hole of radius 10 mm, target edge lengths graded 10:1 from
+//! 0.8 mm at the hole to 8 mm (1,790 triangles, edges 0.68 to 11 mm).
+//! Rollers hold the left edge in x and the bottom in y; tractions of
+//! 100 kPa in x on the right edge and 50 kPa in y on the top; E = 1 GPa,
+//! nu = 0.25, plane stress, end springs `100 E t`, as a user's first
+//! scene might have them. With the physical masses the smallest elements
+//! at the hole set the one step; with nodal masses every node steps at
+//! its own limit.
+//!
+//! Asserted: nodal masses reach 1e-5 in at least 5 times fewer steps than
+//! the physical masses under local damping at the tuned alpha = 0.2 (the
+//! reference problems' `fdem_run::alpha` for the Kirsch plate; the
+//! paper's 0.8 is slower still), and the two relaxed displacement fields
+//! agree within 1e-4 (relative L2 over every node copy). Measured
+//! (2026-12-21, 2 vCPU AMD EPYC, `fdem run` on one thread): 723,180 steps
+//! (85 s) against 6,730 (0.8 s), 107 times fewer.
+
+use std::path::Path;
+
+use fdem::Simulation;
+use fdem::drive::{Rules, Stop, drive_bare};
+use fdem::scene::Scene;
+
+/// The plate's scene with `damping` and `mass` as given.
+fn scene(damping: &str, mass: &str) -> Scene {
+    let text = format!(
+        r#"name = "graded-plate"
+[gmsh]
+file = "graded-plate.msh"
+[material]
+youngs_modulus = 1e9
+poisson_ratio = 0.25
+density = 1000.0
+thickness = 1.0
+plane = "stress"
+[interface]
+normal_stiffness = {{ times_e = 100 }}
+shear_stiffness = {{ times_e = 100 }}
+tensile_strength = 1e9
+cohesion = 1e9
+friction = 0.2
+[[boundary]]
+edge = "left"
+kind = "roller"
+fix = "x"
+[[boundary]]
+edge = "bottom"
+kind = "roller"
+fix = "y"
+[[boundary]]
+edge = "right"
+kind = "traction"
+tx = 1e5
+[[boundary]]
+edge = "top"
+kind = "traction"
+ty = 5e4
+[damping]
+{damping}
+[time]
+steps = 3000000
+mass = "{mass}"
+"#
+    );
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+    Scene::from_toml(&text, "graded plate", &data).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Relax to 1e-5 (read every 50 steps); the simulation and its steps.
+fn relax(scene: &Scene) -> (Simulation, u64) {
+    let (_, mut sim) = fdem::run::build(scene).unwrap_or_else(|e| panic!("{e}"));
+    let mut rules = Rules::until(scene.time.steps).converged(1e-5, 50);
+    let out = drive_bare(&mut sim, &mut rules);
+    assert_eq!(
+        out.stop,
+        Stop::Converged,
+        "{}: ratio {:e} after {} steps",
+        scene.origin,
+        rules.readings.ratio,
+        sim.step
+    );
+    let steps = sim.step;
+    (sim, steps)
+}
+
+#[test]
+#[ignore = "heavy: about 1.3e9 element-steps with the physical masses (about 90 s); run by .ci/run"]
+fn nodal_masses_relax_a_graded_plate_in_five_times_fewer_steps() {
+    let (uniform, n_uniform) = relax(&scene("alpha = 0.2", "uniform"));
+    let (nodal, n_nodal) = relax(&scene("kind = \"kinetic\"", "nodal"));
+    let (a, b) = (&nodal.model.nodes, &uniform.model.nodes);
+    let (mut diff, mut norm) = (0.0, 0.0);
+    for i in 0..a.len() {
+        let (ua, ub) = (a.displacement(i), b.displacement(i));
+        diff += (ua[0] - ub[0]).powi(2) + (ua[1] - ub[1]).powi(2);
+        norm += ub[0].powi(2) + ub[1].powi(2);
+    }
+    let rel = (diff / norm).sqrt();
+    println!(
+        "graded plate ({} elements): physical masses, local damping 0.2: {n_uniform} steps; nodal masses, kinetic \
+         damping: {n_nodal} steps ({:.1} times fewer); displacements differ by {rel:.2e} (relative L2)",
+        nodal.model.elements.len(),
+        n_uniform as f64 / n_nodal as f64
+    );
+    assert!(n_uniform >= 5 * n_nodal, "only {:.2} times fewer steps", n_uniform as f64 / n_nodal as f64);
+    assert!(rel < 1e-4, "the relaxed displacements differ by {rel:e}");
+}
