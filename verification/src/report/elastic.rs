@@ -12,9 +12,15 @@
 //! recorded in the committed data (measured when `.ci/run` regenerated
 //! them), so the time axis compares like with like only roughly.
 //!
+//! Beside each problem's FDEM points stand the same relaxations as
+//! recorded before nodal masses ([`BeforePoint`],
+//! `verification/data/fdem-before.json`: the physical masses under local
+//! damping, or kinetic damping for the cantilever), so that the figures
+//! show how far nodal masses moved FDEM along the time axis.
+//!
 //! [`data`]: crate::reference::data
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{Progress, ReportError};
 use crate::reference::case::Case;
@@ -25,6 +31,34 @@ use crate::reference::sweep::{self, Tol};
 /// Steps allowed for one relaxation before the point is reported as not
 /// converged.
 const MAX_STEPS: u64 = 2_000_000;
+
+/// The recorded relaxations before nodal masses, by problem.
+const BEFORE: &str = include_str!("../../data/fdem-before.json");
+
+/// One FDEM relaxation as recorded before nodal masses.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BeforePoint {
+    pub level: usize,
+    pub h: f64,
+    pub elements: usize,
+    pub beta: f64,
+    /// `"local"` or `"kinetic"`.
+    pub damping: String,
+    pub steps: u64,
+    pub u_error_p2: f64,
+    pub wall_seconds: f64,
+}
+
+#[derive(Deserialize)]
+struct Before {
+    problems: std::collections::BTreeMap<String, Vec<BeforePoint>>,
+}
+
+/// The recorded points of problem `name` (none if it has no record).
+fn before(name: &str) -> Result<Vec<BeforePoint>, ReportError> {
+    let all: Before = serde_json::from_str(BEFORE).map_err(|e| err(name, format!("data/fdem-before.json: {e}")))?;
+    Ok(all.problems.get(name).cloned().unwrap_or_default())
+}
 
 /// One problem's sweep: the (mesh level, beta) pairs FDEM is run at and
 /// how they are damped, from the report's plan ([`super::plan`]).
@@ -107,6 +141,8 @@ pub struct ProblemResult {
     /// Why FDEM was not run, if it was not.
     pub skipped: Option<String>,
     pub fdem: Vec<FdemPoint>,
+    /// The same problem's relaxations as recorded before nodal masses.
+    pub fdem_before: Vec<BeforePoint>,
     /// Relaxations that did not converge, with what they reached.
     pub failures: Vec<String>,
     pub libraries: Vec<LibraryPoint>,
@@ -230,6 +266,7 @@ pub fn run(s: &Sweep, tick: &mut dyn FnMut(&str)) -> Result<ProblemResult, Repor
         name: name.into(),
         skipped,
         fdem,
+        fdem_before: if s.runs.is_empty() { Vec::new() } else { before(name)? },
         failures,
         libraries,
         fine,

@@ -53,6 +53,7 @@ struct RawProblem {
 enum RawDamping {
     Local,
     Kinetic,
+    Nodal,
 }
 
 #[derive(Deserialize)]
@@ -132,6 +133,13 @@ impl Plan {
                     return Err(fail(&format!("{key}.alpha"), "kinetic damping has no alpha".into()));
                 }
                 (RawDamping::Kinetic, None) => Damping::Kinetic,
+                (RawDamping::Nodal, Some(_)) => {
+                    return Err(fail(
+                        &format!("{key}.alpha"),
+                        "nodal masses relax by kinetic damping: no alpha".into(),
+                    ));
+                }
+                (RawDamping::Nodal, None) => Damping::Nodal,
             };
             damping.insert(name.as_str(), d);
         }

@@ -174,6 +174,17 @@ pub fn elastic_figures(e: &mut ElasticResult, dir: &Path) -> Result<(), ReportEr
                 line: true,
                 dashed: false,
             });
+            let before: Vec<(f64, f64)> =
+                p.fdem_before.iter().filter(|q| q.beta == b).map(|q| (q.wall_seconds, q.u_error_p2)).collect();
+            if !before.is_empty() {
+                series.push(Series {
+                    label: format!("FDEM before nodal masses, beta = {b:e}"),
+                    points: before,
+                    colour: COLOURS[i % 4],
+                    line: true,
+                    dashed: true,
+                });
+            }
         }
         for (i, lib) in libs.iter().enumerate() {
             series.push(Series {

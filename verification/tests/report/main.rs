@@ -202,13 +202,16 @@ fn quick_report_links_existing_figures_and_shows_the_json_numbers() {
     let report =
         generate(&Config::quick().unwrap_or_else(|e| panic!("{e}")), &dir, &Silent).unwrap_or_else(|e| panic!("{e}"));
     let (html, json) = check(&dir);
-    // The cantilever, relaxed by kinetic damping, is FDEM on P1's
-    // triangles plus the spring compliance C / beta (C about 1, at beta =
-    // 1e3): within 2e-3 of P1 on the same mesh, as
-    // `tests/reference/cantilever.rs` asserts on every level.
+    // The cantilever, relaxed with nodal masses and kinetic damping, is
+    // FDEM on P1's triangles plus the spring compliance C / beta (C about
+    // 1, at beta = 1e3): within 2e-3 of P1 on the same mesh, as
+    // `tests/reference/cantilever.rs` asserts on every level; its
+    // relaxations before nodal masses stand beside it.
     let cantilever = report.elastic.problems.iter().find(|p| p.name == "cantilever").expect("the cantilever");
     let point = cantilever.fdem.first().expect("the cantilever was relaxed");
-    assert_eq!(point.damping, Damping::Kinetic);
+    assert_eq!(point.damping, Damping::Nodal);
+    assert!(!cantilever.fdem_before.is_empty(), "no recorded relaxations before nodal masses");
+    assert!(html.contains("before nodal masses"), "the page does not say what the dashed lines are");
     assert!(point.u_error_p1 < 2e-3, "the cantilever's FDEM field is {:.3e} from P1", point.u_error_p1);
     assert!(html.contains("cantilever-error-time.png"), "the cantilever has no error plot");
     // The scene with breaks has its crack section.

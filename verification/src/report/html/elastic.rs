@@ -66,6 +66,31 @@ pub fn standing(p: &Value) -> String {
     s
 }
 
+/// A sentence on the dashed lines: the same relaxations before nodal
+/// masses, their steps and wall time in all against this run's.
+pub fn before(p: &Value) -> String {
+    let empty = Vec::new();
+    let now = p.get("fdem").and_then(Value::as_array).unwrap_or(&empty);
+    let then = p.get("fdem_before").and_then(Value::as_array).unwrap_or(&empty);
+    if then.is_empty() || now.is_empty() {
+        return String::new();
+    }
+    let sum = |pts: &[Value], key: &str| pts.iter().map(|q| f(q, key)).sum::<f64>();
+    let nodal = now.iter().any(|q| q.get("damping").and_then(Value::as_str) == Some("nodal"));
+    format!(
+        "The dashed FDEM lines are the relaxations recorded before nodal masses (physical masses, local damping; \
+         kinetic damping for the cantilever; verification/data/fdem-before.json): {} points, {} steps and {} s in \
+         all, against {} steps and {} s for this run's {} points{}.",
+        then.len(),
+        int(sum(then, "steps") as i64),
+        num(sum(then, "wall_seconds"), 3),
+        int(sum(now, "steps") as i64),
+        num(sum(now, "wall_seconds"), 3),
+        now.len(),
+        if nodal { " with nodal masses and kinetic damping" } else { "" }
+    )
+}
+
 /// Error against run time, per problem.
 pub fn time_section(s: &mut String, v: &Value) {
     *s += "<h2 id=\"time\">Error against run time</h2>\n<p>For each elastic reference problem \
@@ -92,6 +117,10 @@ pub fn time_section(s: &mut String, v: &Value) {
         let standing = standing(p);
         if !standing.is_empty() {
             let _ = writeln!(s, "<p>{}</p>", escape(&standing));
+        }
+        let before = before(p);
+        if !before.is_empty() {
+            let _ = writeln!(s, "<p>{}</p>", escape(&before));
         }
         let kinetic = p
             .get("fdem")
