@@ -112,3 +112,66 @@ fn nodal_masses_relax_a_graded_plate_in_five_times_fewer_steps() {
     assert!(n_uniform >= 5 * n_nodal, "only {:.2} times fewer steps", n_uniform as f64 / n_nodal as f64);
     assert!(rel < 1e-4, "the relaxed displacements differ by {rel:e}");
 }
+
+/// Kirsch's plate (level 1, 379 elements) and the single-flaw specimen
+/// with its slot (level 1, 349 elements; elements at the slot's ends about
+/// ten times smaller than elsewhere), springs `1e3 E t`: nodal masses with
+/// kinetic damping reach the ratio 1e-5 in at least 5 times fewer steps
+/// than the physical masses under local damping at the tuned alpha; both
+/// relaxed on to 1e-6, the displacements agree within 1e-4 (relative L2).
+///
+/// At 1e-5 itself the single flaw's two fields still differ by 5.1e-4
+/// (Kirsch's by 5.8e-5): its only x support is a corner pin, and the
+/// body's x translation against it is a mode so soft that a ratio of 1e-5
+/// leaves that much of it in either field (`fdem_run::release_pin`). At
+/// 1e-6 they differ by 1.3e-5 (Kirsch's by 1.4e-6). Measured: Kirsch
+/// 66,000 against 11,350 steps to 1e-5, the single flaw 282,900 against
+/// 23,850 (`docs/results.md`, "Static relaxation").
+#[test]
+#[ignore = "heavy: about 1.6e8 element-steps (about 25 s); run by .ci/run"]
+fn nodal_masses_relax_the_reference_meshes_to_the_same_field() {
+    use fdem_verification::reference::case::Case;
+    use fdem_verification::reference::fdem_run::{alpha, setup};
+    for (name, level) in [("kirsch", 1), ("single-flaw", 1)] {
+        let c = Case::load(name).unwrap_or_else(|e| panic!("{e}"));
+        let mesh = c.meshes(level).unwrap_or_else(|e| panic!("{e}")).0;
+        let start = |nodal: bool| {
+            let a = if nodal { 0.0 } else { alpha(name) };
+            let mut sim = setup(&c.problem, &mesh, 1e3, a).unwrap_or_else(|e| panic!("{e}"));
+            if nodal {
+                sim.use_nodal_masses();
+                sim.set_damping(fdem::dynamics::damping::Damping::Kinetic);
+            }
+            sim
+        };
+        let relax = |sim: &mut Simulation, tol: f64| {
+            let mut rules = Rules::until(6_000_000).converged(tol, 50);
+            let out = drive_bare(sim, &mut rules);
+            assert_eq!(out.stop, Stop::Converged, "{name}: ratio {:e} at {tol:e}", rules.readings.ratio);
+            sim.step
+        };
+        let difference = |a: &Simulation, b: &Simulation| {
+            let (a, b) = (&a.model.nodes, &b.model.nodes);
+            let (mut diff, mut norm) = (0.0, 0.0);
+            for i in 0..a.len() {
+                let (ua, ub) = (a.displacement(i), b.displacement(i));
+                diff += (ua[0] - ub[0]).powi(2) + (ua[1] - ub[1]).powi(2);
+                norm += ub[0].powi(2) + ub[1].powi(2);
+            }
+            (diff / norm).sqrt()
+        };
+        let (mut uniform, mut nodal) = (start(false), start(true));
+        let (n_uniform, n_nodal) = (relax(&mut uniform, 1e-5), relax(&mut nodal, 1e-5));
+        let at_5 = difference(&nodal, &uniform);
+        relax(&mut uniform, 1e-6);
+        relax(&mut nodal, 1e-6);
+        let at_6 = difference(&nodal, &uniform);
+        println!(
+            "{name} level {level}: to 1e-5 {n_uniform} steps with the physical masses, {n_nodal} with nodal masses \
+             ({:.1} times fewer); fields differ by {at_5:.2e} at 1e-5, {at_6:.2e} at 1e-6",
+            n_uniform as f64 / n_nodal as f64
+        );
+        assert!(n_uniform >= 5 * n_nodal, "{name}: {n_uniform} against {n_nodal} steps");
+        assert!(at_6 < 1e-4, "{name}: relaxed to 1e-6 the displacements differ by {at_6:e}");
+    }
+}
