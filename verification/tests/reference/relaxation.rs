@@ -90,19 +90,25 @@ fn relax(scene: &Scene) -> (Simulation, u64) {
     (sim, steps)
 }
 
-#[test]
-#[ignore = "heavy: about 1.3e9 element-steps with the physical masses (about 90 s); run by .ci/run"]
-fn nodal_masses_relax_a_graded_plate_in_five_times_fewer_steps() {
-    let (uniform, n_uniform) = relax(&scene("alpha = 0.2", "uniform"));
-    let (nodal, n_nodal) = relax(&scene("kind = \"kinetic\"", "nodal"));
-    let (a, b) = (&nodal.model.nodes, &uniform.model.nodes);
+/// The relative L2 difference of `a`'s nodal displacements from `b`'s
+/// (every node copy; the same mesh).
+fn difference(a: &Simulation, b: &Simulation) -> f64 {
+    let (a, b) = (&a.model.nodes, &b.model.nodes);
     let (mut diff, mut norm) = (0.0, 0.0);
     for i in 0..a.len() {
         let (ua, ub) = (a.displacement(i), b.displacement(i));
         diff += (ua[0] - ub[0]).powi(2) + (ua[1] - ub[1]).powi(2);
         norm += ub[0].powi(2) + ub[1].powi(2);
     }
-    let rel = (diff / norm).sqrt();
+    (diff / norm).sqrt()
+}
+
+#[test]
+#[ignore = "heavy: about 1.3e9 element-steps with the physical masses (about 90 s); run by .ci/run"]
+fn nodal_masses_relax_a_graded_plate_in_five_times_fewer_steps() {
+    let (uniform, n_uniform) = relax(&scene("alpha = 0.2", "uniform"));
+    let (nodal, n_nodal) = relax(&scene("kind = \"kinetic\"", "nodal"));
+    let rel = difference(&nodal, &uniform);
     println!(
         "graded plate ({} elements): physical masses, local damping 0.2: {n_uniform} steps; nodal masses, kinetic \
          damping: {n_nodal} steps ({:.1} times fewer); displacements differ by {rel:.2e} (relative L2)",
@@ -149,16 +155,6 @@ fn nodal_masses_relax_the_reference_meshes_to_the_same_field() {
             let out = drive_bare(sim, &mut rules);
             assert_eq!(out.stop, Stop::Converged, "{name}: ratio {:e} at {tol:e}", rules.readings.ratio);
             sim.step
-        };
-        let difference = |a: &Simulation, b: &Simulation| {
-            let (a, b) = (&a.model.nodes, &b.model.nodes);
-            let (mut diff, mut norm) = (0.0, 0.0);
-            for i in 0..a.len() {
-                let (ua, ub) = (a.displacement(i), b.displacement(i));
-                diff += (ua[0] - ub[0]).powi(2) + (ua[1] - ub[1]).powi(2);
-                norm += ub[0].powi(2) + ub[1].powi(2);
-            }
-            (diff / norm).sqrt()
         };
         let (mut uniform, mut nodal) = (start(false), start(true));
         let (n_uniform, n_nodal) = (relax(&mut uniform, 1e-5), relax(&mut nodal, 1e-5));
