@@ -178,7 +178,6 @@ pub struct Boundary {
     pub kind: BoundaryKind,
 }
 
-/// What a user-given step above the stability limit does.
 /// `[damping] kind`: how a scene's motion is damped
 /// ([`crate::dynamics::damping::Damping`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -191,6 +190,7 @@ pub enum DampingKind {
     Kinetic,
 }
 
+/// What a user-given step above the stability limit does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum UnstableDt {
     Error,
