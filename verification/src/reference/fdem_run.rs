@@ -324,14 +324,17 @@ pub fn solve_keeping(
         drive_bare(&mut sim, &mut rules).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
         ratio = rules.readings.ratio;
     }
-    if ratio >= tol {
-        return Err(format!(
-            "{} (beta {beta:e}, {} elements): no convergence to {tol:e} in {max_steps} steps (ratio {ratio:e})",
-            problem.name,
-            mesh.triangles.len()
-        ));
-    }
+    converged(&format!("{} (beta {beta:e}, {} elements)", problem.name, mesh.triangles.len()), tol, max_steps, ratio)?;
     Ok((field(&sim, problem, start, ratio), sim))
+}
+
+/// An error naming the relaxation `what` if its ratio did not fall below
+/// `tol` within `max_steps`.
+fn converged(what: &str, tol: f64, max_steps: u64, ratio: f64) -> Result<(), String> {
+    if ratio >= tol {
+        return Err(format!("{what}: no convergence to {tol:e} in {max_steps} steps (ratio {ratio:e})"));
+    }
+    Ok(())
 }
 
 /// The relaxed field of `sim`, scaled back by the problem's [`load_scale`].
@@ -371,14 +374,8 @@ pub fn solve_nodal_keeping(
     let mut rules = Rules::until(max_steps).converged(tol, 50);
     drive_bare(&mut sim, &mut rules).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
     let ratio = rules.readings.ratio;
-    if ratio >= tol {
-        return Err(format!(
-            "{} (beta {beta:e}, {} elements, nodal masses): no convergence to {tol:e} in {max_steps} steps (ratio \
-             {ratio:e})",
-            problem.name,
-            mesh.triangles.len()
-        ));
-    }
+    let what = format!("{} (beta {beta:e}, {} elements, nodal masses)", problem.name, mesh.triangles.len());
+    converged(&what, tol, max_steps, ratio)?;
     Ok((field(&sim, problem, start, ratio), sim))
 }
 
