@@ -4,6 +4,8 @@
 //!
 //! * [`griffith`]: mode I growth of a central crack in a plate under
 //!   tension, against linear elastic fracture mechanics.
+//! * [`beam`]: a notched concrete beam in three-point bending, against a
+//!   published experiment.
 //!
 //! Each run goes on until the platen load has passed its peak and fallen
 //! below a fraction of it; what it records is [`Outcome`]: the peak load,
@@ -11,6 +13,7 @@
 //! created (broken bulk end springs, each `t L / 2`). SI units; tension
 //! positive; a platen's load is the force the boundary exerts on the body.
 
+pub mod beam;
 pub mod griffith;
 
 use fdem::drive::{Flow, Rules, Stop, drive};
@@ -84,19 +87,71 @@ pub struct Outcome {
     pub balance_residual: f64,
     /// `[travel m, load N]`, at most [`CURVE_POINTS`] evenly spaced readings.
     pub curve: Vec<[f64; 2]>,
+    /// The [`Gauge`]'s opening at each of those readings, m (empty when
+    /// the run had no gauge).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub opening: Vec<f64>,
     pub wall_seconds: f64,
 }
 
 /// Readings of a load curve kept in an [`Outcome`].
 pub const CURVE_POINTS: usize = 300;
 
+/// A crack-mouth gauge: the opening is the mean x displacement of the
+/// `right` nodes less that of the `left` ones, m.
+#[derive(Debug, Clone, Default)]
+pub struct Gauge {
+    pub left: Vec<u32>,
+    pub right: Vec<u32>,
+}
+
+impl Gauge {
+    /// The exploded nodes at reference point `p`, split by the side of
+    /// `x = p[0]` their element lies on: a gauge across a vertical slit
+    /// whose mouth is at `p`.
+    pub fn across(sim: &Simulation, p: [f64; 2]) -> Gauge {
+        let n = &sim.model.nodes;
+        let mut g = Gauge::default();
+        for i in 0..n.len() {
+            let q = n.pos0[i];
+            if (q[0] - p[0]).abs() > 1e-9 || (q[1] - p[1]).abs() > 1e-9 {
+                continue;
+            }
+            // An exploded node `3e + k` is corner `k` of element `e`.
+            let e = i / 3;
+            let cx: f64 = (0..3).map(|k| n.pos0[3 * e + k][0]).sum::<f64>() / 3.0;
+            if cx < p[0] { g.left.push(i as u32) } else { g.right.push(i as u32) }
+        }
+        g
+    }
+
+    /// The opening now, m (0 when a side has no node).
+    pub fn opening(&self, sim: &Simulation) -> f64 {
+        let mean = |ids: &[u32]| {
+            ids.iter().map(|&i| sim.model.nodes.displacement(i as usize)[0]).sum::<f64>() / ids.len().max(1) as f64
+        };
+        if self.left.is_empty() || self.right.is_empty() { 0.0 } else { mean(&self.right) - mean(&self.left) }
+    }
+}
+
 /// Run `scene` (a platen, `time.stop_below_peak` and `output.history_every`
 /// set) until its platen load has fallen below the scene's fraction of its
 /// peak, or its step cap; `on_line` says whether a bulk interface (its two
 /// reference end points) lies on the line whose crack area is counted apart.
 pub fn run(scene: &Scene, on_line: impl Fn([f64; 2], [f64; 2]) -> bool) -> Result<Outcome, String> {
+    let (_, sim) = build(scene).map_err(|e| e.to_string())?;
+    run_built(scene, sim, on_line, None)
+}
+
+/// [`run`] on `sim`, built from `scene` and perhaps set in motion, with
+/// the opening of `gauge` read beside the load.
+pub fn run_built(
+    scene: &Scene,
+    mut sim: Simulation,
+    on_line: impl Fn([f64; 2], [f64; 2]) -> bool,
+    gauge: Option<&Gauge>,
+) -> Result<Outcome, String> {
     let start = std::time::Instant::now();
-    let (_, mut sim) = build(scene).map_err(|e| e.to_string())?;
     let platen = sim.platen.ok_or_else(|| format!("{}: no velocity boundary to load through", scene.origin))?;
     let fraction = scene.time.stop_below_peak.ok_or_else(|| format!("{}: no time.stop_below_peak", scene.origin))?;
     let every = scene.output.history_every;
@@ -108,6 +163,7 @@ pub fn run(scene: &Scene, on_line: impl Fn([f64; 2], [f64; 2]) -> bool) -> Resul
             .collect()
     };
     let (mut readings, mut peak_travel) = (vec![[0.0, 0.0]], 0.0);
+    let mut openings = vec![0.0];
     let (mut section_peak, mut platen_at_section_peak) = (0.0f64, 0.0);
     let mut curve = |sim: &mut Simulation, rules: &Rules| -> Result<Flow, SolverError> {
         if rules.readings.load_now {
@@ -117,6 +173,9 @@ pub fn run(scene: &Scene, on_line: impl Fn([f64; 2], [f64; 2]) -> bool) -> Resul
                 peak_travel = travel;
             }
             readings.push([travel, f[1].abs()]);
+            if let Some(g) = gauge {
+                openings.push(g.opening(sim));
+            }
             let ifs = &sim.model.interfaces;
             let section: f64 = line
                 .iter()
@@ -163,6 +222,7 @@ pub fn run(scene: &Scene, on_line: impl Fn([f64; 2], [f64; 2]) -> bool) -> Resul
         crack_area_on_line: on,
         balance_residual: e.balance_residual() / (e.work_in + e.initial).max(f64::MIN_POSITIVE),
         curve: readings.iter().step_by(every_kept).copied().collect(),
+        opening: if gauge.is_some() { openings.iter().step_by(every_kept).copied().collect() } else { Vec::new() },
         wall_seconds: start.elapsed().as_secs_f64(),
     })
 }

@@ -41,7 +41,7 @@ pub struct Known {
 }
 
 /// Every study, in the page's order.
-pub const KNOWN: [Known; 8] = [
+pub const KNOWN: [Known; 9] = [
     Known {
         name: "mesh-sensitivity",
         kind: Kind::Mesh,
@@ -97,6 +97,13 @@ pub const KNOWN: [Known; 8] = [
         title: "Mode I growth against Griffith: a central crack in a plate under tension, two crack lengths, three \
                 mesh levels, both laws",
         command: "cargo run --release -p fdem-verification --bin fracture-study -- griffith",
+    },
+    Known {
+        name: "fracture-beam",
+        kind: Kind::Fracture,
+        title: "A notched concrete beam in three-point bending against an experiment: the peak load and the load \
+                against crack-mouth opening on every mesh level, both laws",
+        command: "cargo run --release -p fdem-verification --bin fracture-study -- beam",
     },
 ];
 

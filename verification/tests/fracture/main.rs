@@ -16,6 +16,7 @@
 //! paper's friction of 0.2; en echelon flaws grow wings first and link up
 //! through the rock bridge later, mainly in tension.
 
+mod beam;
 mod griffith;
 
 use std::path::Path;

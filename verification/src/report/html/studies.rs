@@ -80,6 +80,9 @@ pub fn fracture_section(s: &mut String, studies: &Studies) {
 }
 
 fn fracture(s: &mut String, st: &Study) {
+    if st.json.get("case").and_then(Value::as_str) == Some("beam") {
+        return beam(s, st);
+    }
     let (file, json) = (format!("{}.json", st.known.name), &st.json);
     if st.figure {
         figure(
@@ -156,6 +159,72 @@ fn fracture(s: &mut String, st: &Study) {
             Col("its error against P_c", "extrapolated_error", Fmt::Num(2)),
             Col("exponent m of P = c h^m", "load_exponent", Fmt::Num(2)),
             Col("|error| falls at every refinement", "error_falls", Fmt::Text),
+        ],
+    );
+}
+
+fn beam(s: &mut String, st: &Study) {
+    let (file, json) = (format!("{}.json", st.known.name), &st.json);
+    let number = |key: &str| json.get(key).and_then(Value::as_f64).unwrap_or(f64::NAN);
+    let published = |k: usize| json.pointer(&format!("/published_peak/{k}")).and_then(Value::as_f64);
+    if st.figure {
+        figure(
+            s,
+            Some(&st.known.figure()),
+            "peak load against element size, load against crack-mouth opening and against deflection",
+            "Left: the peak load against the element edge on the ligament under each law, with the experiment's \
+             range over its tests in grey. Middle: the load against the crack-mouth opening on every level (the \
+             softening law in thick lines, the brittle law in thin ones) over the experiment's envelope. Right: \
+             the load against the loading strip's deflection.",
+        );
+    }
+    let _ = writeln!(
+        s,
+        "<p>The half-notched beam of depth 50 mm of Gr&eacute;goire, Rojas-Solano &amp; Pijaudier-Cabot (Int. J. \
+         Numer. Anal. Meth. Geomech. 37, 2013, 1434): 175 x 50 mm, 50 mm thick, on supports 125 mm apart, a \
+         central notch 25 mm deep, loaded at mid-span; plane stress, E = 37 GPa, tensile strength 3.9 MPa, G_I = \
+         {} J/m^2, so that l_ch = E G_I / f_t^2 = {} m, seven times the depth. The ligament is meshed on, so the \
+         crack runs straight up from the notch. The experiment's peak load lies between {} and {} N over its \
+         tests; its load against crack-mouth opening is the envelope distributed with the pypd code. Each run \
+         goes on until the load has fallen to half its peak, so the process zone still spans much of the \
+         ligament: the energy dissipated then exceeds G_I times the area of the springs fully broken.</p>",
+        num(number("g_i"), 4),
+        num(number("characteristic_length"), 3),
+        published(0).map_or("-".into(), |x| num(x, 4)),
+        published(1).map_or("-".into(), |x| num(x, 4)),
+    );
+    *s += &rows_table(
+        Some(&file),
+        json,
+        "/runs",
+        &[
+            Col("law", "law_name", Fmt::Text),
+            Col("h, m", "h", Fmt::Num(2)),
+            Col("elements", "elements", Fmt::Int),
+            Col("steps", "steps", Fmt::Int),
+            Col("peak load, N", "peak_load", Fmt::Num(4)),
+            Col("against the experiment's mid-range", "error", Fmt::Num(2)),
+            Col("deflection at peak, m", "peak_travel", Fmt::Num(3)),
+            Col("CMOD at peak, m", "cmod_at_peak", Fmt::Num(3)),
+            Col("broken area, m^2", "crack_area", Fmt::Num(3)),
+            Col("of it on the ligament, m^2", "crack_area_on_line", Fmt::Num(3)),
+            Col("fracture energy / (G_I area)", "energy_ratio", Fmt::Num(3)),
+            Col("energy balance residual", "balance_residual", Fmt::Num(2)),
+            Col("wall time, s", "wall_seconds", Fmt::Num(3)),
+        ],
+    );
+    *s += "<p>The trend of each law over the levels: the peak's change at each refinement, whether the changes \
+          shrink, the two finest levels' difference and the exponent m of a fitted P = c h^m.</p>\n";
+    *s += &rows_table(
+        Some(&file),
+        json,
+        "/trends",
+        &[
+            Col("law", "law", Fmt::Text),
+            Col("changes at each refinement, N", "changes", Fmt::List(3)),
+            Col("changes shrink", "changes_shrink", Fmt::Text),
+            Col("two finest differ by", "finest_two", Fmt::Num(2)),
+            Col("exponent m of P = c h^m", "load_exponent", Fmt::Num(2)),
         ],
     );
 }

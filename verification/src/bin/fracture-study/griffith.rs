@@ -1,27 +1,13 @@
-//! The fracture convergence suite's runs: each case on several mesh levels
-//! under the softening interface law and the seed's brittle springs, with
-//! the results in `reports/fracture-CASE.json` and `.md` and the figure
-//! `reports/figures/fracture-CASE.png`.
-//!
 //! `griffith`: the plate with a central crack of half-length 12.5 and
 //! 17.5 mm under tension ([`fdem_verification::fracture::griffith`]) on
 //! ligament elements of 0.8, 0.4 and 0.2 mm, each run until the plate is
-//! split. The meshes are made with gmsh (`references/griffith_plate.py`,
-//! `pip install gmsh==4.13.1`) into `--meshes` (default
-//! `target/fracture-meshes`), once. Runs go two at a time, each on one
-//! thread; the twelve take about 40 minutes on two cores.
-//!
-//! Usage: `cargo run --release -p fdem-verification --bin fracture-study -- griffith [--out reports] [--levels 0.0008,0.0004,0.0002] [--lengths 0.0125,0.0175] [--laws softening,brittle] [--meshes DIR] [--jobs 2] [--speed FACTOR]`
-//!
-//! `--speed` runs the platen at that factor of its default speed (a
-//! loading-rate check). `--render FILE.json` writes the markdown, the JSON
-//! and the figure again from an earlier run's JSON without running.
+//! split (`references/griffith_plate.py`); the twelve runs take about 40
+//! minutes on two cores.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-use anyhow::{Context, Result, anyhow, bail, ensure};
+use anyhow::{Result, anyhow, bail, ensure};
 use fdem_verification::fracture::griffith::{self, G_I, G_II};
 use fdem_verification::fracture::{Law, Outcome};
 use fdem_verification::reference::data::fitted_slope;
@@ -73,42 +59,11 @@ struct Trend {
     error_falls: bool,
 }
 
-fn parse_list(s: &str, what: &str) -> Result<Vec<f64>> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f64>().with_context(|| format!("{what}: `{x}` is not a number")))
-        .collect::<Result<_>>()?;
-    ensure!(v.iter().all(|x| x.is_finite() && *x > 0.0), "{what}: every value must be positive");
-    Ok(v)
-}
-
-/// The gmsh mesh of crack half-length `a` and ligament edge `h` in
-/// `dir`, made by `griffith_plate.py` unless it is there.
+/// The gmsh mesh of crack half-length `a` and ligament edge `h` in `dir`.
 fn mesh(dir: &Path, a: f64, h: f64) -> Result<PathBuf> {
-    let path = dir.join(format!("griffith-a{:.1}-h{:.2}.msh", a * 1e3, h * 1e3));
-    if path.is_file() {
-        return Ok(path);
-    }
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../references/griffith_plate.py");
-    let partial = path.with_extension("partial.msh");
-    let out = Command::new("python3")
-        .arg(&script)
-        .args([a.to_string(), h.to_string(), H_FAR.to_string()])
-        .arg(&partial)
-        .arg("straight")
-        .output()
-        .with_context(|| format!("running python3 {}", script.display()))?;
-    if !out.status.success() {
-        bail!(
-            "{} {a} {h} {H_FAR} failed ({}): {}\n(it needs gmsh: pip install gmsh==4.13.1)",
-            script.display(),
-            out.status,
-            String::from_utf8_lossy(&out.stderr).trim()
-        );
-    }
-    std::fs::rename(&partial, &path).with_context(|| format!("writing {}", path.display()))?;
-    Ok(path)
+    let name = format!("griffith-a{:.1}-h{:.2}.msh", a * 1e3, h * 1e3);
+    let args = [a.to_string(), h.to_string(), H_FAR.to_string(), "straight".into()];
+    super::mesh(dir, &name, "griffith_plate.py", &args)
 }
 
 fn trend(runs: &[&Run], a: f64, law: &'static str) -> Trend {
@@ -323,13 +278,10 @@ fn run_all(levels: &[f64], lengths: &[f64], laws: &[Law], meshes: &Path, jobs: u
     }
     // The longest runs first, so that the two jobs end together.
     todo.sort_by(|x, y| x.1.total_cmp(&y.1));
-    // `jobs` workers take the runs in turn, each run on a pool of one
-    // thread (a run's results do not depend on its thread count).
-    let queue = std::sync::Mutex::new(todo.into_iter().rev().collect::<Vec<_>>());
-    let one = |(a, h, law, path): (f64, f64, Law, PathBuf)| -> Result<Run> {
-        let single = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    todo.reverse();
+    super::in_parallel(jobs, todo, |(a, h, law, path): (f64, f64, Law, PathBuf)| -> Result<Run> {
         eprintln!("fracture-study: a = {:.1} mm, h = {:.2} mm, {} ...", a * 1e3, h * 1e3, law.name());
-        let outcome = single.install(|| griffith::run_at(&path, a, law, speed)).map_err(|e| anyhow!(e))?;
+        let outcome = griffith::run_at(&path, a, law, speed).map_err(|e| anyhow!(e))?;
         let error = outcome.section_peak / griffith::critical_load(a) - 1.0;
         let platen_error = outcome.peak_load / griffith::critical_load(a) - 1.0;
         let energy_ratio = matches!(law, Law::Softening { .. })
@@ -348,68 +300,21 @@ fn run_all(levels: &[f64], lengths: &[f64], laws: &[Law], meshes: &Path, jobs: u
             outcome.wall_seconds
         );
         Ok(Run { a, h, law_name: law.name().into(), outcome, error, platen_error, energy_ratio })
-    };
-    let results: Vec<Result<Run>> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..jobs.max(1))
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut done = Vec::new();
-                    loop {
-                        let next = queue.lock().expect("no worker panicked holding the queue").pop();
-                        match next {
-                            Some(job) => done.push(one(job)),
-                            None => return done,
-                        }
-                    }
-                })
-            })
-            .collect();
-        workers.into_iter().flat_map(|w| w.join().expect("a worker panicked")).collect()
-    });
-    results.into_iter().collect()
+    })
 }
 
-fn main() -> Result<()> {
-    let mut args = std::env::args().skip(1);
-    let case = args.next().ok_or_else(|| anyhow!("usage: fracture-study griffith [options]"))?;
-    ensure!(case == "griffith", "unknown case `{case}`: the cases are `griffith`");
-    let (mut out, mut meshes) = (PathBuf::from("reports"), PathBuf::from("target/fracture-meshes"));
-    let (mut levels, mut lengths) = (vec![0.0008, 0.0004, 0.0002], vec![0.0125, 0.0175]);
-    let (mut laws, mut jobs) = (vec![Law::Softening { g_i: G_I, g_ii: G_II }, Law::Brittle], 2usize);
-    let mut speed = griffith::SPEED;
-    let mut render: Option<PathBuf> = None;
-    while let Some(a) = args.next() {
-        let mut value = || args.next().ok_or_else(|| anyhow!("{a} needs a value"));
-        match a.as_str() {
-            "--out" => out = PathBuf::from(value()?),
-            "--meshes" => meshes = PathBuf::from(value()?),
-            "--levels" => levels = parse_list(&value()?, "--levels")?,
-            "--lengths" => lengths = parse_list(&value()?, "--lengths")?,
-            "--jobs" => jobs = value()?.parse().context("--jobs")?,
-            "--speed" => speed = griffith::SPEED * parse_list(&value()?, "--speed")?[0],
-            "--render" => render = Some(PathBuf::from(value()?)),
-            "--laws" => {
-                laws = value()?
-                    .split(',')
-                    .map(|l| match l.trim() {
-                        "softening" => Ok(Law::Softening { g_i: G_I, g_ii: G_II }),
-                        "brittle" => Ok(Law::Brittle),
-                        other => Err(anyhow!("--laws: `{other}` is not `softening` or `brittle`")),
-                    })
-                    .collect::<Result<_>>()?
-            }
-            other => bail!("unknown option `{other}`"),
-        }
-    }
+pub fn study(o: super::Options) -> Result<()> {
+    let levels = o.levels.unwrap_or_else(|| vec![0.0008, 0.0004, 0.0002]);
+    let mut lengths = o.lengths.unwrap_or_else(|| vec![0.0125, 0.0175]);
+    let names = o.laws.unwrap_or_else(|| vec!["softening".into(), "brittle".into()]);
+    let laws = super::laws(&names, G_I, G_II)?;
+    let mut speed = griffith::SPEED * o.speed;
+    let (out, meshes, jobs, render) = (o.out, o.meshes, o.jobs, o.render);
     ensure!(lengths.iter().all(|&a| 2.0 * a < griffith::W), "--lengths: a crack must be shorter than the plate");
     let mut runs = match &render {
         Some(path) => {
-            let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-            let v: serde_json::Value =
-                serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
-            speed = v["speed"].as_f64().ok_or_else(|| anyhow!("{}: no number `speed`", path.display()))?;
-            let runs: Vec<Run> = serde_json::from_value(v["runs"].clone())
-                .with_context(|| format!("{}: `runs` is not a list of runs", path.display()))?;
+            let (runs, s) = super::read_render::<Run>(path)?;
+            speed = s;
             if let Some(r) = runs.iter().find(|r| r.law_name != "softening" && r.law_name != "brittle") {
                 bail!("{}: a run of law `{}`", path.display(), r.law_name);
             }

@@ -1,0 +1,160 @@
+//! The fracture convergence suite's runs: each case on several mesh levels
+//! under the softening interface law and the seed's brittle springs, with
+//! the results in `reports/fracture-CASE.json` and `.md` and the figure
+//! `reports/figures/fracture-CASE.png`.
+//!
+//! - `griffith`: the plate with a central crack under tension against
+//!   LEFM (`griffith.rs`).
+//! - `beam`: the half-notched concrete beam in three-point bending against
+//!   the experiment (`beam.rs`).
+//!
+//! The meshes are made with gmsh (`references/*.py`, `pip install
+//! gmsh==4.13.1`) into `--meshes` (default `target/fracture-meshes`),
+//! once. Runs go `--jobs` at a time (default 2), each on one thread.
+//!
+//! Usage: `cargo run --release -p fdem-verification --bin fracture-study -- CASE [--out reports] [--levels H,...] [--laws softening,brittle] [--meshes DIR] [--jobs 2] [--speed FACTOR] [--render FILE.json]`
+//!
+//! `--speed` runs the platen at that factor of its default speed (a
+//! loading-rate check). `--render FILE.json` writes the markdown, the JSON
+//! and the figure again from an earlier run's JSON without running.
+//! `griffith` also takes `--lengths A,...` (crack half-lengths, m).
+
+mod beam;
+mod griffith;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context, Result, anyhow, bail, ensure};
+use fdem_verification::fracture::Law;
+
+/// The options every case takes.
+pub struct Options {
+    pub out: PathBuf,
+    pub meshes: PathBuf,
+    pub levels: Option<Vec<f64>>,
+    pub laws: Option<Vec<String>>,
+    pub jobs: usize,
+    pub speed: f64,
+    pub render: Option<PathBuf>,
+    /// `griffith` only.
+    pub lengths: Option<Vec<f64>>,
+}
+
+pub fn parse_list(s: &str, what: &str) -> Result<Vec<f64>> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>().with_context(|| format!("{what}: `{x}` is not a number")))
+        .collect::<Result<_>>()?;
+    ensure!(v.iter().all(|x| x.is_finite() && *x > 0.0), "{what}: every value must be positive");
+    Ok(v)
+}
+
+/// The laws named in `names` with the case's fracture energies.
+pub fn laws(names: &[String], g_i: f64, g_ii: f64) -> Result<Vec<Law>> {
+    names
+        .iter()
+        .map(|l| match l.as_str() {
+            "softening" => Ok(Law::Softening { g_i, g_ii }),
+            "brittle" => Ok(Law::Brittle),
+            other => Err(anyhow!("--laws: `{other}` is not `softening` or `brittle`")),
+        })
+        .collect()
+}
+
+/// The mesh `name` in `dir`, made by `references/SCRIPT ARGS... OUT`
+/// unless it is there.
+pub fn mesh(dir: &Path, name: &str, script: &str, args: &[String]) -> Result<PathBuf> {
+    let path = dir.join(name);
+    if path.is_file() {
+        return Ok(path);
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../references").join(script);
+    let partial = path.with_extension("partial.msh");
+    let mut command = Command::new("python3");
+    command.arg(&script).args(&args[..args.len().min(3)]).arg(&partial).args(args.get(3..).unwrap_or_default());
+    let out = command.output().with_context(|| format!("running python3 {}", script.display()))?;
+    if !out.status.success() {
+        bail!(
+            "{} {} failed ({}): {}\n(it needs gmsh: pip install gmsh==4.13.1)",
+            script.display(),
+            args.join(" "),
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    std::fs::rename(&partial, &path).with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
+}
+
+/// `one` over every job of `todo`, `jobs` at a time, each on a pool of one
+/// thread (a run's results do not depend on its thread count); the jobs
+/// are taken from the end of `todo`.
+pub fn in_parallel<T: Send, R: Send>(jobs: usize, todo: Vec<T>, one: impl Fn(T) -> Result<R> + Sync) -> Result<Vec<R>> {
+    let queue = std::sync::Mutex::new(todo);
+    let results: Vec<Result<R>> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs.max(1))
+            .map(|_| {
+                scope.spawn(|| {
+                    let single = rayon::ThreadPoolBuilder::new().num_threads(1).build();
+                    let mut done = Vec::new();
+                    loop {
+                        let next = queue.lock().expect("no worker panicked holding the queue").pop();
+                        match (next, &single) {
+                            (Some(job), Ok(pool)) => done.push(pool.install(|| one(job))),
+                            (Some(_), Err(e)) => return vec![Err(anyhow!("a one-thread pool: {e}"))],
+                            (None, _) => return done,
+                        }
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().flat_map(|w| w.join().expect("a worker panicked")).collect()
+    });
+    results.into_iter().collect()
+}
+
+/// The `runs` list of an earlier run's JSON, and its `speed`.
+pub fn read_render<R: serde::de::DeserializeOwned>(path: &Path) -> Result<(Vec<R>, f64)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
+    let speed = v["speed"].as_f64().ok_or_else(|| anyhow!("{}: no number `speed`", path.display()))?;
+    let runs: Vec<R> = serde_json::from_value(v["runs"].clone())
+        .with_context(|| format!("{}: `runs` is not a list of runs", path.display()))?;
+    Ok((runs, speed))
+}
+
+fn main() -> Result<()> {
+    let mut args = std::env::args().skip(1);
+    let case = args.next().ok_or_else(|| anyhow!("usage: fracture-study griffith|beam [options]"))?;
+    ensure!(case == "griffith" || case == "beam", "unknown case `{case}`: the cases are `griffith` and `beam`");
+    let mut o = Options {
+        out: PathBuf::from("reports"),
+        meshes: PathBuf::from("target/fracture-meshes"),
+        levels: None,
+        laws: None,
+        jobs: 2,
+        speed: 1.0,
+        render: None,
+        lengths: None,
+    };
+    while let Some(a) = args.next() {
+        let mut value = || args.next().ok_or_else(|| anyhow!("{a} needs a value"));
+        match a.as_str() {
+            "--out" => o.out = PathBuf::from(value()?),
+            "--meshes" => o.meshes = PathBuf::from(value()?),
+            "--levels" => o.levels = Some(parse_list(&value()?, "--levels")?),
+            "--lengths" if case == "griffith" => o.lengths = Some(parse_list(&value()?, "--lengths")?),
+            "--jobs" => o.jobs = value()?.parse().context("--jobs")?,
+            "--speed" => o.speed = parse_list(&value()?, "--speed")?[0],
+            "--render" => o.render = Some(PathBuf::from(value()?)),
+            "--laws" => o.laws = Some(value()?.split(',').map(|l| l.trim().to_string()).collect()),
+            other => bail!("unknown option `{other}` for `{case}`"),
+        }
+    }
+    match case.as_str() {
+        "griffith" => griffith::study(o),
+        _ => beam::study(o),
+    }
+}
