@@ -71,7 +71,7 @@ pub const STOP_BELOW_PEAK: f64 = 0.5;
 pub const PUBLISHED_PEAK: [f64; 2] = [932.8, 1113.9];
 /// The load of the static field the run starts from, N: well below any
 /// spring's strength away from the notch's tip.
-const START_LOAD: f64 = 100.0;
+pub const START_LOAD: f64 = 100.0;
 
 /// `l_ch = E G_I / T^2` (plane stress), m.
 pub fn characteristic_length() -> f64 {
