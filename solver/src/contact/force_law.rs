@@ -97,9 +97,11 @@ fn contact_force<S: ForceSink + ?Sized>(
     let cap = sides.mu * fnor;
     let mut dissipated = 0.0;
     let fs = if trial.abs() > cap {
-        // Sliding: the work of friction on the slip this step.
-        dissipated = c.weight * cap * slip.abs();
-        cap.copysign(trial)
+        // Sliding: the work the shear force takes out of the motion this
+        // step, less what the elastic shear stores (see `sliding_loss`).
+        let fs = cap.copysign(trial);
+        dissipated = c.weight * sliding_loss(before, fs, trial, p.ks);
+        fs
     } else {
         trial
     };
@@ -118,6 +120,37 @@ fn contact_force<S: ForceSink + ?Sized>(
         sink.add(node as usize, [share * f[0], share * f[1]]);
     }
     dissipated
+}
+
+/// The energy a sliding contact dissipates in one step, J per unit weight:
+/// the work its shear force takes out of the motion less the change of its
+/// elastic shear energy `Fs^2 / (2 ks)`,
+///
+/// ```text
+/// d = -(Fs_prev + Fs) slip / 2 - (Fs^2 - Fs_prev^2) / (2 ks)
+///   = (Fs_prev + Fs) (trial - Fs) / (2 ks),     slip = (Fs_prev - trial) / ks
+/// ```
+///
+/// The work is the trapezoid of the force over the slip, because central
+/// differences move a node by `v(t + dt/2) dt` under the force of `t` and
+/// the kinetic energy they conserve sees that force against the mean
+/// `(v(t - dt/2) + v(t + dt/2)) / 2`: summed over the steps of a contact,
+/// the trapezoids of its half-step slips are exactly its force against the
+/// mean velocity. It is `mu Fn |slip|` in steady sliding (`Fs_prev = Fs`),
+/// never negative while `|Fs_prev| <= mu Fn`, and `0` in a step that only
+/// reverses the force (`Fs_prev = -Fs`). `mu Fn |slip|` in every sliding
+/// step would book the slip of a contact that chatters (its slip changing
+/// sign from one step to the next, its force with it) as dissipated when the
+/// force took out almost nothing: on a fragmented beam that booked 50 times
+/// the work the friction forces did.
+///
+/// Where the normal force has fallen below what the carried shear needs
+/// (`|Fs_prev| > mu Fn`) and the slip drives the force past the opposite
+/// cap in the same step, the trapezoid can come out negative; such a step
+/// books nothing rather than energy made by friction.
+#[inline(always)]
+pub fn sliding_loss(before: f64, fs: f64, trial: f64, ks: f64) -> f64 {
+    (0.5 * (before + fs) * (trial - fs) / ks).max(0.0)
 }
 
 /// Contact forces of `list` (from [`detect`](super::narrow_phase::detect)),

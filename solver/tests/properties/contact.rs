@@ -432,9 +432,12 @@ proptest! {
         for (a, b) in f1.iter().zip(f2) {
             prop_assert!(norm([a[0] - b[0], a[1] - b[1]]) <= 2.0 * tol, "node force {:?} vs {:?}", a, b);
         }
-        // Friction work: a force known to `tol` over a slip of at most
-        // 2 sqrt(2) speed L dt.
-        prop_assert!((d1 - d2).abs() <= tol * 4.0 * speed * l * p.dt, "friction work {} vs {}", d1, d2);
+        // Friction work, `(Fs_prev + Fs) (trial - Fs) / (2 ks)`: forces up
+        // to `fmax` each known to `tol`, so a force difference over `ks`
+        // known to `2 tol / ks`, against a sum up to `2 fmax`, and the slip,
+        // at most 2 sqrt(2) speed L dt, times a force known to `tol`.
+        let work_tol = tol * (4.0 * speed * l * p.dt + 4.0 * fmax / p.ks);
+        prop_assert!((d1 - d2).abs() <= work_tol, "friction work {} vs {}", d1, d2);
     }
 
     /// Sticking and sliding by Coulomb's law, face to face: the faces move
@@ -502,6 +505,86 @@ proptest! {
                 "sliding work {:e}, Coulomb says {:e}", dissipated, expected_work);
         }
         prop_assert!(dissipated >= 0.0);
+    }
+
+    /// Friction's book over many steps is the work its forces take out of
+    /// the motion, as central differences see it, less what the contacts
+    /// store. Face to face, the source slides along the target edge by a
+    /// slip per step drawn from `-3` to `3` elastic slips `mu Fn / ks`,
+    /// steady or flipping sign every step (a chattering contact). A node
+    /// moves by `v(t + dt/2) dt` under the force of `t`, so the kinetic
+    /// energy loses that force against the mean of the two half-step
+    /// velocities around it; over the steps `1..N` that is
+    ///
+    /// ```text
+    /// W = - w Fs_0 slip_1 / 2 - sum_(k=1..N-1) w Fs_k (slip_k + slip_(k+1)) / 2
+    ///     - w Fs_N slip_N / 2
+    /// ```
+    ///
+    /// (the carried force `Fs_0` and the last `Fs_N` against the half-steps
+    /// inside the run),
+    ///
+    /// and the book must equal `W - w (Fs_N^2 - Fs_0^2) / (2 ks)` summed
+    /// over the contacts. Booking `mu Fn |slip|` in each sliding step fails
+    /// this on a chattering contact by orders of magnitude.
+    #[test]
+    fn friction_books_the_work_against_the_mean_motion(
+        f in face(),
+        p in params(),
+        mu in 0.05..=1.5f64,
+        slips in prop::collection::vec(-3.0..=3.0f64, 2..40),
+        chatter in prop::bool::ANY,
+        beta in -1.0..=1.0f64,
+    ) {
+        let p = ContactParams { friction: mu, ..p };
+        let l = f.size;
+        let pos = f.local();
+        let fn0 = p.kn * f.depth[0] * l;
+        let mut prev = Vec::new();
+        detect(&pos, &ALL_EDGES, &pairs(), &mut prev);
+        let fns: Vec<f64> = prev.iter().map(|c| -c.gap * p.kn).collect();
+        for (c, fnor) in prev.iter_mut().zip(&fns) {
+            c.shear = beta * mu * fnor;
+        }
+        let start: Vec<f64> = prev.iter().map(|c| c.shear).collect();
+        // The slip of step k, m, and each contact's shear after it.
+        let slip_of = |k: usize| {
+            let s = slips[k] * mu * fn0 / p.ks;
+            if chatter { s.abs() * if k.is_multiple_of(2) { 1.0 } else { -1.0 } } else { s }
+        };
+        let (mut booked, mut shears) = (0.0, Vec::new());
+        for k in 0..slips.len() {
+            let v = slip_of(k) / p.dt;
+            let vel = vec![[v, 0.0], [v, 0.0], [v, 0.0], [0.0; 2], [0.0; 2], [0.0; 2]];
+            let mut list = Vec::new();
+            detect(&pos, &ALL_EDGES, &pairs(), &mut list);
+            let mut force = vec![[0.0; 2]; 6];
+            booked += apply(&pos, &vel, &mut list, &prev, &p, &[false; 6], &mut force);
+            shears.push(list.iter().map(|c| c.shear).collect::<Vec<f64>>());
+            prev = list;
+        }
+        prop_assert!(prev.len() == start.len() && shears.iter().all(|s| s.len() == start.len()));
+        let n = slips.len();
+        let (mut expected, mut scale) = (0.0, 0.0);
+        for c in 0..start.len() {
+            let w = prev[c].weight;
+            let fs = |k: usize| if k == 0 { start[c] } else { shears[k - 1][c] };
+            // Trapezoids of each step's force over its slip, regrouped:
+            // the force of step k against the mean slip around it.
+            let mut work = -0.5 * w * fs(0) * slip_of(0) - 0.5 * w * fs(n) * slip_of(n - 1);
+            for k in 1..n {
+                work -= 0.5 * w * fs(k) * (slip_of(k - 1) + slip_of(k));
+            }
+            let stored = w * (fs(n) * fs(n) - fs(0) * fs(0)) / (2.0 * p.ks);
+            expected += work - stored;
+            scale += (1..=n).map(|k| w * fs(k).abs() * slip_of(k - 1).abs()).sum::<f64>();
+        }
+        // Each term is known to a few eps of itself; the caps and slips to
+        // the round-off of the depth (at least 1e-4 L) in the coordinates.
+        let rel = 64.0 * EPS * 12.0 / 1e-4;
+        prop_assert!((booked - expected).abs() <= rel * scale + f64::MIN_POSITIVE,
+            "booked {:e} J, the forces took out {:e} J (scale {:e})", booked, expected, scale);
+        prop_assert!(booked >= -rel * scale);
     }
 
     /// Angular momentum: the contact forces on the two triangles have no
