@@ -56,9 +56,18 @@ pub fn lin_range(values: impl Iterator<Item = f64>) -> Range<f64> {
 pub fn series_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    series_legend_at(chart, SeriesLabelPosition::UpperLeft)
+}
+
+/// The legend of the line charts at `position` (for curves that leave the
+/// upper left corner no room), styled as [`series_legend`].
+pub fn series_legend_at<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(position)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))

@@ -182,10 +182,21 @@ pub fn run(mesh: &Path, law: Law) -> Result<Outcome, String> {
 /// strip needs to reach the elastic deflection of the experiment's
 /// highest peak.
 pub fn run_at(mesh: &Path, law: Law, speed: f64) -> Result<Outcome, String> {
+    run_until(mesh, law, speed, STOP_BELOW_PEAK)
+}
+
+/// [`run_at`], stopping once the load has fallen below `stop` of its peak
+/// (a peak-only run, such as a loading-rate check, stops sooner than the
+/// study's [`STOP_BELOW_PEAK`]).
+pub fn run_until(mesh: &Path, law: Law, speed: f64, stop: f64) -> Result<Outcome, String> {
+    if !(stop > 0.0 && stop < 1.0) {
+        return Err(format!("notched beam: a stop below the peak of {stop} is not between 0 and 1"));
+    }
     let (u, deflection) = elastic_field(mesh, law)?;
     let text = scene_text(mesh, law, speed, 1, None);
     let mut scene = Scene::from_toml(&text, &format!("notched beam ({})", mesh.display()), Path::new("."))
         .map_err(|e| e.to_string())?;
+    scene.time.stop_below_peak = Some(stop);
     let (_, mut sim) = fdem::run::build(&scene).map_err(|e| e.to_string())?;
     let dt = sim.params().step.dt;
     let travel = (deflection * PUBLISHED_PEAK[1] / START_LOAD).abs();

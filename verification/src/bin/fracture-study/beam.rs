@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, anyhow};
 use fdem_verification::fracture::beam::{self, G_I, G_II, PUBLISHED_PEAK};
 use fdem_verification::fracture::{Law, Outcome};
 use fdem_verification::reference::data::fitted_slope;
@@ -47,7 +47,7 @@ struct Trend {
 
 fn mesh(dir: &Path, h: f64) -> Result<PathBuf> {
     let name = format!("beam-h{:.2}.msh", h * 1e3);
-    super::mesh(dir, &name, "notched_beam.py", &[h.to_string(), H_FAR.max(h).to_string()])
+    super::mesh(dir, &name, "notched_beam.py", &[h.to_string(), H_FAR.max(h).to_string()], &[])
 }
 
 fn trend(runs: &[&Run], law: &'static str) -> Trend {
@@ -68,21 +68,6 @@ fn trend(runs: &[&Run], law: &'static str) -> Trend {
 fn cmod_at_peak(o: &Outcome) -> f64 {
     let k = (0..o.curve.len()).max_by(|&i, &j| o.curve[i][1].total_cmp(&o.curve[j][1])).unwrap_or(0);
     o.opening.get(k).copied().unwrap_or(0.0)
-}
-
-/// The series legend in the upper right corner, where the load curves,
-/// falling past their peaks, leave room.
-fn upper_right<'a, DB: plotters::prelude::DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
-    chart: &mut plotters::prelude::ChartContext<'a, DB, CT>,
-) -> Result<(), plotters::prelude::DrawingAreaErrorKind<DB::ErrorType>> {
-    use plotters::prelude::*;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
 }
 
 fn figure(runs: &[Run], published: &[[f64; 3]], path: &Path) -> Result<()> {
@@ -170,7 +155,9 @@ fn figure(runs: &[Run], published: &[[f64; 3]], path: &Path) -> Result<()> {
             }
         }
     }
-    upper_right(&mut ch).map_err(|e| err(&e))?;
+    // Upper right, where the load curves, falling past their peaks, leave
+    // room.
+    fdem::plot::series_legend_at(&mut ch, SeriesLabelPosition::UpperRight).map_err(|e| err(&e))?;
     // Right: load against the strip's deflection, every level.
     let dmax = runs.iter().flat_map(|r| r.outcome.curve.iter().map(|c| c[0])).fold(0.0, f64::max) * 1e3;
     let mut ch = ChartBuilder::on(&panels[2])
@@ -196,12 +183,14 @@ fn figure(runs: &[Run], published: &[[f64; 3]], path: &Path) -> Result<()> {
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(w)));
         }
     }
-    upper_right(&mut ch).map_err(|e| err(&e))?;
+    // Upper right, where the load curves, falling past their peaks, leave
+    // room.
+    fdem::plot::series_legend_at(&mut ch, SeriesLabelPosition::UpperRight).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }
 
-fn markdown(runs: &[Run], trends: &[Trend], speed: f64) -> Result<String> {
+fn markdown(runs: &[Run], trends: &[Trend], speed: f64, stop: f64) -> Result<String> {
     let mut md = String::new();
     writeln!(md, "# Fracture convergence: a notched beam against an experiment\n")?;
     writeln!(
@@ -220,7 +209,7 @@ fn markdown(runs: &[Run], trends: &[Trend], speed: f64) -> Result<String> {
         beam::characteristic_length() * 1e3,
         speed,
         beam::MEAN_WINDOW * 1e6,
-        beam::STOP_BELOW_PEAK,
+        stop,
         PUBLISHED_PEAK[0],
         PUBLISHED_PEAK[1],
     )?;
@@ -279,14 +268,15 @@ pub fn study(o: super::Options) -> Result<()> {
     levels.sort_by(|x, y| y.total_cmp(x));
     let names = o.laws.unwrap_or_else(|| vec!["softening".into(), "brittle".into()]);
     let laws = super::laws(&names, G_I, G_II)?;
-    if o.lengths.is_some() {
-        bail!("--lengths is for `griffith`");
-    }
     let mut speed = beam::SPEED * o.speed;
+    let mut stop = o.stop.unwrap_or(beam::STOP_BELOW_PEAK);
     let mut runs: Vec<Run> = match &o.render {
         Some(path) => {
             let (runs, s) = super::read_render::<Run>(path)?;
             speed = s;
+            let text = std::fs::read_to_string(path)?;
+            let v: serde_json::Value = serde_json::from_str(&text)?;
+            stop = v["stop_below_peak"].as_f64().unwrap_or(beam::STOP_BELOW_PEAK);
             runs
         }
         None => {
@@ -301,7 +291,7 @@ pub fn study(o: super::Options) -> Result<()> {
             todo.sort_by(|x, y| y.0.total_cmp(&x.0));
             super::in_parallel(o.jobs, todo, |(h, law, path): (f64, Law, PathBuf)| -> Result<Run> {
                 eprintln!("fracture-study: beam, h = {:.2} mm, {} ...", h * 1e3, law.name());
-                let outcome = beam::run_at(&path, law, speed).map_err(|e| anyhow!(e))?;
+                let outcome = beam::run_until(&path, law, speed, stop).map_err(|e| anyhow!(e))?;
                 let error = outcome.peak_load / (0.5 * (PUBLISHED_PEAK[0] + PUBLISHED_PEAK[1])) - 1.0;
                 let energy_ratio = matches!(law, Law::Softening { .. })
                     .then(|| outcome.fracture_energy / (G_I * outcome.crack_area.max(f64::MIN_POSITIVE)));
@@ -333,7 +323,7 @@ pub fn study(o: super::Options) -> Result<()> {
     let published = beam::published_curve().map_err(|e| anyhow!(e))?;
     std::fs::create_dir_all(o.out.join("figures"))?;
     figure(&runs, &published, &o.out.join("figures/fracture-beam.png"))?;
-    let md = markdown(&runs, &trends, speed)?;
+    let md = markdown(&runs, &trends, speed, stop)?;
     std::fs::write(o.out.join("fracture-beam.md"), &md)?;
     let json = serde_json::json!({
         "case": "beam",
@@ -342,6 +332,7 @@ pub fn study(o: super::Options) -> Result<()> {
         "characteristic_length": beam::characteristic_length(),
         "speed": speed,
         "mean_window": beam::MEAN_WINDOW,
+        "stop_below_peak": stop,
         "published_peak": PUBLISHED_PEAK,
         "ligament_area": beam::ligament_area(),
         "runs": runs,

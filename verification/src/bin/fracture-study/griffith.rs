@@ -62,8 +62,8 @@ struct Trend {
 /// The gmsh mesh of crack half-length `a` and ligament edge `h` in `dir`.
 fn mesh(dir: &Path, a: f64, h: f64) -> Result<PathBuf> {
     let name = format!("griffith-a{:.1}-h{:.2}.msh", a * 1e3, h * 1e3);
-    let args = [a.to_string(), h.to_string(), H_FAR.to_string(), "straight".into()];
-    super::mesh(dir, &name, "griffith_plate.py", &args)
+    let args = [a.to_string(), h.to_string(), H_FAR.to_string()];
+    super::mesh(dir, &name, "griffith_plate.py", &args, &["straight".into()])
 }
 
 fn trend(runs: &[&Run], a: f64, law: &'static str) -> Trend {

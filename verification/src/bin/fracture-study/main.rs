@@ -12,10 +12,12 @@
 //! gmsh==4.13.1`) into `--meshes` (default `target/fracture-meshes`),
 //! once. Runs go `--jobs` at a time (default 2), each on one thread.
 //!
-//! Usage: `cargo run --release -p fdem-verification --bin fracture-study -- CASE [--out reports] [--levels H,...] [--laws softening,brittle] [--meshes DIR] [--jobs 2] [--speed FACTOR] [--render FILE.json]`
+//! Usage: `cargo run --release -p fdem-verification --bin fracture-study -- CASE [--out reports] [--levels H,...] [--laws softening,brittle] [--meshes DIR] [--jobs 2] [--speed FACTOR] [--stop FRACTION] [--render FILE.json]`
 //!
 //! `--speed` runs the platen at that factor of its default speed (a
-//! loading-rate check). `--render FILE.json` writes the markdown, the JSON
+//! loading-rate check). `beam` also takes `--stop FRACTION`: each run stops
+//! once the load has fallen below that fraction of its peak (default 0.5;
+//! 0.9 is enough to find the peak in about half the steps). `--render FILE.json` writes the markdown, the JSON
 //! and the figure again from an earlier run's JSON without running.
 //! `griffith` also takes `--lengths A,...` (crack half-lengths, m).
 
@@ -39,6 +41,9 @@ pub struct Options {
     pub render: Option<PathBuf>,
     /// `griffith` only.
     pub lengths: Option<Vec<f64>>,
+    /// `beam` only: stop a run once the load is below this fraction of
+    /// its peak.
+    pub stop: Option<f64>,
 }
 
 pub fn parse_list(s: &str, what: &str) -> Result<Vec<f64>> {
@@ -62,9 +67,9 @@ pub fn laws(names: &[String], g_i: f64, g_ii: f64) -> Result<Vec<Law>> {
         .collect()
 }
 
-/// The mesh `name` in `dir`, made by `references/SCRIPT ARGS... OUT`
-/// unless it is there.
-pub fn mesh(dir: &Path, name: &str, script: &str, args: &[String]) -> Result<PathBuf> {
+/// The mesh `name` in `dir`, made by `references/SCRIPT BEFORE... OUT
+/// AFTER...` unless it is there.
+pub fn mesh(dir: &Path, name: &str, script: &str, before: &[String], after: &[String]) -> Result<PathBuf> {
     let path = dir.join(name);
     if path.is_file() {
         return Ok(path);
@@ -73,13 +78,13 @@ pub fn mesh(dir: &Path, name: &str, script: &str, args: &[String]) -> Result<Pat
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../references").join(script);
     let partial = path.with_extension("partial.msh");
     let mut command = Command::new("python3");
-    command.arg(&script).args(&args[..args.len().min(3)]).arg(&partial).args(args.get(3..).unwrap_or_default());
+    command.arg(&script).args(before).arg(&partial).args(after);
     let out = command.output().with_context(|| format!("running python3 {}", script.display()))?;
     if !out.status.success() {
         bail!(
             "{} {} failed ({}): {}\n(it needs gmsh: pip install gmsh==4.13.1)",
             script.display(),
-            args.join(" "),
+            [before, after].concat().join(" "),
             out.status,
             String::from_utf8_lossy(&out.stderr).trim()
         );
@@ -138,6 +143,7 @@ fn main() -> Result<()> {
         speed: 1.0,
         render: None,
         lengths: None,
+        stop: None,
     };
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or_else(|| anyhow!("{a} needs a value"));
@@ -146,6 +152,7 @@ fn main() -> Result<()> {
             "--meshes" => o.meshes = PathBuf::from(value()?),
             "--levels" => o.levels = Some(parse_list(&value()?, "--levels")?),
             "--lengths" if case == "griffith" => o.lengths = Some(parse_list(&value()?, "--lengths")?),
+            "--stop" if case == "beam" => o.stop = Some(value()?.parse().context("--stop")?),
             "--jobs" => o.jobs = value()?.parse().context("--jobs")?,
             "--speed" => o.speed = parse_list(&value()?, "--speed")?[0],
             "--render" => o.render = Some(PathBuf::from(value()?)),
