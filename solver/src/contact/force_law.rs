@@ -134,15 +134,16 @@ fn contact_force<S: ForceSink + ?Sized>(
 /// The work is the trapezoid of the force over the slip, because central
 /// differences move a node by `v(t + dt/2) dt` under the force of `t` and
 /// the kinetic energy they conserve sees that force against the mean
-/// `(v(t - dt/2) + v(t + dt/2)) / 2`: summed over the steps of a contact,
-/// the trapezoids of its half-step slips are exactly its force against the
-/// mean velocity. It is `mu Fn |slip|` in steady sliding (`Fs_prev = Fs`),
+/// `(v(t - dt/2) + v(t + dt/2)) / 2`: summed over the steps of a contact
+/// that lasts, the trapezoids of its half-step slips are exactly its force
+/// against the mean velocity (a contact of a step or two is booked on its
+/// first half-step's slip alone). It is `mu Fn |slip|` in steady sliding (`Fs_prev = Fs`),
 /// never negative while `|Fs_prev| <= mu Fn`, and `0` in a step that only
 /// reverses the force (`Fs_prev = -Fs`). `mu Fn |slip|` in every sliding
 /// step would book the slip of a contact that chatters (its slip changing
 /// sign from one step to the next, its force with it) as dissipated when the
-/// force took out almost nothing: on a fragmented beam that booked 50 times
-/// the work the friction forces did.
+/// force took out almost nothing: on a fragmented beam that booked
+/// 4.2e-4 J where the shear forces took out under 1e-5 J.
 ///
 /// Where the normal force has fallen below what the carried shear needs
 /// (`|Fs_prev| > mu Fn`) and the slip drives the force past the opposite

@@ -7,10 +7,11 @@
 //! Checked against statics and the law's own bounds: the peak load below
 //! the ligament's plastic limit `4 f_t t (D - a)^2 / (2 S)` (mid-span
 //! moment `P S / 4`; no end spring carries more than `f_t A_s` in
-//! tension); under the softening law the crack on the ligament and
-//! nowhere else and the energy balance closed within 1%; a softening branch after the peak; the
-//! brittle law weaker; each run the same as the committed study's; and
-//! the same of every run in the committed results.
+//! tension); the energy balance closed within 1% under both laws; under
+//! the softening law the crack on the ligament and nowhere else; a
+//! softening branch after the peak; the brittle law weaker; each run the
+//! same as the committed study's; and the same of every run in the
+//! committed results.
 
 use std::path::Path;
 
@@ -54,10 +55,8 @@ fn check_committed(o: &Outcome, h: f64, law: &str) {
     assert_eq!(r["steps"].as_u64(), Some(o.steps), "h = {h}, {law}: steps");
 }
 
-/// What every run must show, whatever the law; the straight crack and
-/// the energy balance under the softening law (the brittle law's balance
-/// misses by up to 4% on the finer levels, as on the Griffith plate:
-/// `docs/results.md`).
+/// What every run must show, whatever the law (the energy balance closed
+/// within 1% among it); the straight crack under the softening law.
 fn check_run(o: &Outcome, what: &str, softening: bool) {
     assert!(o.past_peak, "{what}: the load did not fall past its peak in {} steps", o.steps);
     assert!(
@@ -75,12 +74,8 @@ fn check_run(o: &Outcome, what: &str, softening: bool) {
             "{what}: {:e} m^2 of crack off the ligament",
             o.crack_area - o.crack_area_on_line
         );
-        assert!(
-            o.balance_residual.abs() < 0.01,
-            "{what}: energy balance misses {:e} of the energy in",
-            o.balance_residual
-        );
     }
+    assert!(o.balance_residual.abs() < 0.01, "{what}: energy balance misses {:e} of the energy in", o.balance_residual);
     // The softening branch: past the peak, the load falls below 60% of
     // it while the strip goes on down.
     let k = (0..o.curve.len()).max_by(|&i, &j| o.curve[i][1].total_cmp(&o.curve[j][1])).unwrap();
@@ -123,8 +118,8 @@ fn the_beam_at_2_mm_is_the_committed_run() {
 }
 
 /// The committed study's runs: every level past its peak and below the
-/// plastic limit; under the softening law the crack straight up the
-/// ligament and the energy balance closed; the brittle law weaker on the
+/// plastic limit, its energy balance closed; under the softening law the
+/// crack straight up the ligament; the brittle law weaker on the
 /// finest level. (Whether the peak converges under refinement is not
 /// asserted: at the study's strip speed the finer levels' peaks still
 /// depend on the speed, `docs/results.md`.)
@@ -142,9 +137,9 @@ fn committed_beam_runs_stay_below_the_plastic_limit() {
             assert!(r["past_peak"] == true, "h = {h}, {law}: the load did not fall past its peak");
             let peak = num("peak_load");
             assert!(peak < plastic_limit(), "h = {h}, {law}: peak {peak:.1} N above the plastic limit");
+            let res = num("balance_residual");
+            assert!(res.abs() < 0.01, "h = {h}, {law}: energy residual {res:e}");
             if law == "softening" {
-                let res = num("balance_residual");
-                assert!(res.abs() < 0.01, "h = {h}: energy residual {res:e}");
                 let off = num("crack_area") - num("crack_area_on_line");
                 assert!(off < 1e-9 * beam::ligament_area(), "h = {h}: {off:e} m^2 of crack off the ligament");
             }
