@@ -180,12 +180,31 @@ fn a_running_run_can_be_watched() {
         }
         std::thread::sleep(Duration::from_millis(50));
     };
-    std::thread::sleep(Duration::from_secs(2));
+    // Progress lines come every 0.5 s once a thousand steps or so have
+    // been timed: read stderr as it comes, for up to 10 s (a loaded host
+    // runs the test build a few times slower).
+    let err = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in std::io::BufReader::new(err).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let mut log = String::new();
+    let progress = loop {
+        match rx.recv_timeout(Duration::from_secs(10).saturating_sub(start.elapsed())) {
+            Ok(line) if line.starts_with("step ") && line.contains("element-steps/s") => break true,
+            Ok(line) => log += &(line + "\n"),
+            Err(_) => break false,
+        }
+    };
     child.kill().unwrap();
-    let out = child.wait_with_output().unwrap();
+    child.wait().unwrap();
     assert!(rows >= 3, "history.csv had {rows} rows after {:?}", start.elapsed());
-    let log = stderr(&out);
-    assert!(log.lines().any(|l| l.starts_with("step ") && l.contains("element-steps/s")), "{log}");
+    assert!(progress, "no progress line in {:?}; stderr:\n{log}", start.elapsed());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
