@@ -148,3 +148,42 @@ fn committed_beam_runs_stay_below_the_plastic_limit() {
     }
     assert!(finest[1] < finest[0], "finest level: brittle {:.1} N, softening {:.1} N", finest[1], finest[0]);
 }
+
+/// The loading-rate series (`reports/fracture-beam-rate/`, from
+/// `fracture-study beam --levels H --laws softening --speed 0.5` and
+/// `--speed 0.25`): on 4, 2 and 1 mm, each level's peak at a quarter of
+/// the strip's speed is within 3% of its peak at half the speed (the
+/// rate's share is down to that), and at a quarter of the speed each
+/// refinement changes the peak less than the one before and the two
+/// finest levels agree within 3%.
+#[test]
+fn the_peak_converges_at_a_quarter_of_the_strip_speed() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../reports/fracture-beam-rate");
+    let peak = |name: &str, factor: f64| -> f64 {
+        let path = dir.join(format!("{name}.json"));
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let speed = v["speed"].as_f64().unwrap();
+        assert!((speed / (factor * beam::SPEED) - 1.0).abs() < 1e-12, "{name}: speed {speed} m/s");
+        let runs = v["runs"].as_array().unwrap();
+        assert_eq!(runs.len(), 1, "{name}: one run");
+        let r = &runs[0];
+        assert_eq!(r["law_name"], "softening", "{name}");
+        assert!(r["past_peak"] == true, "{name}: the load did not fall past its peak");
+        let res = r["balance_residual"].as_f64().unwrap();
+        assert!(res.abs() < 0.01, "{name}: energy residual {res:e}");
+        let p = r["peak_load"].as_f64().unwrap();
+        assert!(p < plastic_limit(), "{name}: peak {p:.1} N above the plastic limit");
+        p
+    };
+    let mut quarter = Vec::new();
+    for h in ["4.00", "2.00", "1.00"] {
+        let (q, half) = (peak(&format!("quarter-h{h}"), 0.25), peak(&format!("half-h{h}"), 0.5));
+        println!("h = {h} mm: peak {half:.1} N at half the speed, {q:.1} N at a quarter");
+        assert!((q / half - 1.0).abs() < 0.03, "h = {h} mm: {half:.1} N at half the speed, {q:.1} N at a quarter");
+        quarter.push(q);
+    }
+    let changes: Vec<f64> = quarter.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    assert!(changes[1] < changes[0], "the refinements change the peak by {changes:?} N");
+    let finest = quarter[2] / quarter[1] - 1.0;
+    assert!(finest.abs() < 0.03, "the two finest levels differ by {:+.2}%", 100.0 * finest);
+}
