@@ -9,7 +9,8 @@
 //! the crack's line within 10% of the critical load `P_c`; the plate split
 //! along the crack's line and nowhere else; the fracture energy dissipated
 //! equal to `G_I` times the crack area created; the energy balance closed
-//! within 1%; the brittle law on the same mesh weaker; each run the same
+//! within 1% under both laws; the brittle law on the same mesh weaker;
+//! each run the same
 //! as the committed study's; and, in the committed results, every crack
 //! length within 10% on the finest level, the changes from level to level
 //! shrinking, and the brittle law further from Griffith.
@@ -105,6 +106,11 @@ fn softening_crack_runs_at_the_griffith_load_and_absorbs_g_per_area() {
         soft.section_peak
     );
     assert_eq!(brittle.fracture_energy, 0.0);
+    assert!(
+        brittle.balance_residual.abs() < 0.01,
+        "brittle: energy balance misses {:e} of the energy in",
+        brittle.balance_residual
+    );
     check_committed(&brittle, 0.0008, "brittle");
 }
 
@@ -137,11 +143,11 @@ fn committed_griffith_results_converge_within_ten_percent() {
             assert!(of.len() >= 3, "a = {a}, {law}: {} levels", of.len());
             let p: Vec<f64> = of.iter().map(|x| x.1).collect();
             finest.push(p[p.len() - 1] / pc - 1.0);
+            for (h, _, r) in &of {
+                let res = r["balance_residual"].as_f64().unwrap();
+                assert!(res.abs() < 0.01, "a = {a}, h = {h}, {law}: energy residual {res:e}");
+            }
             if law == "softening" {
-                for (h, _, r) in &of {
-                    let res = r["balance_residual"].as_f64().unwrap();
-                    assert!(res.abs() < 0.01, "a = {a}, h = {h}: energy residual {res:e}");
-                }
                 let e = finest[0];
                 assert!(e.abs() < 0.10, "a = {a}: {:+.2}% on the finest level", 100.0 * e);
                 // Converging: each refinement changes the load less than
