@@ -227,6 +227,11 @@ fn beam(s: &mut String, st: &Study) {
             Col("exponent m of P = c h^m", "load_exponent", Fmt::Num(2)),
         ],
     );
+    *s += "<p>At the study's strip speed the finer levels' peaks still depend on the speed. The loading-rate \
+          series in <code>fracture-beam-rate/</code> runs the softening law on the 4, 2 and 1 mm levels at half \
+          and a quarter of the speed: at a quarter, each refinement changes the peak less than the one before and \
+          the two finest levels agree within 3% (<code>docs/results.md</code>, the test \
+          <code>the_peak_converges_at_a_quarter_of_the_strip_speed</code>).</p>\n";
 }
 
 fn mesh(s: &mut String, st: &Study) {
