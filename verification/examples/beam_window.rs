@@ -32,15 +32,7 @@ fn main() -> Result<(), String> {
     let scene = Scene::from_toml(&text, "beam", Path::new(".")).map_err(|e| e.to_string())?;
     let (_, mut sim) = fdem::run::build(&scene).map_err(|e| e.to_string())?;
     let dt = sim.params().step.dt;
-    let rate = -speed / deflection;
-    let n = &mut sim.model.nodes;
-    for ((v, ui), &fixed) in n.vel.iter_mut().zip(&u).zip(&n.fixed) {
-        for c in 0..2 {
-            if fixed & (1 << c) == 0 {
-                v[c] = rate * ui[c];
-            }
-        }
-    }
+    beam::start_on_elastic_motion(&mut sim, &u, deflection, speed);
     sim.damp_against_mean_motion((window / dt).round().max(1.0));
     let platen = sim.platen.ok_or("the beam has no loading strip")?;
     let mut rules = Rules::until(20_000_000);

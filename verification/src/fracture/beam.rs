@@ -201,18 +201,23 @@ pub fn run_until(mesh: &Path, law: Law, speed: f64, stop: f64) -> Result<Outcome
     let dt = sim.params().step.dt;
     let travel = (deflection * PUBLISHED_PEAK[1] / START_LOAD).abs();
     scene.time.steps = (40.0 * travel / (speed * dt)).ceil() as u64;
-    // Every free component moves as the static field does, at the rate
-    // that takes the strip down at `speed`.
+    start_on_elastic_motion(&mut sim, &u, deflection, speed);
+    sim.damp_against_mean_motion((MEAN_WINDOW / dt).round().max(1.0));
+    let gauge = Gauge::across(&sim, mouth());
+    super::run_built(&scene, sim, on_ligament, Some(&gauge))
+}
+
+/// Every free component of `sim` set moving as the static field `u`
+/// (from [`elastic_field`], with the strip's mean `deflection`) does, at
+/// the rate that takes the strip down at `speed` (m/s).
+pub fn start_on_elastic_motion(sim: &mut fdem::Simulation, u: &[[f64; 2]], deflection: f64, speed: f64) {
     let rate = -speed / deflection;
     let n = &mut sim.model.nodes;
-    for ((v, ui), &fixed) in n.vel.iter_mut().zip(&u).zip(&n.fixed) {
+    for ((v, ui), &fixed) in n.vel.iter_mut().zip(u).zip(&n.fixed) {
         for c in 0..2 {
             if fixed & (1 << c) == 0 {
                 v[c] = rate * ui[c];
             }
         }
     }
-    sim.damp_against_mean_motion((MEAN_WINDOW / dt).round().max(1.0));
-    let gauge = Gauge::across(&sim, mouth());
-    super::run_built(&scene, sim, on_ligament, Some(&gauge))
 }
