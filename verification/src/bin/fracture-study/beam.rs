@@ -272,10 +272,8 @@ pub fn study(o: super::Options) -> Result<()> {
     let mut stop = o.stop.unwrap_or(beam::STOP_BELOW_PEAK);
     let mut runs: Vec<Run> = match &o.render {
         Some(path) => {
-            let (runs, s) = super::read_render::<Run>(path)?;
+            let (runs, s, v) = super::read_render::<Run>(path)?;
             speed = s;
-            let text = std::fs::read_to_string(path)?;
-            let v: serde_json::Value = serde_json::from_str(&text)?;
             stop = v["stop_below_peak"].as_f64().unwrap_or(beam::STOP_BELOW_PEAK);
             runs
         }

@@ -313,7 +313,7 @@ pub fn study(o: super::Options) -> Result<()> {
     ensure!(lengths.iter().all(|&a| 2.0 * a < griffith::W), "--lengths: a crack must be shorter than the plate");
     let mut runs = match &render {
         Some(path) => {
-            let (runs, s) = super::read_render::<Run>(path)?;
+            let (runs, s, _) = super::read_render::<Run>(path)?;
             speed = s;
             if let Some(r) = runs.iter().find(|r| r.law_name != "softening" && r.law_name != "brittle") {
                 bail!("{}: a run of law `{}`", path.display(), r.law_name);

@@ -120,14 +120,15 @@ pub fn in_parallel<T: Send, R: Send>(jobs: usize, todo: Vec<T>, one: impl Fn(T) 
     results.into_iter().collect()
 }
 
-/// The `runs` list of an earlier run's JSON, and its `speed`.
-pub fn read_render<R: serde::de::DeserializeOwned>(path: &Path) -> Result<(Vec<R>, f64)> {
+/// The `runs` list of an earlier run's JSON, its `speed`, and the whole
+/// JSON (for a case's other keys).
+pub fn read_render<R: serde::de::DeserializeOwned>(path: &Path) -> Result<(Vec<R>, f64, serde_json::Value)> {
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
     let speed = v["speed"].as_f64().ok_or_else(|| anyhow!("{}: no number `speed`", path.display()))?;
     let runs: Vec<R> = serde_json::from_value(v["runs"].clone())
         .with_context(|| format!("{}: `runs` is not a list of runs", path.display()))?;
-    Ok((runs, speed))
+    Ok((runs, speed, v))
 }
 
 fn main() -> Result<()> {
