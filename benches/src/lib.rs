@@ -98,8 +98,15 @@ pub fn cracked(n: usize, every: u64) -> Simulation {
 /// softening law with one intact interface in 25 softening (damage 0.89,
 /// both ends; about the share of the coarse single flaw's interfaces that
 /// soften at its peak, 3%), so that the law's own path runs every step.
+///
+/// Under the softening law a spring breaks at a separation, not a force:
+/// the final separations `2 G / T` are 1 mm here, beyond any the
+/// benchmark reaches, so that its softening springs stay softening (with
+/// `G` of 1e3 J/m^2 they were 2 nm, and a few hundred springs broke in
+/// the first thousand steps, adding contact pairs the brittle model did
+/// not have).
 pub fn cracked_law(n: usize, every: u64, softening: bool) -> Simulation {
-    let law = softening.then_some(Softening { fracture_energy: 1e3, fracture_energy_shear: 1e3 });
+    let law = softening.then_some(Softening { fracture_energy: 5e8, fracture_energy_shear: 5e8 });
     let springs = Springs {
         kn: 1e11,
         ks: 1e11,
@@ -162,4 +169,25 @@ pub fn peak_memory() -> Option<u64> {
 /// Resident memory of this process now, bytes.
 pub fn memory() -> Option<u64> {
     status_bytes("VmRSS:")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The law benchmark's models keep their state: nothing breaks, under
+    /// either law, in as many steps as the benchmark takes.
+    #[test]
+    fn the_law_models_do_not_drift() {
+        for softening in [false, true] {
+            let mut sim = cracked_law(16, 5, softening);
+            let before = broken(&sim);
+            fdem::drive::steps(&mut sim, 3000).expect("stable");
+            assert_eq!(broken(&sim), before, "softening: {softening}");
+            if softening {
+                let damaged = sim.model.interfaces.softening.iter().filter(|h| h[0].damage() > 0.5).count();
+                assert!(damaged > 0, "no interface is softening");
+            }
+        }
+    }
 }
