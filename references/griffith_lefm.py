@@ -91,6 +91,12 @@ def quarter_mesh(a, h_tip, grade, h_far):
         gmsh.option.setNumber("Mesh." + k, 0)
     gmsh.option.setNumber("Mesh.Algorithm", 6)
     gmsh.model.mesh.generate(2)
+    return generated_arrays()
+
+
+def generated_arrays():
+    """The triangles gmsh has generated as (points (2, n), triangles (3, m)),
+    counter-clockwise, with unused nodes dropped; finalises gmsh."""
     tags, coords, _ = gmsh.model.mesh.getNodes()
     _, _, conn = gmsh.model.mesh.getElements(2)
     gmsh.finalize()
@@ -102,7 +108,6 @@ def quarter_mesh(a, h_tip, grade, h_far):
     renum = np.full(len(p), -1, dtype=np.int64)
     renum[used] = np.arange(len(used))
     p, tri = p[used], renum[tri]
-    # counter-clockwise
     d = p[tri]
     area = (d[:, 1, 0] - d[:, 0, 0]) * (d[:, 2, 1] - d[:, 0, 1]) - (d[:, 2, 0] - d[:, 0, 0]) * (d[:, 1, 1] - d[:, 0, 1])
     tri[area < 0] = tri[area < 0][:, [0, 2, 1]]

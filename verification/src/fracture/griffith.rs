@@ -102,6 +102,25 @@ pub fn critical_load(a: f64) -> f64 {
     griffith_stress(a) * W * THICKNESS / width_factor(a)
 }
 
+/// The committed cohesive-crack solution (`references/griffith_cohesive.py`).
+const COHESIVE: &str = include_str!("../../data/griffith-cohesive.json");
+
+/// The peak platen load (N) of the same plate with a continuum crack whose
+/// tips carry a linear-softening cohesive zone of strength [`TENSILE`] and
+/// energy [`G_I`] (the softening law's own shape), solved by scikit-fem on
+/// its finest level (`references/griffith_cohesive.py`, a Petersson
+/// fictitious crack with the zone's tip as the control); `None` for a
+/// crack length it was not solved for.
+///
+/// This is the load the softening law converges to under refinement. It
+/// lies below [`critical_load`]: a cohesive crack approaches Griffith
+/// only as `l_ch / a -> 0`: at the suite's `l_ch = a / 10` and `a / 14`
+/// it runs 3.6% and 4.6% below it (724.5 and 483.2 N).
+pub fn cohesive_load(a: f64) -> Option<f64> {
+    let v: serde_json::Value = serde_json::from_str(COHESIVE).expect("the committed cohesive solution is JSON");
+    v["results"].as_array()?.iter().find(|r| r["a"].as_f64().is_some_and(|x| (x - a).abs() < 1e-9))?["P_peak"].as_f64()
+}
+
 /// Whether an interface with these reference end points lies on the
 /// crack's line.
 pub fn on_crack_line(p: [f64; 2], q: [f64; 2]) -> bool {

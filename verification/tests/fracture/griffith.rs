@@ -193,3 +193,47 @@ fn the_plate_critical_load_from_scikit_fem_is_tada_within_0_15_percent() {
         assert!(r["P_c_change_half_da"].as_f64().unwrap().abs() < 1e-4);
     }
 }
+
+/// The continuum cohesive crack the softening law discretises, from
+/// scikit-fem (`references/griffith_cohesive.py`: the same plate with a
+/// linear-softening cohesive zone of the law's strength and energy ahead of
+/// each tip, P1, the zone's tip as the control): converged in its element
+/// size, its bonded ligament nowhere over the strength, below Griffith's
+/// load, and approaching it as the strength is raised (`l_ch -> 0`), as a
+/// cohesive crack must, with the deficit falling about as `l_ch` (a factor
+/// of 4 for each doubling of the strength; accepted 2.5 to 6).
+#[test]
+fn the_cohesive_crack_is_converged_and_tends_to_griffith() {
+    let read = |name: &str| -> serde_json::Value {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(name);
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
+    };
+    let (coh, lefm) = (read("griffith-cohesive.json"), read("griffith-lefm.json"));
+    let results = coh["results"].as_array().unwrap();
+    assert_eq!(results.len(), 2, "two crack lengths");
+    for r in results {
+        let a = r["a"].as_f64().unwrap();
+        let p = r["P_peak"].as_f64().unwrap();
+        assert_eq!(griffith::cohesive_load(a), Some(p), "a = {a}: the library reads the committed value");
+        let change = r["P_peak_change_finest"].as_f64().unwrap();
+        assert!(change.abs() < 5e-4, "a = {a}: the finest halving still moves the load by {change:e}");
+        let levels = r["levels"].as_array().unwrap();
+        assert!(levels.len() >= 4, "a = {a}: {} levels", levels.len());
+        for l in levels {
+            let s = l["max_held_stress_ratio"].as_f64().unwrap();
+            assert!(s <= 1.0 + 1e-9, "a = {a}: a bonded node at {s} of the strength");
+        }
+        let pc = lefm["results"].as_array().unwrap().iter().find(|x| x["a"].as_f64() == Some(a)).unwrap()["P_c"]
+            .as_f64()
+            .unwrap();
+        let mut deficits = vec![1.0 - p / pc];
+        for c in levels.last().unwrap()["strength_check"].as_array().unwrap() {
+            deficits.push(1.0 - c["P_peak"].as_f64().unwrap() / pc);
+        }
+        assert!(deficits.iter().all(|&d| d > 0.0), "a = {a}: deficits against LEFM {deficits:?}");
+        for d in deficits.windows(2) {
+            let fall = d[0] / d[1];
+            assert!((2.5..6.0).contains(&fall), "a = {a}: the deficit {deficits:?} falls by {fall} per doubling");
+        }
+    }
+}

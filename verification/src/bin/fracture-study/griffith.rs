@@ -30,6 +30,11 @@ struct Run {
     error: f64,
     /// `peak_load / critical_load - 1`: the platen's own peak.
     platen_error: f64,
+    /// `section_peak / cohesive_load - 1`: against the continuum cohesive
+    /// crack the softening law discretises ([`griffith::cohesive_load`];
+    /// worked out again on every render).
+    #[serde(default)]
+    cohesive_error: Option<f64>,
     /// `fracture_energy / (G_I crack_area)` (softening law only).
     energy_ratio: Option<f64>,
 }
@@ -57,6 +62,9 @@ struct Trend {
     load_exponent: Option<f64>,
     /// Whether |error| falls at every refinement.
     error_falls: bool,
+    /// Whether |error against the cohesive crack| falls at every
+    /// refinement (softening law, where that solution exists).
+    cohesive_error_falls: Option<bool>,
 }
 
 /// The gmsh mesh of crack half-length `a` and ligament edge `h` in `dir`.
@@ -93,6 +101,8 @@ fn trend(runs: &[&Run], a: f64, law: &'static str) -> Trend {
         extrapolated_error: extrapolated.map(|x| x / pc - 1.0),
         load_exponent,
         error_falls: runs.windows(2).all(|w| w[1].error.abs() < w[0].error.abs()),
+        cohesive_error_falls: (law == "softening" && runs.iter().all(|r| r.cohesive_error.is_some()))
+            .then(|| runs.windows(2).all(|w| w[1].cohesive_error.unwrap().abs() < w[0].cohesive_error.unwrap().abs())),
     }
 }
 
@@ -129,6 +139,12 @@ fn figure(runs: &[Run], lengths: &[f64], path: &Path) -> Result<()> {
     }
     let mut k = 0;
     for &a in lengths {
+        if let Some(p) = griffith::cohesive_load(a) {
+            // The cohesive crack's load, dashed in the softening law's colour.
+            let (c, y) = (colours[k % colours.len()], p / griffith::critical_load(a));
+            ch.draw_series(DashedLineSeries::new([(0.0, y), (hhi * 1.15, y)], 6, 4, c.stroke_width(1)))
+                .map_err(|e| err(&e))?;
+        }
         for law in ["softening", "brittle"] {
             let pts: Vec<(f64, f64)> =
                 runs.iter().filter(|r| r.a == a && r.law_name == law).map(|r| (r.h * 1e3, 1.0 + r.error)).collect();
@@ -192,37 +208,45 @@ fn markdown(runs: &[Run], trends: &[Trend], lengths: &[f64], speed: f64) -> Resu
          straight (`references/griffith_plate.py ... straight`). Nodal masses, local damping 0.8 against each \
          node's mean motion over {:.3} ms, the platen at {:.3e} m/s on every level; each run goes on until the \
          load has fallen below {} of its peak. P_c is the LEFM critical load, sqrt(E' G_I / (pi a)) W t / F(2a/W) \
-         with Tada's width factor F.\n",
+         with Tada's width factor F. P_coh is the peak load of the same plate with a continuum crack whose tips \
+         carry the softening law's linear cohesive zone (scikit-fem, `references/griffith_cohesive.py`): the \
+         limit the softening law converges to, below P_c because l_ch / a is not zero.\n",
         griffith::characteristic_length() * 1e3,
         griffith::MEAN_WINDOW * 1e3,
         speed,
         griffith::STOP_BELOW_PEAK
     )?;
     for &a in lengths {
+        let coh = griffith::cohesive_load(a);
         writeln!(
             md,
-            "## a = {:.1} mm: P_c = {:.1} N (l_ch / a = {:.3})\n",
+            "## a = {:.1} mm: P_c = {:.1} N, P_coh = {} (l_ch / a = {:.3})\n",
             a * 1e3,
             griffith::critical_load(a),
+            coh.map_or("-".into(), |p| format!(
+                "{p:.1} N ({:+.2}% of P_c)",
+                100.0 * (p / griffith::critical_load(a) - 1.0)
+            )),
             griffith::characteristic_length() / a
         )?;
         writeln!(
             md,
-            "| law | h (mm) | elements | steps | peak across the line (N) | its error | platen peak (N) | its error \
-             | crack area / ligament | fracture energy / (G_I area) | energy residual | wall (s) |"
+            "| law | h (mm) | elements | steps | peak across the line (N) | its error | against P_coh | platen peak (N) \
+             | its error | crack area / ligament | fracture energy / (G_I area) | energy residual | wall (s) |"
         )?;
-        writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|")?;
+        writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
         for r in runs.iter().filter(|r| r.a == a) {
             let o = &r.outcome;
             writeln!(
                 md,
-                "| {} | {:.2} | {} | {} | {:.1} | {:+.2}% | {:.1} | {:+.2}% | {:.3} | {} | {:.1e} | {:.0} |",
+                "| {} | {:.2} | {} | {} | {:.1} | {:+.2}% | {} | {:.1} | {:+.2}% | {:.3} | {} | {:.1e} | {:.0} |",
                 r.law_name,
                 r.h * 1e3,
                 o.elements,
                 o.steps,
                 o.section_peak,
                 100.0 * r.error,
+                r.cohesive_error.map_or("-".into(), |e| format!("{:+.2}%", 100.0 * e)),
                 o.peak_load,
                 100.0 * r.platen_error,
                 o.crack_area / griffith::ligament_area(a),
@@ -240,10 +264,15 @@ fn markdown(runs: &[Run], trends: &[Trend], lengths: &[f64], speed: f64) -> Resu
                 }
                 _ => String::new(),
             };
+            let cohesive = match t.cohesive_error_falls {
+                Some(true) => "; |error against P_coh| falls at every refinement",
+                Some(false) => "; |error against P_coh| does not fall at every refinement",
+                None => "",
+            };
             writeln!(
                 md,
                 "- {}: changes at each refinement {changes} N ({}){order}; fitted P = c h^m with m = {}; |error| {} \
-                 at every refinement.",
+                 at every refinement{cohesive}.",
                 t.law,
                 if t.changes_shrink { "shrinking" } else { "not shrinking" },
                 t.load_exponent.map_or("-".into(), |m| format!("{m:.2}")),
@@ -256,9 +285,9 @@ fn markdown(runs: &[Run], trends: &[Trend], lengths: &[f64], speed: f64) -> Resu
         md,
         "![Peak load against element size, and the load curves](figures/fracture-griffith.png)\n\nLeft: the peak \
          force across the crack's line over P_c against h, the softening law in thick lines, the brittle law in thin \
-         ones; the grey lines are 10% either side. Right: the platen load against its travel under the softening \
-         law on every level, with P_c of each crack length in black (the platen's peak overshoots the force across \
-         the line once the crack runs)."
+         ones; the grey lines are 10% either side, the dashed ones P_coh / P_c in the softening law's colour. \
+         Right: the platen load against its travel under the softening law on every level, with P_c of each \
+         crack length in black (the platen's peak overshoots the force across the line once the crack runs)."
     )?;
     Ok(md)
 }
@@ -299,7 +328,7 @@ fn run_all(levels: &[f64], lengths: &[f64], laws: &[Law], meshes: &Path, jobs: u
             outcome.steps,
             outcome.wall_seconds
         );
-        Ok(Run { a, h, law_name: law.name().into(), outcome, error, platen_error, energy_ratio })
+        Ok(Run { a, h, law_name: law.name().into(), outcome, error, platen_error, cohesive_error: None, energy_ratio })
     })
 }
 
@@ -326,6 +355,12 @@ pub fn study(o: super::Options) -> Result<()> {
         None => run_all(&levels, &lengths, &laws, &meshes, jobs, speed)?,
     };
     runs.sort_by(|x, y| x.a.total_cmp(&y.a).then(x.law_name.cmp(&y.law_name).reverse()).then(y.h.total_cmp(&x.h)));
+    for r in &mut runs {
+        r.cohesive_error = (r.law_name == "softening")
+            .then(|| griffith::cohesive_load(r.a))
+            .flatten()
+            .map(|p| r.outcome.section_peak / p - 1.0);
+    }
     let mut trends = Vec::new();
     for &a in &lengths {
         for law in ["softening", "brittle"] {
@@ -345,6 +380,7 @@ pub fn study(o: super::Options) -> Result<()> {
             serde_json::json!({
                 "a": a,
                 "critical_load": griffith::critical_load(a),
+                "cohesive_load": griffith::cohesive_load(a),
                 "griffith_stress": griffith::griffith_stress(a),
                 "width_factor": griffith::width_factor(a),
                 "ligament_area": griffith::ligament_area(a),

@@ -102,7 +102,10 @@ fn fracture(s: &mut String, st: &Study) {
          half-length a, pulled apart by a frictionless top platen over a roller bottom edge; tensile strength \
          1 MPa, G_I = {} J/m^2, so that l_ch = E' G_I / T^2 = {} m. The mesh meshes the crack's line on to the \
          plate's edges, so the crack can run straight; the reference is Griffith's load with Tada's width factor, \
-         sqrt(E' G_I / (pi a)) W t / F(2a/W). Each run goes on until the plate is split. The load compared is \
+         sqrt(E' G_I / (pi a)) W t / F(2a/W), and, for the softening law, the peak load P_coh of the same plate \
+         with a continuum crack carrying the law's linear cohesive zone (scikit-fem, \
+         references/griffith_cohesive.py), which lies below P_c because l_ch / a is not zero: the limit the law \
+         converges to. Each run goes on until the plate is split. The load compared is \
          the peak of the force carried across the crack's line: the platen's own peak overshoots once the crack \
          runs, until the unloading wave reaches it.</p>",
         num(json.get("g_i").and_then(Value::as_f64).unwrap_or(f64::NAN), 3),
@@ -115,6 +118,7 @@ fn fracture(s: &mut String, st: &Study) {
         &[
             Col("a, m", "a", Fmt::Num(3)),
             Col("critical load P_c, N", "critical_load", Fmt::Num(4)),
+            Col("cohesive crack's load P_coh, N", "cohesive_load", Fmt::Num(4)),
             Col("Griffith stress, Pa", "griffith_stress", Fmt::Num(4)),
             Col("width factor F", "width_factor", Fmt::Num(4)),
             Col("ligament area, m^2", "ligament_area", Fmt::Num(3)),
@@ -132,6 +136,7 @@ fn fracture(s: &mut String, st: &Study) {
             Col("steps", "steps", Fmt::Int),
             Col("peak across the line, N", "section_peak", Fmt::Num(4)),
             Col("its error against P_c", "error", Fmt::Num(2)),
+            Col("its error against P_coh", "cohesive_error", Fmt::Num(2)),
             Col("platen peak, N", "peak_load", Fmt::Num(4)),
             Col("its error", "platen_error", Fmt::Num(2)),
             Col("crack area, m^2", "crack_area", Fmt::Num(4)),
@@ -144,7 +149,8 @@ fn fracture(s: &mut String, st: &Study) {
           line: the change at each refinement and whether the changes shrink; for the softening law, where they \
           shrink in one direction, the observed order of convergence from the three finest levels, the limit it \
           extrapolates to and that limit's error; the exponent m of a fitted P = c h^m (a strength at a singular \
-          tip gives 1/2, a converged load 0); and whether |error| falls at every refinement.</p>\n";
+          tip gives 1/2, a converged load 0); and whether |error|, against P_c and against P_coh, falls at every \
+          refinement.</p>\n";
     *s += &rows_table(
         Some(&file),
         json,
@@ -159,6 +165,7 @@ fn fracture(s: &mut String, st: &Study) {
             Col("its error against P_c", "extrapolated_error", Fmt::Num(2)),
             Col("exponent m of P = c h^m", "load_exponent", Fmt::Num(2)),
             Col("|error| falls at every refinement", "error_falls", Fmt::Text),
+            Col("|error against P_coh| falls", "cohesive_error_falls", Fmt::Text),
         ],
     );
 }
