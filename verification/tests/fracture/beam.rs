@@ -46,13 +46,8 @@ fn check_committed(o: &Outcome, h: f64, law: &str) {
         .into_iter()
         .find(|r| r["h"].as_f64() == Some(h) && r["law_name"] == law)
         .unwrap_or_else(|| panic!("no committed beam run of h = {h}, {law}"));
-    for (key, got) in
-        [("peak_load", o.peak_load), ("peak_travel", o.peak_travel), ("fracture_energy", o.fracture_energy)]
-    {
-        let want = r[key].as_f64().unwrap();
-        assert!((got - want).abs() <= 1e-9 * want.abs(), "h = {h}, {law}: {key} {got} here, {want} committed");
-    }
-    assert_eq!(r["steps"].as_u64(), Some(o.steps), "h = {h}, {law}: steps");
+    let keys = [("peak_load", o.peak_load), ("peak_travel", o.peak_travel), ("fracture_energy", o.fracture_energy)];
+    super::same_as_committed(&r, o.steps, &keys, &format!("h = {h}, {law}"));
 }
 
 /// What every run must show, whatever the law (the energy balance closed

@@ -79,14 +79,8 @@ fn committed(h: f64, law: &str) -> serde_json::Value {
 /// The run is the committed study's (its results are the same on any
 /// thread count): the committed results are this code's.
 fn check_committed(o: &Outcome, h: f64, law: &str) {
-    let r = committed(h, law);
-    for (key, got) in
-        [("section_peak", o.section_peak), ("peak_load", o.peak_load), ("fracture_energy", o.fracture_energy)]
-    {
-        let want = r[key].as_f64().unwrap();
-        assert!((got - want).abs() <= 1e-9 * want.abs(), "h = {h}, {law}: {key} {got} here, {want} committed");
-    }
-    assert_eq!(r["steps"].as_u64(), Some(o.steps), "h = {h}, {law}: steps");
+    let keys = [("section_peak", o.section_peak), ("peak_load", o.peak_load), ("fracture_energy", o.fracture_energy)];
+    super::same_as_committed(&committed(h, law), o.steps, &keys, &format!("h = {h}, {law}"));
 }
 
 #[test]

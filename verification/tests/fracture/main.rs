@@ -19,6 +19,16 @@
 mod beam;
 mod griffith;
 
+/// A run equal to its committed record `r` (a run of a study's JSON):
+/// each `(key, value)` to 1e-9 relative, and the step count exactly.
+fn same_as_committed(r: &serde_json::Value, steps: u64, keys: &[(&str, f64)], what: &str) {
+    for &(key, got) in keys {
+        let want = r[key].as_f64().unwrap_or_else(|| panic!("{what}: no `{key}` in the committed run"));
+        assert!((got - want).abs() <= 1e-9 * want.abs(), "{what}: {key} {got} here, {want} committed");
+    }
+    assert_eq!(r["steps"].as_u64(), Some(steps), "{what}: steps");
+}
+
 use std::path::Path;
 
 use fdem::Simulation;
