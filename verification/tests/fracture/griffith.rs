@@ -231,3 +231,31 @@ fn the_cohesive_crack_is_converged_and_tends_to_griffith() {
         }
     }
 }
+
+/// The rate check of the finest level (`reports/fracture-griffith-rate/`,
+/// `fracture-study griffith --levels 0.0002 --lengths 0.0125 --speed
+/// 0.5`): at half the platen speed the peak across the line moves by less
+/// than the 3% per halving the suite's quasi-static check allows, so the
+/// study's 0.2 mm level is not a loading-rate artefact.
+#[test]
+fn the_finest_griffith_level_is_quasi_static() {
+    let read = |p: &str| -> serde_json::Value {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../reports").join(p);
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
+    };
+    let (study, half) = (read("fracture-griffith.json"), read("fracture-griffith-rate/half-a12.5-h0.20.json"));
+    let speed = |v: &serde_json::Value| v["speed"].as_f64().unwrap();
+    assert!((speed(&half) / speed(&study) - 0.5).abs() < 1e-12, "half the study's speed");
+    let peak = |v: &serde_json::Value| {
+        v["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["a"].as_f64() == Some(A) && r["h"].as_f64() == Some(0.0002) && r["law_name"] == "softening")
+            .expect("the 0.2 mm softening run of a = 12.5 mm")["section_peak"]
+            .as_f64()
+            .unwrap()
+    };
+    let change = peak(&half) / peak(&study) - 1.0;
+    assert!(change.abs() < 0.03, "half the speed moves the peak by {:+.2}%", 100.0 * change);
+}
