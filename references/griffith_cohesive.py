@@ -57,19 +57,14 @@ import os
 import sys
 import time
 
-import gmsh
 import numpy as np
-import scipy
 import scipy.linalg
 import scipy.sparse.linalg
 from scipy.sparse import vstack as sp_vstack
-import skfem
 from skfem import Basis, ElementTriP1, ElementVector, MeshTri, asm
 from skfem.models.elasticity import linear_elasticity
 
-import fdem_problems as fp
-import griffith_lefm
-from griffith_lefm import E_PRIME, GC, LAM, MU, H, T, W, generated_arrays
+from griffith_lefm import E_PRIME, GC, LAM, MU, H, T, W, graded_mesh, write_out
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 LEFM = os.path.join(HERE, "..", "verification", "data", "griffith-lefm.json")
@@ -91,27 +86,8 @@ def quarter_mesh(a, h_lig, grade, h_far, window=WINDOW):
     """gmsh mesh of the quarter [0, W/2] x [0, H/2] with nodes at (a, 0) and
     (a + window, 0), edge h_lig + grade d at distance d from the window's
     segment of the ligament; returns (points (2, n), triangles (3, m))."""
-    gmsh.initialize()
-    gmsh.option.setNumber("General.Terminal", 0)
-    gmsh.option.setNumber("General.NumThreads", 1)
-    gmsh.model.add("quarter")
-    geo = gmsh.model.geo
     corners = [(0, 0), (a, 0), (a + window, 0), (W / 2, 0), (W / 2, H / 2), (0, H / 2)]
-    pts = [geo.addPoint(x, y, 0) for x, y in corners]
-    lines = [geo.addLine(pts[i], pts[(i + 1) % len(pts)]) for i in range(len(pts))]
-    geo.addPlaneSurface([geo.addCurveLoop(lines)])
-    geo.synchronize()
-    dist = gmsh.model.mesh.field.add("Distance")
-    gmsh.model.mesh.field.setNumbers(dist, "CurvesList", [lines[1]])
-    gmsh.model.mesh.field.setNumber(dist, "Sampling", int(4 * window / h_lig))
-    size = gmsh.model.mesh.field.add("MathEval")
-    gmsh.model.mesh.field.setString(size, "F", f"Min({h_far!r}, {h_lig!r} + {grade!r} * F{dist})")
-    gmsh.model.mesh.field.setAsBackgroundMesh(size)
-    for k in ["MeshSizeExtendFromBoundary", "MeshSizeFromPoints", "MeshSizeFromCurvature"]:
-        gmsh.option.setNumber("Mesh." + k, 0)
-    gmsh.option.setNumber("Mesh.Algorithm", 6)
-    gmsh.model.mesh.generate(2)
-    return generated_arrays()
+    return graded_mesh(corners, 1, h_lig, grade, h_far, sampling=int(4 * window / h_lig))
 
 
 def condensed(points, tri, a, window=WINDOW):
@@ -276,19 +252,9 @@ def main():
                         "P_lefm": lefm[a], "ratio_to_lefm": fine["P_peak"] / lefm[a], "levels": rows})
         print(f"a = {a}: P = {fine['P_peak']:.3f} N, fitted order {order:.2f}, extrapolated {extrap:.3f} N, "
               f"{fine['P_peak'] / lefm[a] - 1:+.4f} from LEFM", flush=True)
-    out = fp.meta("scikit-fem", skfem.__version__, {"scipy": scipy.__version__, "gmsh": gmsh.__version__})
-    out.update({
-        "problem": {"W": W, "H": H, "thickness": T, "E": griffith_lefm.E, "nu": griffith_lefm.NU, "plane": "strain", "G_c": GC,
-                    "f_t": F_T, "law": "linear softening, sigma = f_t (1 - w / w_c), w_c = 2 G / f_t; rigid before",
-                    "load": "frictionless platens: bottom u_y = 0, top u_y = delta, x free; sides free",
-                    "method": "fictitious crack, zone tip as control, P1, lumped ligament forces",
-                    "window": WINDOW},
-        "seconds": time.perf_counter() - t_start,
-        "results": results,
-    })
-    with open(sys.argv[1], "w") as f:
-        json.dump(out, f, indent=1)
-        f.write("\n")
+    write_out(sys.argv[1], {"f_t": F_T, "law": "linear softening, sigma = f_t (1 - w / w_c), w_c = 2 G / f_t; "
+                            "rigid before", "method": "fictitious crack, zone tip as control, P1, lumped ligament "
+                            "forces", "window": WINDOW}, results, time.perf_counter() - t_start)
 
 
 if __name__ == "__main__":

@@ -72,20 +72,31 @@ KAPPA = 3 - 4 * NU
 def quarter_mesh(a, h_tip, grade, h_far):
     """gmsh mesh of the quarter [0, W/2] x [0, H/2] with a node at the tip
     (a, 0); returns (points (2, n), triangles (3, m))."""
+    return graded_mesh([(0, 0), (a, 0), (W / 2, 0), (W / 2, H / 2), (0, H / 2)], 1, h_tip, grade, h_far)
+
+
+def graded_mesh(corners, near, h_near, grade, h_far, sampling=None):
+    """Frontal-Delaunay gmsh mesh of the polygon `corners` with edge
+    h_near + grade d at distance d from corner `near`, or (with `sampling`
+    points) from the polygon's side from corner `near` to the next, up to
+    h_far; returns generated_arrays()."""
     gmsh.initialize()
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.option.setNumber("General.NumThreads", 1)
     gmsh.model.add("quarter")
     geo = gmsh.model.geo
-    corners = [(0, 0), (a, 0), (W / 2, 0), (W / 2, H / 2), (0, H / 2)]
     pts = [geo.addPoint(x, y, 0) for x, y in corners]
     lines = [geo.addLine(pts[i], pts[(i + 1) % len(pts)]) for i in range(len(pts))]
     geo.addPlaneSurface([geo.addCurveLoop(lines)])
     geo.synchronize()
     dist = gmsh.model.mesh.field.add("Distance")
-    gmsh.model.mesh.field.setNumbers(dist, "PointsList", [pts[1]])
+    if sampling is None:
+        gmsh.model.mesh.field.setNumbers(dist, "PointsList", [pts[near]])
+    else:
+        gmsh.model.mesh.field.setNumbers(dist, "CurvesList", [lines[near]])
+        gmsh.model.mesh.field.setNumber(dist, "Sampling", sampling)
     size = gmsh.model.mesh.field.add("MathEval")
-    gmsh.model.mesh.field.setString(size, "F", f"Min({h_far!r}, {h_tip!r} + {grade!r} * F{dist})")
+    gmsh.model.mesh.field.setString(size, "F", f"Min({h_far!r}, {h_near!r} + {grade!r} * F{dist})")
     gmsh.model.mesh.field.setAsBackgroundMesh(size)
     for k in ["MeshSizeExtendFromBoundary", "MeshSizeFromPoints", "MeshSizeFromCurvature"]:
         gmsh.option.setNumber("Mesh." + k, 0)
@@ -305,15 +316,21 @@ def main():
               f"{r['P_c_tada']:10.3f} {r['ratio_to_tada']:7.4f} {r['G_per_P2']:16.6e} {r['G_J_over_G']:8.5f} "
               f"{r['G_K_disp_over_G']:8.5f} {r['uniform_traction']['P_c']:9.3f} "
               f"{rc['dC_da_remeshed'] / rc['dC_da_morphed']:8.5f}")
+    write_out(sys.argv[1], {"G": "P^2 / (4 t) dC/da, both tips, crack area 2 a t", "element": "P2", "da": DA},
+              results, time.perf_counter() - t_start)
+
+
+def write_out(path, problem, results, seconds):
+    """The results as JSON in `path`, with the versions, the plate and its
+    load, the script's own `problem` keys, and the run time."""
     out = fp.meta("scikit-fem", skfem.__version__, {"scipy": scipy.__version__, "gmsh": gmsh.__version__})
     out.update({
         "problem": {"W": W, "H": H, "thickness": T, "E": E, "nu": NU, "plane": "strain", "G_c": GC,
-                    "load": "frictionless platens: bottom u_y = 0, top u_y = delta, x free; sides free",
-                    "G": "P^2 / (4 t) dC/da, both tips, crack area 2 a t", "element": "P2", "da": DA},
-        "seconds": time.perf_counter() - t_start,
+                    "load": "frictionless platens: bottom u_y = 0, top u_y = delta, x free; sides free", **problem},
+        "seconds": seconds,
         "results": results,
     })
-    with open(sys.argv[1], "w") as f:
+    with open(path, "w") as f:
         json.dump(out, f, indent=1)
         f.write("\n")
 
