@@ -198,11 +198,7 @@ fn the_plate_critical_load_from_scikit_fem_is_tada_within_0_15_percent() {
 /// of 4 for each doubling of the strength; accepted 2.5 to 6).
 #[test]
 fn the_cohesive_crack_is_converged_and_tends_to_griffith() {
-    let read = |name: &str| -> serde_json::Value {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(name);
-        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
-    };
-    let (coh, lefm) = (read("griffith-cohesive.json"), read("griffith-lefm.json"));
+    let (coh, lefm) = (super::json("data/griffith-cohesive.json"), super::json("data/griffith-lefm.json"));
     let results = coh["results"].as_array().unwrap();
     assert_eq!(results.len(), 2, "two crack lengths");
     for r in results {
@@ -239,11 +235,10 @@ fn the_cohesive_crack_is_converged_and_tends_to_griffith() {
 /// study's 0.2 mm level is not a loading-rate artefact.
 #[test]
 fn the_finest_griffith_level_is_quasi_static() {
-    let read = |p: &str| -> serde_json::Value {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../reports").join(p);
-        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
-    };
-    let (study, half) = (read("fracture-griffith.json"), read("fracture-griffith-rate/half-a12.5-h0.20.json"));
+    let (study, half) = (
+        super::json("../reports/fracture-griffith.json"),
+        super::json("../reports/fracture-griffith-rate/half-a12.5-h0.20.json"),
+    );
     let speed = |v: &serde_json::Value| v["speed"].as_f64().unwrap();
     assert!((speed(&half) / speed(&study) - 0.5).abs() < 1e-12, "half the study's speed");
     let peak = |v: &serde_json::Value| {

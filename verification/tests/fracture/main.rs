@@ -19,6 +19,13 @@
 mod beam;
 mod griffith;
 
+/// The JSON file at `path` from the verification crate's folder.
+fn json(path: &str) -> serde_json::Value {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
 /// A run equal to its committed record `r` (a run of a study's JSON):
 /// each `(key, value)` to 1e-9 relative, and the step count exactly.
 fn same_as_committed(r: &serde_json::Value, steps: u64, keys: &[(&str, f64)], what: &str) {
