@@ -112,7 +112,8 @@ const COHESIVE: &str = include_str!("../../data/griffith-cohesive.json");
 /// fictitious crack with the zone's tip as the control); `None` for a
 /// crack length it was not solved for.
 ///
-/// This is the load the softening law converges to under refinement. It
+/// This is the continuum problem the softening law discretises, and so
+/// the load it should converge to under refinement. It
 /// lies below [`critical_load`]: a cohesive crack approaches Griffith
 /// only as `l_ch / a -> 0`: at the suite's `l_ch = a / 10` and `a / 14`
 /// it runs 3.6% and 4.6% below it (724.5 and 483.2 N).

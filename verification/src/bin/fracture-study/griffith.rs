@@ -210,7 +210,7 @@ fn markdown(runs: &[Run], trends: &[Trend], lengths: &[f64], speed: f64) -> Resu
          load has fallen below {} of its peak. P_c is the LEFM critical load, sqrt(E' G_I / (pi a)) W t / F(2a/W) \
          with Tada's width factor F. P_coh is the peak load of the same plate with a continuum crack whose tips \
          carry the softening law's linear cohesive zone (scikit-fem, `references/griffith_cohesive.py`): the \
-         limit the softening law converges to, below P_c because l_ch / a is not zero.\n",
+         limit the softening law should converge to, below P_c because l_ch / a is not zero.\n",
         griffith::characteristic_length() * 1e3,
         griffith::MEAN_WINDOW * 1e3,
         speed,

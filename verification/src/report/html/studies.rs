@@ -105,7 +105,7 @@ fn fracture(s: &mut String, st: &Study) {
          sqrt(E' G_I / (pi a)) W t / F(2a/W), and, for the softening law, the peak load P_coh of the same plate \
          with a continuum crack carrying the law's linear cohesive zone (scikit-fem, \
          references/griffith_cohesive.py), which lies below P_c because l_ch / a is not zero: the limit the law \
-         converges to. Each run goes on until the plate is split. The load compared is \
+         should converge to. Each run goes on until the plate is split. The load compared is \
          the peak of the force carried across the crack's line: the platen's own peak overshoots once the crack \
          runs, until the unloading wave reaches it.</p>",
         num(json.get("g_i").and_then(Value::as_f64).unwrap_or(f64::NAN), 3),
