@@ -188,6 +188,9 @@ pub enum DampingKind {
     /// Kinetic damping: every free velocity set to zero at each peak of
     /// the kinetic energy; for static relaxation.
     Kinetic,
+    /// Adaptive viscous damping at twice an estimate of the lowest
+    /// frequency, updated every step; for static relaxation.
+    Viscous,
 }
 
 /// What a user-given step above the stability limit does.
@@ -275,11 +278,11 @@ pub struct Scene {
     pub material: Material,
     pub springs: Springs,
     pub boundaries: Vec<Boundary>,
-    /// How motion is damped: local damping (of coefficient `damping`) or
-    /// kinetic damping.
+    /// How motion is damped: local damping (of coefficient `damping`),
+    /// kinetic or adaptive viscous damping.
     pub damping_kind: DampingKind,
     /// Local non-viscous damping coefficient alpha (seed eq. 9); 0 under
-    /// kinetic damping.
+    /// kinetic and viscous damping.
     pub damping: f64,
     /// `[damping] mean_steps`: damp each node's motion against its own
     /// mean velocity over about this many steps instead of the frame of
