@@ -76,6 +76,10 @@ pub struct Outcome {
     pub platen_at_section_peak: f64,
     /// Energy the softening law dissipated, J (0 for the brittle law).
     pub fracture_energy: f64,
+    /// Where the softening law dissipated it, J ([`Dissipation`]; zero
+    /// for the brittle law and in runs recorded before it was kept).
+    #[serde(default)]
+    pub dissipation: Dissipation,
     /// Spring energy released by breaks, J.
     pub broken_energy: f64,
     /// Crack area created: `t L / 2` summed over the broken end springs of
@@ -92,6 +96,20 @@ pub struct Outcome {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub opening: Vec<f64>,
     pub wall_seconds: f64,
+}
+
+/// The softening law's dissipated energy by where it went, J: in end
+/// springs on the crack's line (`on_line`) or off it, each split into
+/// springs that broke (`D = 1`) and springs left damaged. With the broken
+/// on-line springs' area `A`, `on_line_broken / (G_I A)` is 1 for a crack
+/// opened in pure mode I and more where the springs also slid (up to
+/// `G_II / G_I`) or failed under compression.
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
+pub struct Dissipation {
+    pub on_line_broken: f64,
+    pub on_line_damaged: f64,
+    pub off_line_broken: f64,
+    pub off_line_damaged: f64,
 }
 
 /// Readings of a load curve kept in an [`Outcome`].
@@ -193,6 +211,7 @@ pub fn run_built(
     let m = &sim.model;
     let t = sim.params().elastic.thickness;
     let (mut area, mut on) = (0.0, 0.0);
+    let mut dissipation = Dissipation::default();
     for i in 0..m.interfaces.len() {
         if m.interfaces.flaw[i] != u32::MAX {
             continue;
@@ -202,8 +221,21 @@ pub fn run_built(
         let broken = m.interfaces.state[i].iter().filter(|s| !s.is_intact()).count() as f64;
         let da = broken * t * m.interfaces.length[i] / 2.0;
         area += da;
-        if on_line(ends[0], ends[1]) {
+        let line = on_line(ends[0], ends[1]);
+        if line {
             on += da;
+        }
+        if let Some(h) = m.interfaces.softening.get(i) {
+            for (end, state) in h.iter().zip(&m.interfaces.state[i]) {
+                let w = end.dissipated;
+                let into = match (line, state.is_intact()) {
+                    (true, false) => &mut dissipation.on_line_broken,
+                    (true, true) => &mut dissipation.on_line_damaged,
+                    (false, false) => &mut dissipation.off_line_broken,
+                    (false, true) => &mut dissipation.off_line_damaged,
+                };
+                *into += w;
+            }
         }
     }
     let every_kept = readings.len().div_ceil(CURVE_POINTS).max(1);
@@ -217,6 +249,7 @@ pub fn run_built(
         section_peak,
         platen_at_section_peak,
         fracture_energy: e.fracture,
+        dissipation,
         broken_energy: e.broken,
         crack_area: area,
         crack_area_on_line: on,

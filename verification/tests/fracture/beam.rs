@@ -69,6 +69,15 @@ fn check_run(o: &Outcome, what: &str, softening: bool) {
             "{what}: {:e} m^2 of crack off the ligament",
             o.crack_area - o.crack_area_on_line
         );
+        // The springs broken on the ligament opened in mode I: each took
+        // G_I A_s from intact to broken (sliding would add up to G_II /
+        // G_I = 10 times that). What the law dissipates besides is in
+        // springs damaged short of breaking.
+        let d = o.dissipation;
+        let ratio = d.on_line_broken / (G_I * o.crack_area_on_line);
+        assert!((ratio - 1.0).abs() < 0.05, "{what}: broken on the ligament, dissipated / (G_I area) = {ratio}");
+        let parts = d.on_line_broken + d.on_line_damaged + d.off_line_broken + d.off_line_damaged;
+        assert!((parts / o.fracture_energy - 1.0).abs() < 1e-6, "{what}: the parts sum to {parts:e} J");
     }
     assert!(o.balance_residual.abs() < 0.01, "{what}: energy balance misses {:e} of the energy in", o.balance_residual);
     // The softening branch: past the peak, the load falls below 60% of
