@@ -32,7 +32,6 @@ use crate::contact::{ContactStage, Contacts, edge_of};
 use crate::dynamics::damping::Damping;
 use crate::dynamics::integrate::{Partial, integrate};
 use crate::dynamics::timestep::{TimeStep, damped_limit, stable_step};
-use crate::dynamics::viscous::rate;
 use crate::element::{batch, cst};
 use crate::error::SolverError;
 use crate::interface::Break;
@@ -162,11 +161,9 @@ pub struct Simulation {
     pub(crate) drift: f64,
     /// Per chunk of nodes: kinetic energy and whether a node diverged.
     pub(crate) partials: Vec<Partial>,
-    /// Per node, the damping's memory: the mean velocity local damping
-    /// measures motion against (m/s; [`Against::MeanMotion`]), or the
-    /// unbalanced force of the step before under [`Damping::Viscous`] (N);
-    /// empty otherwise.
-    pub(crate) damping_memory: Vec<[f64; 2]>,
+    /// Per node: the mean velocity local damping measures motion against
+    /// against the mean motion (m/s; [`Against::MeanMotion`]); empty otherwise.
+    pub(crate) vel_mean: Vec<[f64; 2]>,
 }
 
 impl Simulation {
@@ -262,7 +259,7 @@ impl Simulation {
             contact_stage: ContactStage::default(),
             drift: f64::INFINITY,
             partials: vec![Partial::default(); nodes.div_ceil(crate::dynamics::integrate::CHUNK)],
-            damping_memory: Vec::new(),
+            vel_mean: Vec::new(),
         }
     }
 
@@ -428,25 +425,17 @@ impl Simulation {
         // kinetic energy recorded as 0; at rest at the start too) starts
         // from rest with a half kick ([`integrate`]).
         let (peak, restart) = (self.kinetic, p.damping == Damping::Kinetic && self.kinetic == 0.0);
-        // Adaptive viscous damping: the rate from this step's force and the
-        // last one's, which the damping memory then takes.
-        let viscous = p.damping == Damping::Viscous;
-        let visc = if viscous { rate(&m.nodes, &self.damping_memory, p.step.dt) } else { 0.0 };
         let out = integrate(
             &mut m.nodes,
             p.step.dt,
             if restart { 0.5 * p.step.dt } else { p.step.dt },
             p.damping.alpha(),
-            visc,
             &p.damping.frame(),
             p.damping.mean_steps(),
-            if viscous { &mut [] } else { &mut self.damping_memory[..] },
+            &mut self.vel_mean,
             p.margins.max_travel,
             &mut self.partials,
         );
-        if viscous {
-            self.damping_memory.copy_from_slice(&m.nodes.force);
-        }
         self.stage_times.integration += lap.lap();
         self.step += 1;
         self.time += p.step.dt;

@@ -68,10 +68,8 @@ impl Simulation {
         if scene.time.mass == MassRule::Nodal {
             sim.use_nodal_masses();
         }
-        match scene.damping_kind {
-            DampingKind::Local => {}
-            DampingKind::Kinetic => sim.set_damping(Damping::Kinetic),
-            DampingKind::Viscous => sim.set_damping(Damping::Viscous),
+        if scene.damping_kind == DampingKind::Kinetic {
+            sim.set_damping(Damping::Kinetic);
         }
         apply_boundaries(&mut sim, scene)?;
         sim.model.nodes.force.copy_from_slice(&sim.model.nodes.ext);
@@ -99,17 +97,14 @@ impl Simulation {
     }
 
     /// Damp the motion from now on by `damping`. Against the mean motion,
-    /// the mean starts from the current velocities; adaptive viscous
-    /// damping remembers the current forces as the last step's. The time step is not
+    /// the mean starts from the current velocities. The time step is not
     /// changed: [`Simulation::retime`] takes the new damping's limit.
     pub fn set_damping(&mut self, damping: Damping) {
         if let Damping::Local { against: Against::MeanMotion { steps }, .. } = damping {
             assert!(steps >= 1.0 && steps.is_finite(), "a mean over at least one step, got {steps}");
-            self.damping_memory.clone_from(&self.model.nodes.vel);
-        } else if damping == Damping::Viscous {
-            self.damping_memory.clone_from(&self.model.nodes.force);
+            self.vel_mean.clone_from(&self.model.nodes.vel);
         } else {
-            self.damping_memory.clear();
+            self.vel_mean.clear();
         }
         self.params.damping = damping;
     }

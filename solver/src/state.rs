@@ -12,11 +12,9 @@
 //!   the energy accounts ([`Accounts`], J);
 //! * the wall time spent in each stage so far ([`StageTimes`]: not part of
 //!   the results, but summed across a resume like the run's wall time);
-//! * per node: position and velocity (m, m/s), the damping's memory (the
-//!   mean velocity local damping measures against where the scene asks
-//!   for it, m/s, or the unbalanced force of the step before under
-//!   adaptive viscous damping, N; empty otherwise), the unbalanced force of
-//!   the last step (N);
+//! * per node: position and velocity (m, m/s), the mean velocity local
+//!   damping measures against where the scene asks for it (empty
+//!   otherwise), the unbalanced force of the last step (N);
 //! * per element: stress and strain of the last step (Pa, -);
 //! * per interface: the state of both end springs and their forces (N);
 //! * every break so far;
@@ -93,7 +91,7 @@ pub struct State {
     pub stage_times: StageTimes,
     pub pos: Vec<[f64; 2]>,
     pub vel: Vec<[f64; 2]>,
-    pub damping_memory: Vec<[f64; 2]>,
+    pub vel_mean: Vec<[f64; 2]>,
     pub force: Vec<[f64; 2]>,
     pub stress: Vec<[f64; 3]>,
     pub strain: Vec<[f64; 3]>,
@@ -126,7 +124,7 @@ impl Simulation {
             stage_times: self.stage_times,
             pos: m.nodes.pos.clone(),
             vel: m.nodes.vel.clone(),
-            damping_memory: self.damping_memory.clone(),
+            vel_mean: self.vel_mean.clone(),
             force: m.nodes.force.clone(),
             stress: m.elements.stress.clone(),
             strain: m.elements.strain.clone(),
@@ -170,7 +168,7 @@ impl Simulation {
         m.nodes.pos = s.pos;
         m.nodes.vel = s.vel;
         m.nodes.force = s.force;
-        self.damping_memory = s.damping_memory;
+        self.vel_mean = s.vel_mean;
         m.elements.stress = s.stress;
         m.elements.strain = s.strain;
         m.interfaces.state = s.spring_state;
@@ -213,11 +211,11 @@ impl Simulation {
     fn check(&self, s: &State) -> Result<(), String> {
         let m = &self.model;
         let (nodes, elements, interfaces) = (m.nodes.len(), m.elements.len(), m.interfaces.len());
-        let means = if self.damping_memory.is_empty() { 0 } else { nodes };
+        let means = if self.vel_mean.is_empty() { 0 } else { nodes };
         let lengths = [
             ("positions", s.pos.len(), nodes),
             ("velocities", s.vel.len(), nodes),
-            ("damping memories", s.damping_memory.len(), means),
+            ("mean velocities", s.vel_mean.len(), means),
             ("forces", s.force.len(), nodes),
             ("stresses", s.stress.len(), elements),
             ("strains", s.strain.len(), elements),

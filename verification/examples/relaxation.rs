@@ -7,13 +7,11 @@
 //! cargo run --release -p fdem-verification --example relaxation -- single-flaw 0 local,nodal-kinetic
 //! ```
 //!
-//! Ways (comma-separated; the first four by default): `local` (the
-//! physical masses, local damping at the problem's tuned
-//! `fdem_run::alpha`), `kinetic` (the physical masses, kinetic damping),
-//! `nodal-kinetic` (nodal masses, kinetic damping: `fdem_run::solve_nodal`),
-//! `nodal-local` (nodal masses, local damping), `viscous` and
-//! `nodal-viscous` (adaptive viscous damping with the physical or the
-//! nodal masses). Every way runs the same setup (boundary
+//! Ways (comma-separated; all four by default): `local` (the physical
+//! masses, local damping at the problem's tuned `fdem_run::alpha`),
+//! `kinetic` (the physical masses, kinetic damping), `nodal-kinetic`
+//! (nodal masses, kinetic damping: `fdem_run::solve_nodal`), `nodal-local`
+//! (nodal masses, local damping). Every way runs the same setup (boundary
 //! conditions and load scale of `fdem_run::setup`) and stops at 1e-5 or
 //! after the step cap (third argument, default 2,000,000).
 
@@ -47,14 +45,7 @@ fn main() -> anyhow::Result<()> {
                 sim.set_damping(Damping::Kinetic);
             }
             "nodal-local" => sim.use_nodal_masses(),
-            "viscous" => sim.set_damping(Damping::Viscous),
-            "nodal-viscous" => {
-                sim.use_nodal_masses();
-                sim.set_damping(Damping::Viscous);
-            }
-            other => {
-                bail!("unknown way {other:?}: local, kinetic, nodal-kinetic, nodal-local, viscous or nodal-viscous")
-            }
+            other => bail!("unknown way {other:?}: local, kinetic, nodal-kinetic or nodal-local"),
         }
         let mut rules = Rules::until(max).converged(1e-5, 50);
         let out = drive_bare(&mut sim, &mut rules);

@@ -24,7 +24,7 @@
 //! at 1.34 or below. A static relaxation at small alpha that stalls may do
 //! better at a smaller `[time] safety`.
 
-/// How a simulation is damped: one of four kinds.
+/// How a simulation is damped: one of three kinds.
 ///
 /// * `Off`: undamped central differences (they conserve energy up to
 ///   `O(dt^2)`).
@@ -39,17 +39,11 @@
 ///   each maximum of its kinetic energy, which removes the slow modes that
 ///   local damping leaves ringing (the bending of a slender beam); the
 ///   static solution is the same. No local damping acts with it.
-/// * `Viscous`: for static relaxation, a viscous force `-c m v` whose rate
-///   `c` follows an estimate of the body's lowest frequency each step,
-///   so that the slowest mode is damped critically
-///   ([`crate::dynamics::viscous`], Underwood's adaptive dynamic
-///   relaxation). No local damping acts with it.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub enum Damping {
     Off,
     Local { alpha: f64, against: Against },
     Kinetic,
-    Viscous,
 }
 
 /// The motion local damping measures each node's velocity against.

@@ -20,7 +20,6 @@
 //!
 //! ```text
 //! damped  = - sum_free F_d . v(t) dt          (J, local damping)
-//!           + sum_free c m |v(t)|^2 dt         (J, viscous damping)
 //! work_in =   sum_free F_ext . v(t) dt
 //!           - sum_constrained (F - F_ext) . v(t) dt   (J, boundaries)
 //! ```
@@ -95,12 +94,6 @@ pub(crate) struct Consts {
     /// first step from rest of a kinetic-damping restart ([`integrate`]).
     pub kick: f64,
     pub alpha: f64,
-    /// The viscous damping rate c, 1/s ([`crate::dynamics::viscous`]); 0
-    /// for none.
-    pub visc: f64,
-    /// `(1 - h) / (1 + h)` and `1 / (1 + h)`, `h = visc kick / 2`.
-    pub visc_old: f64,
-    pub visc_kick: f64,
     pub frame: DampingFrame,
     /// The steps tau of each node's mean velocity, which damping then
     /// measures motion against instead of `frame` ([`integrate`]); 0 for
@@ -153,13 +146,6 @@ fn node(p: &mut [f64; 2], vel: &mut [f64; 2], mean: &mut [[f64; 2]], r: &Rows, j
         if r.fixed[j] & (1 << c) != 0 {
             v[c] = r.vel_bc[j][c];
             s.work_in[lane + c] -= (f - r.ext[j][c]) * (0.5 * (old[c] + v[c]));
-        } else if k.visc > 0.0 {
-            // The viscous force -c m v(t), at the central velocity:
-            // v (1 + h) = old (1 - h) + f dtm with h = c kick / 2.
-            v[c] = k.visc_old * old[c] + k.visc_kick * (f * dtm);
-            let central = 0.5 * (old[c] + v[c]);
-            s.damped[lane + c] += k.visc * m * central * central;
-            s.work_in[lane + c] += r.ext[j][c] * central;
         } else {
             let fd = local_damping(f, v[c] - rel[c], k.alpha);
             v[c] += (f + fd) * dtm;
@@ -255,9 +241,6 @@ mod avx2 {
             r.pos0.as_ptr() as *const f64,
             r.vel_bc.as_ptr() as *const f64,
         );
-        let by_visc = k.visc > 0.0;
-        let (visc, visc_old, visc_kick) =
-            (_mm256_set1_pd(k.visc), _mm256_set1_pd(k.visc_old), _mm256_set1_pd(k.visc_kick));
         let dt = _mm256_set1_pd(k.dt);
         let kick = _mm256_set1_pd(k.kick);
         let neg_alpha = _mm256_set1_pd(-k.alpha);
@@ -303,22 +286,12 @@ mod avx2 {
             );
             let fd = _mm256_mul_pd(_mm256_mul_pd(neg_alpha, _mm256_and_pd(f, abs)), sign);
             let dtm = _mm256_div_pd(kick, m2);
-            let free = if by_visc {
-                _mm256_add_pd(_mm256_mul_pd(visc_old, old), _mm256_mul_pd(visc_kick, _mm256_mul_pd(f, dtm)))
-            } else {
-                _mm256_add_pd(old, _mm256_mul_pd(_mm256_add_pd(f, fd), dtm))
-            };
+            let free = _mm256_add_pd(old, _mm256_mul_pd(_mm256_add_pd(f, fd), dtm));
             let v = if bits == 0 { free } else { _mm256_blendv_pd(free, unsafe { _mm256_loadu_pd(bcp.add(o)) }, mask) };
             let central = _mm256_mul_pd(half, _mm256_add_pd(old, v));
-            // Free lanes: damped -= fd c (viscous: damped += visc m c c),
-            // work_in += ext c; constrained: work_in -= (f - ext) c, which
-            // is work_in + (-(f - ext) c).
-            let dterm = if by_visc {
-                let p = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(visc, m2), central), central);
-                _mm256_andnot_pd(mask, _mm256_xor_pd(p, sign_bit))
-            } else {
-                _mm256_andnot_pd(mask, _mm256_mul_pd(fd, central))
-            };
+            // Free lanes: damped -= fd c, work_in += ext c; constrained:
+            // work_in -= (f - ext) c, which is work_in + (-(f - ext) c).
+            let dterm = _mm256_andnot_pd(mask, _mm256_mul_pd(fd, central));
             let wfix = _mm256_xor_pd(_mm256_mul_pd(_mm256_sub_pd(f, e), central), sign_bit);
             let wterm = _mm256_blendv_pd(_mm256_mul_pd(e, central), wfix, mask);
             if by_mean {
@@ -387,10 +360,6 @@ mod avx2 {
 /// the velocity itself, so its work may have either sign in a step; the
 /// energy balance counts it as it is.
 ///
-/// `visc` is the rate c (1/s) of a viscous damping force `-c m v` on
-/// every free component, taken at the central velocity (the update of
-/// [`crate::dynamics::viscous`]), 0 for none; with it `alpha` should be 0.
-///
 /// `kick` is the interval the velocity is advanced over, s: `dt` in every
 /// step but the first from rest after a kinetic-damping restart, which
 /// takes `dt / 2`: velocities zeroed at time t make `v(t) = 0`, and the
@@ -407,7 +376,6 @@ pub fn integrate(
     dt: f64,
     kick: f64,
     alpha: f64,
-    visc: f64,
     frame: &DampingFrame,
     mean_steps: f64,
     mean: &mut [[f64; 2]],
@@ -422,9 +390,7 @@ pub fn integrate(
     assert_eq!(partials.len(), nodes.pos.len().div_ceil(CHUNK), "one partial per chunk of nodes");
     let by_mean = mean_steps > 0.0;
     assert!(!by_mean || mean.len() == nodes.pos.len(), "a mean velocity per node");
-    let h = 0.5 * visc * kick;
-    let (visc_old, visc_kick) = ((1.0 - h) / (1.0 + h), 1.0 / (1.0 + h));
-    let consts = Consts { dt, kick, alpha, visc, visc_old, visc_kick, frame: *frame, mean_steps, max2 };
+    let consts = Consts { dt, kick, alpha, frame: *frame, mean_steps, max2 };
     let kernel = |chunk_index: usize, pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], mean: &mut [[f64; 2]]| {
         // The chunk's own rows of every field, all of one length.
         let rows = chunk_index * CHUNK..chunk_index * CHUNK + pos.len();
@@ -518,14 +484,8 @@ mod tests {
                     .collect();
                 let bits = |v: &[[f64; 2]]| v.iter().flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
                 // The half kick of a kinetic-damping restart too.
-                // And viscous damping (no local damping with it).
-                for (mean_steps, kick, visc) in
-                    [(0.0, 1e-3, 0.0), (1000.0, 1e-3, 0.0), (0.0, 5e-4, 0.0), (0.0, 1e-3, 37.0)]
-                {
-                    let h = 0.5 * visc * kick;
-                    let (visc_old, visc_kick) = ((1.0 - h) / (1.0 + h), 1.0 / (1.0 + h));
-                    let alpha = if visc > 0.0 { 0.0 } else { 0.8 };
-                    let k = Consts { dt: 1e-3, kick, alpha, visc, visc_old, visc_kick, frame, mean_steps, max2: 0.25 };
+                for (mean_steps, kick) in [(0.0, 1e-3), (1000.0, 1e-3), (0.0, 5e-4)] {
+                    let k = Consts { dt: 1e-3, kick, alpha: 0.8, frame, mean_steps, max2: 0.25 };
                     let (mut p1, mut v1, mut m1) = (pos.clone(), vel.clone(), mean0.clone());
                     let (mut p2, mut v2, mut m2) = (pos.clone(), vel.clone(), mean0.clone());
                     let a = chunk_scalar(&mut p1, &mut v1, &mut m1, &r, &k);
@@ -539,17 +499,7 @@ mod tests {
                     assert_eq!(sums(&a), sums(&b), "sums differ (n = {n}, tau {mean_steps})");
                     assert_eq!(a.bad, b.bad);
                 }
-                let k = Consts {
-                    dt: 1e-3,
-                    kick: 1e-3,
-                    alpha: 0.8,
-                    visc: 0.0,
-                    visc_old: 1.0,
-                    visc_kick: 1.0,
-                    frame,
-                    mean_steps: 0.0,
-                    max2: 0.25,
-                };
+                let k = Consts { dt: 1e-3, kick: 1e-3, alpha: 0.8, frame, mean_steps: 0.0, max2: 0.25 };
                 // A node beyond the travel limit, and a non-finite one, are
                 // seen by both.
                 for poison in [[10.0, 0.0], [f64::NAN, 0.0]] {

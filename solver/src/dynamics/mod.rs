@@ -1,10 +1,8 @@
 //! Time integration: local non-viscous damping (seed eq. 9), central
 //! differences (eqs. 10-11), the stable time step (eqs. 12-14) and the
-//! nodal fictitious masses and adaptive viscous damping of static
-//! relaxation.
+//! nodal fictitious masses of static relaxation.
 
 pub mod damping;
 pub mod integrate;
 pub mod mass;
 pub mod timestep;
-pub mod viscous;

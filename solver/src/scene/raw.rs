@@ -139,7 +139,7 @@ pub enum RawBoundaryKind {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawDamping {
-    /// `"local"` (default), `"kinetic"` or `"viscous"`.
+    /// `"local"` (default) or `"kinetic"`.
     pub kind: Option<String>,
     pub alpha: Option<f64>,
     /// Steps of each node's mean velocity that damping measures motion

@@ -188,9 +188,6 @@ pub enum DampingKind {
     /// Kinetic damping: every free velocity set to zero at each peak of
     /// the kinetic energy; for static relaxation.
     Kinetic,
-    /// Adaptive viscous damping at twice an estimate of the lowest
-    /// frequency, updated every step; for static relaxation.
-    Viscous,
 }
 
 /// What a user-given step above the stability limit does.
@@ -278,11 +275,11 @@ pub struct Scene {
     pub material: Material,
     pub springs: Springs,
     pub boundaries: Vec<Boundary>,
-    /// How motion is damped: local damping (of coefficient `damping`),
-    /// kinetic or adaptive viscous damping.
+    /// How motion is damped: local damping (of coefficient `damping`) or
+    /// kinetic damping.
     pub damping_kind: DampingKind,
     /// Local non-viscous damping coefficient alpha (seed eq. 9); 0 under
-    /// kinetic and viscous damping.
+    /// kinetic damping.
     pub damping: f64,
     /// `[damping] mean_steps`: damp each node's motion against its own
     /// mean velocity over about this many steps instead of the frame of

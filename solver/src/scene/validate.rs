@@ -404,26 +404,21 @@ fn boundaries(c: &Check, raw: &[RawBoundary], mesh: &MeshSource) -> Result<Vec<B
 fn damping(c: &Check, d: Option<&RawDamping>) -> Result<(DampingKind, f64, Option<f64>), SceneError> {
     match d.and_then(|d| d.kind.as_deref()) {
         None | Some("local") => {}
-        Some(kind @ ("kinetic" | "viscous")) => {
+        Some("kinetic") => {
             for (key, given) in
                 [("damping.alpha", d.and_then(|d| d.alpha)), ("damping.mean_steps", d.and_then(|d| d.mean_steps))]
             {
                 if given.is_some() {
                     return Err(c.err(
                         key,
-                        format!(
-                            "applies to local damping only; {kind} damping (`damping.kind = \"{kind}\"`) has no coefficient: remove it"
-                        ),
+                        "applies to local damping only; kinetic damping (`damping.kind = \"kinetic\"`) has no coefficient: remove it".to_string(),
                     ));
                 }
             }
-            let kind = if kind == "kinetic" { DampingKind::Kinetic } else { DampingKind::Viscous };
-            return Ok((kind, 0.0, None));
+            return Ok((DampingKind::Kinetic, 0.0, None));
         }
         Some(other) => {
-            return Err(
-                c.err("damping.kind", format!("must be \"local\", \"kinetic\" or \"viscous\", got \"{other}\""))
-            );
+            return Err(c.err("damping.kind", format!("must be \"local\" or \"kinetic\", got \"{other}\"")));
         }
     }
     let damping = match d {

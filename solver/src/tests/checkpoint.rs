@@ -71,33 +71,21 @@ fn scene_damped_against_the_frame() -> Scene {
     scene
 }
 
-/// [`scene`] under adaptive viscous damping (whose memory of the last
-/// step's forces the checkpoint then holds).
-fn scene_viscous() -> Scene {
-    let mut scene = scene();
-    scene.damping_mean_steps = None;
-    scene.damping = 0.0;
-    scene.damping_kind = crate::scene::DampingKind::Viscous;
-    scene
-}
-
 /// A state with breaks and contacts, checkpointed and restored into a
 /// freshly built simulation, is the same state in every field (the
 /// scratch buffers aside), and the two step on identically; with local
 /// damping against the uniaxial frame and against each node's mean
-/// motion (whose mean velocities the checkpoint then holds), and under
-/// adaptive viscous damping (the last step's forces).
+/// motion (whose mean velocities the checkpoint then holds).
 #[test]
 fn restore_gives_back_every_field() {
-    for scene in [scene_damped_against_the_frame(), scene(), scene_softening(), scene_viscous()] {
+    for scene in [scene_damped_against_the_frame(), scene(), scene_softening()] {
         restores(&scene);
     }
 }
 
 fn restores(scene: &Scene) {
     let (_, mut sim) = crate::run::build(scene).unwrap();
-    let remembers = scene.damping_mean_steps.is_some() || scene.damping_kind == crate::scene::DampingKind::Viscous;
-    assert_eq!(sim.damping_memory.is_empty(), !remembers);
+    assert_eq!(sim.vel_mean.is_empty(), scene.damping_mean_steps.is_none());
     let softening = |sim: &Simulation| sim.model.interfaces.soft.iter().any(|&s| s != 0);
     while sim.breaks.len() < 2
         || sim.contacts.contact_count() == 0

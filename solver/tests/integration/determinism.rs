@@ -13,28 +13,12 @@ use fdem::Simulation;
 /// (G_I about 250 times the smallest the mesh accepts).
 pub const SOFTENING: &str = "cohesion = 100e3\nlaw = \"softening\"\nfracture_energy = 1.5e-4";
 
-/// Adaptive viscous damping's line for the coarse single flaw's
-/// `[damping]`, in place of its local damping.
-const VISCOUS: &str = "kind = \"viscous\"";
-
-#[derive(Clone, Copy, PartialEq)]
-enum Variant {
-    Scene,
-    Softening,
-    Viscous,
-}
-
-fn run(threads: usize, steps: u64, variant: Variant) -> Simulation {
+fn run(threads: usize, steps: u64, softening: bool) -> Simulation {
     let text = fdem::scene::builtin::text("single-flaw").unwrap();
     let mut text =
         text.replacen("element_size = 0.0026", "element_size = 0.004", 1).replacen("vy = -1e-5", "vy = -8e-5", 1);
-    match variant {
-        Variant::Scene => {}
-        Variant::Softening => text = text.replacen("cohesion = 100e3", SOFTENING, 1),
-        Variant::Viscous => {
-            assert!(text.contains("alpha = 0.8\nmean_steps = 1000"));
-            text = text.replacen("alpha = 0.8\nmean_steps = 1000", VISCOUS, 1);
-        }
+    if softening {
+        text = text.replacen("cohesion = 100e3", SOFTENING, 1);
     }
     let scene = fdem::scene::Scene::from_toml(&text, "single-flaw (coarse, fast)", std::path::Path::new(".")).unwrap();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
@@ -51,29 +35,21 @@ fn bits(v: &[[f64; 2]]) -> Vec<[u64; 2]> {
 
 #[test]
 fn any_thread_count_gives_the_same_bits() {
-    same_bits(7000, Variant::Scene);
+    same_bits(7000, false);
 }
 
 /// The same under the softening law, with its memory and damage onsets.
 #[test]
 fn any_thread_count_gives_the_same_bits_softening() {
-    let one = same_bits(7000, Variant::Softening);
+    let one = same_bits(7000, true);
     assert!(one.onsets.len() > one.breaks.len(), "{} onsets, {} breaks", one.onsets.len(), one.breaks.len());
 }
 
-/// The same under adaptive viscous damping, whose rate is a sum over
-/// every node each step.
-#[test]
-fn any_thread_count_gives_the_same_bits_viscous() {
-    let one = same_bits(7000, Variant::Viscous);
-    assert_eq!(one.params().damping, fdem::dynamics::damping::Damping::Viscous);
-}
-
-fn same_bits(steps: u64, variant: Variant) -> Simulation {
-    let one = run(1, steps, variant);
+fn same_bits(steps: u64, softening: bool) -> Simulation {
+    let one = run(1, steps, softening);
     assert!(one.breaks.len() >= 5, "the run should have broken springs by step {steps}: {}", one.breaks.len());
     for threads in [1, 2, 4] {
-        let other = run(threads, steps, variant);
+        let other = run(threads, steps, softening);
         let memory = |s: &Simulation| {
             let h = s.model.interfaces.softening.iter().flatten();
             h.map(|h| [h.kappa, h.onset, h.dissipated].map(f64::to_bits)).collect::<Vec<_>>()

@@ -113,20 +113,3 @@ fn balance_closes_when_damping_takes_a_loading_wave() {
     assert!(worst < 0.01, "the balance misses {:.3}% of the energy in", 100.0 * worst);
     assert!(without_damping > 0.1, "control: without the damping term the balance still closed ({without_damping:e})");
 }
-
-/// Under adaptive viscous damping (a static-relaxation option, here on a
-/// loaded, started-at-rest run), the damping's share is `c m |v|^2 dt`
-/// summed over the steps: the balance closes with it and misses by far
-/// without it.
-#[test]
-fn balance_closes_under_viscous_damping() {
-    let (_, mut sim) = build(&scene(&[
-        ("\ninitial_velocity = \"uniaxial\"", "\ninitial_velocity = \"rest\""),
-        ("alpha = 0.8\nmean_steps = 1000", "kind = \"viscous\""),
-    ]))
-    .unwrap();
-    assert_eq!(sim.params().damping, fdem::dynamics::damping::Damping::Viscous);
-    let (worst, without_damping) = balance(&mut sim, 8, 500);
-    assert!(worst < 0.01, "the balance misses {:.3}% of the energy in", 100.0 * worst);
-    assert!(without_damping > 0.1, "control: without the damping term the balance still closed ({without_damping:e})");
-}

@@ -308,8 +308,8 @@ fn damping_mean_not_finite() {
 
 #[test]
 fn damping_kind_unknown() {
-    let text = edited("alpha = 0.8", "kind = \"rayleigh\"");
-    assert_invalid(load(&text), "damping.kind", &["must be \"local\", \"kinetic\" or \"viscous\", got \"rayleigh\""]);
+    let text = edited("alpha = 0.8", "kind = \"viscous\"");
+    assert_invalid(load(&text), "damping.kind", &["must be \"local\" or \"kinetic\", got \"viscous\""]);
 }
 
 #[test]
@@ -318,8 +318,6 @@ fn kinetic_damping_with_a_coefficient() {
     assert_invalid(load(&text), "damping.alpha", &["local damping only", "remove it"]);
     let text = edited("alpha = 0.8", "kind = \"kinetic\"\nmean_steps = 1000");
     assert_invalid(load(&text), "damping.mean_steps", &["local damping only"]);
-    let text = edited("alpha = 0.8", "kind = \"viscous\"\nalpha = 0.8");
-    assert_invalid(load(&text), "damping.alpha", &["local damping only", "viscous damping", "remove it"]);
 }
 
 #[test]
