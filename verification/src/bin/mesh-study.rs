@@ -24,6 +24,10 @@
 //! `--softening` runs the scene under the softening interface law with
 //! those fracture energies (J/m^2) instead of its brittle springs.
 //!
+//! While it runs, `NAME.partial.json` holds the results of every run
+//! finished so far (removed once the study is written), so that a study
+//! stopped part-way keeps them.
+//!
 //! `--name` names the files written (`NAME.md`, `NAME.json`,
 //! `figures/NAME-wings.png`); `reports/mesh-sample.*` is the study on nine
 //! meshes of about 10,000 elements (`--sizes 0.00245,0.0026,0.00275 --name
@@ -343,6 +347,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     std::fs::create_dir_all(&out)?;
+    // Each finished run's results, kept as the study goes (a study of
+    // fine meshes takes hours): a stopped study leaves them here.
+    let partial = out.join(format!("{name}.partial.json"));
     let mut cases = Vec::new();
     for &nominal in &sizes {
         for f in [0.98, 1.0, 1.02] {
@@ -361,6 +368,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 c.wall_seconds
             );
             cases.push(c);
+            std::fs::write(&partial, serde_json::to_string_pretty(&cases)?)
+                .map_err(|e| format!("{}: {e}", partial.display()))?;
         }
     }
     let mut md = String::new();
@@ -525,6 +534,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "normal_model": { "p_initiation_in_band": pa, "p_end_in_band": pe, "p_all_in_band": all },
     });
     std::fs::write(out.join(format!("{name}.json")), serde_json::to_string_pretty(&json)? + "\n")?;
+    // The whole study is written: its runs are in NAME.json now.
+    std::fs::remove_file(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
     print!("{md}");
     Ok(())
 }
