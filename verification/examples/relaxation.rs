@@ -7,13 +7,18 @@
 //! cargo run --release -p fdem-verification --example relaxation -- single-flaw 0 local,nodal-kinetic
 //! ```
 //!
-//! Ways (comma-separated; all four by default): `local` (the physical
+//! Ways (comma-separated; all five by default): `local` (the physical
 //! masses, local damping at the problem's tuned `fdem_run::alpha`),
 //! `kinetic` (the physical masses, kinetic damping), `nodal-kinetic`
 //! (nodal masses, kinetic damping: `fdem_run::solve_nodal`), `nodal-local`
 //! (nodal masses, local damping). Every way runs the same setup (boundary
 //! conditions and load scale of `fdem_run::setup`) and stops at 1e-5 or
-//! after the step cap (third argument, default 2,000,000).
+//! after the step cap (third argument, default 2,000,000); a way written
+//! `WAY@TOL` stops at the ratio `TOL` instead. After every way but the
+//! first, the relative L2 difference of its displacements (every node
+//! copy) from the first way's is printed: a first way taken to a tight
+//! ratio (`local@1e-8`) is then the converged field the others are
+//! measured against.
 
 use std::time::Instant;
 
@@ -21,7 +26,7 @@ use anyhow::{Context, bail};
 use fdem::drive::{Rules, drive_bare};
 use fdem::dynamics::damping::Damping;
 use fdem_verification::reference::case::Case;
-use fdem_verification::reference::fdem_run::{alpha, setup};
+use fdem_verification::reference::fdem_run::{alpha, release_points, setup};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -29,11 +34,16 @@ fn main() -> anyhow::Result<()> {
         bail!("usage: relaxation PROBLEM LEVEL [WAYS [MAX_STEPS]]");
     };
     let level: usize = level.parse().context("LEVEL")?;
-    let ways = args.get(2).map(String::as_str).unwrap_or("local,kinetic,nodal-kinetic,nodal-local");
+    let ways = args.get(2).map(String::as_str).unwrap_or("local,kinetic,nodal-kinetic,nodal-kinetic-held,nodal-local");
     let max: u64 = args.get(3).map(|s| s.parse()).transpose().context("MAX_STEPS")?.unwrap_or(2_000_000);
     let case = Case::load(name).map_err(anyhow::Error::msg)?;
     let mesh = case.meshes(level).map_err(anyhow::Error::msg)?.0;
-    for way in ways.split(',') {
+    let mut first: Option<Vec<[f64; 2]>> = None;
+    for spec in ways.split(',') {
+        let (way, tol) = match spec.split_once('@') {
+            Some((w, t)) => (w, t.parse::<f64>().with_context(|| format!("the ratio of {spec:?}"))?),
+            None => (spec, 1e-5),
+        };
         let start = Instant::now();
         let a = if way.ends_with("local") { alpha(name) } else { 0.0 };
         let mut sim = setup(&case.problem, &mesh, 1e3, a).map_err(anyhow::Error::msg)?;
@@ -43,20 +53,35 @@ fn main() -> anyhow::Result<()> {
             "nodal-kinetic" => {
                 sim.use_nodal_masses();
                 sim.set_damping(Damping::Kinetic);
+                release_points(&mut sim, &case.problem, tol, max).map_err(anyhow::Error::msg)?;
+            }
+            "nodal-kinetic-held" => {
+                sim.use_nodal_masses();
+                sim.set_damping(Damping::Kinetic);
             }
             "nodal-local" => sim.use_nodal_masses(),
-            other => bail!("unknown way {other:?}: local, kinetic, nodal-kinetic or nodal-local"),
+            other => bail!("unknown way {other:?}: local, kinetic, nodal-kinetic, nodal-kinetic-held or nodal-local"),
         }
-        let mut rules = Rules::until(max).converged(1e-5, 50);
+        let mut rules = Rules::until(max).converged(tol, 50);
         let out = drive_bare(&mut sim, &mut rules);
+        let u: Vec<[f64; 2]> = (0..sim.model.nodes.len()).map(|i| sim.model.nodes.displacement(i)).collect();
+        let off = match &first {
+            Some(f) => {
+                let diff: f64 = u.iter().zip(f).map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sum();
+                let norm: f64 = f.iter().map(|b| b[0] * b[0] + b[1] * b[1]).sum();
+                format!(", {:.2e} from the first way's field", (diff / norm).sqrt())
+            }
+            None => String::new(),
+        };
         println!(
-            "{name} level {level} ({} elements) {way}: {} after {} steps, ratio {:.2e}, {:.2} s",
+            "{name} level {level} ({} elements) {spec}: {} after {} steps, ratio {:.2e}, {:.2} s{off}",
             mesh.triangles.len(),
             out.stop.name(),
             sim.step,
             rules.readings.ratio,
             start.elapsed().as_secs_f64()
         );
+        first.get_or_insert(u);
     }
     Ok(())
 }

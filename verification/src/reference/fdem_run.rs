@@ -244,6 +244,146 @@ fn release_pin(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64
     Ok(ratio)
 }
 
+/// The first stage of a nodal-mass relaxation of a problem held at points
+/// ([`Problem::conditions`]: the corner pins and rollers that only fix a
+/// rigid motion, and carry no force at equilibrium, because the loads on
+/// the rest balance). Against such a point the rigid motion it fixes is a
+/// mode whose only stiffness is the elements at the point, against the
+/// whole body's mass, far the slowest of the body (the Griffith plate's
+/// level 0: `omega dt` about 3.6e-4, a period of about 17,000 steps).
+/// So the points are released and the body relaxes to `tol` with the rigid
+/// motions they fixed taken out of its velocity after every step (those
+/// no other support fixes: a translation in x or y where no node is held in
+/// that direction, the rotation where none is held at all; mass-weighted
+/// mean velocity, and angular velocity about the centre of mass); then the
+/// body is moved rigidly (a translation and an exact rotation, least
+/// squares over the held components, three Newton passes) so that the
+/// points' copies are at their exact displacement on average, and the
+/// points are held again. The caller relaxes the held body to `tol`: what
+/// is left is what the springs between the copies of each point carry.
+/// Nothing is done for a problem without points. The static state is the
+/// one the held body would reach.
+pub fn release_points(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64) -> Result<(), String> {
+    let (_, points) = problem.conditions();
+    if points.is_empty() {
+        return Ok(());
+    }
+    let n = sim.model.nodes.len();
+    let held: Vec<(Vec<usize>, u8, [f64; 2])> = points
+        .iter()
+        .map(|&(p, bits)| {
+            let copies = (0..n)
+                .filter(|&i| {
+                    let q = sim.model.nodes.pos0[i];
+                    (q[0] - p[0]).hypot(q[1] - p[1]) < 1e-12 * (1.0 + p[0].abs() + p[1].abs())
+                })
+                .collect();
+            (copies, bits, p)
+        })
+        .collect();
+    for (copies, bits, _) in &held {
+        for &i in copies {
+            sim.model.nodes.fixed[i] &= !bits;
+        }
+    }
+    let fixed = &sim.model.nodes.fixed;
+    let free = [0, 1].map(|c| fixed.iter().all(|&f| f & (1 << c) == 0));
+    let turn = free[0] && free[1];
+    let mut no_rigid_motion = move |sim: &mut Simulation, _: &Rules| -> Result<Flow, SolverError> {
+        remove_rigid_motion(&mut sim.model.nodes, free, turn);
+        Ok(Flow::Continue)
+    };
+    let mut rules = Rules::until(max_steps).converged(tol, 50);
+    drive(sim, &mut rules, &mut [&mut no_rigid_motion]).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
+    // The rigid motion (tx, ty, theta) that puts the held components at
+    // their exact displacement, in the least-squares sense.
+    let s = load_scale(problem);
+    let unknowns: Vec<usize> = (0..3).filter(|&k| if k < 2 { free[k] } else { turn }).collect();
+    for _ in 0..3 {
+        let nodes = &sim.model.nodes;
+        let (mut ata, mut atb) = (
+            nalgebra::DMatrix::<f64>::zeros(unknowns.len(), unknowns.len()),
+            nalgebra::DVector::<f64>::zeros(unknowns.len()),
+        );
+        for (copies, bits, p) in &held {
+            if copies.is_empty() {
+                continue;
+            }
+            let m = copies.len() as f64;
+            let at = |c: usize| copies.iter().map(|&i| nodes.pos[i][c]).sum::<f64>() / m;
+            let q = [at(0), at(1)];
+            let exact = problem.exact(*p).0;
+            for c in 0..2 {
+                if bits & (1 << c) == 0 {
+                    continue;
+                }
+                let r = p[c] + s * exact[c] - q[c];
+                // d(position c) / d(tx, ty, theta) about the origin.
+                let row =
+                    [if c == 0 { 1.0 } else { 0.0 }, if c == 1 { 1.0 } else { 0.0 }, if c == 0 { -q[1] } else { q[0] }];
+                for (a, &ka) in unknowns.iter().enumerate() {
+                    atb[a] += row[ka] * r;
+                    for (b, &kb) in unknowns.iter().enumerate() {
+                        ata[(a, b)] += row[ka] * row[kb];
+                    }
+                }
+            }
+        }
+        let Some(x) = ata.lu().solve(&atb) else {
+            return Err(format!("{}: the held points do not fix the released rigid motions", problem.name));
+        };
+        let mut m = [0.0; 3];
+        for (a, &k) in unknowns.iter().enumerate() {
+            m[k] = x[a];
+        }
+        let (sin, cos) = m[2].sin_cos();
+        for p in &mut sim.model.nodes.pos {
+            *p = [cos * p[0] - sin * p[1] + m[0], sin * p[0] + cos * p[1] + m[1]];
+        }
+    }
+    for v in &mut sim.model.nodes.vel {
+        *v = [0.0; 2];
+    }
+    for (copies, bits, _) in &held {
+        for &i in copies {
+            hold(sim, problem, i, *bits);
+        }
+    }
+    Ok(())
+}
+
+/// Take out of `nodes`' velocities their mass-weighted mean in each
+/// direction `free`, and, if `turn`, their angular velocity about the
+/// centre of mass c (`omega = sum m (x - c) x (v - V) / sum m |x - c|^2`,
+/// V the mean velocity). One pass gathers the sums, a second applies them.
+fn remove_rigid_motion(nodes: &mut fdem::model::Nodes, free: [bool; 2], turn: bool) {
+    let (mut m, mut p, mut mx, mut l, mut j) = (0.0, [0.0; 2], [0.0; 2], 0.0, 0.0);
+    for i in 0..nodes.len() {
+        let (w, x, v) = (nodes.mass[i], nodes.pos[i], nodes.vel[i]);
+        m += w;
+        for c in 0..2 {
+            p[c] += w * v[c];
+            mx[c] += w * x[c];
+        }
+        l += w * (x[0] * v[1] - x[1] * v[0]);
+        j += w * (x[0] * x[0] + x[1] * x[1]);
+    }
+    let v = [0, 1].map(|c| if free[c] { p[c] / m } else { 0.0 });
+    let (centre, mut omega) = ([mx[0] / m, mx[1] / m], 0.0);
+    if turn {
+        // About the centre and relative to the mean motion (both
+        // directions are free when the body may turn).
+        let l_c = l - (centre[0] * p[1] - centre[1] * p[0]);
+        let j_c = j - m * (centre[0] * centre[0] + centre[1] * centre[1]);
+        omega = l_c / j_c;
+    }
+    for i in 0..nodes.len() {
+        let (x, y) = (nodes.pos[i][0] - centre[0], nodes.pos[i][1] - centre[1]);
+        nodes.vel[i][0] -= v[0] - omega * y;
+        nodes.vel[i][1] -= v[1] + omega * x;
+    }
+}
+
 /// Hold the components `bits` of node `i` at the exact displacement
 /// (times the problem's [`load_scale`]).
 fn hold(sim: &mut Simulation, problem: &Problem, i: usize, bits: u8) {
@@ -331,11 +471,12 @@ fn field(sim: &Simulation, problem: &Problem, start: Instant, ratio: f64) -> Fde
 /// ([`fdem::dynamics::mass`]: every node at the stability limit of the one
 /// step) and kinetic damping, to the unbalanced-force ratio `tol` (checked
 /// every 50 steps) within `max_steps`; the relaxed simulation is returned
-/// beside the field. No load scale other than the problem's, no pin
-/// release, the full step: measured on the committed levels, this takes
-/// 2 to 13 times fewer steps to 1e-5 than local damping at the tuned
-/// [`alpha`] with the physical masses (the table in `docs/results.md`,
-/// "Static relaxation").
+/// beside the field. A problem held at points relaxes first with them
+/// released ([`release_points`]); no load scale other than the problem's,
+/// the full step. Measured on the committed levels, this takes 5 to 13
+/// times fewer steps to 1e-5 than local damping at the tuned [`alpha`]
+/// with the physical masses (the table in `docs/results.md`, "Static
+/// relaxation").
 pub fn solve_nodal_keeping(
     problem: &Problem,
     mesh: &ConformingMesh,
@@ -347,6 +488,7 @@ pub fn solve_nodal_keeping(
     let mut sim = setup(problem, mesh, beta, 0.0)?;
     sim.use_nodal_masses();
     sim.set_damping(fdem::dynamics::damping::Damping::Kinetic);
+    release_points(&mut sim, problem, tol, max_steps)?;
     let mut rules = Rules::until(max_steps).converged(tol, 50);
     drive_bare(&mut sim, &mut rules).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
     let ratio = rules.readings.ratio;

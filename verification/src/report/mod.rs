@@ -114,9 +114,10 @@ pub struct Report {
 
 /// How the names of the study programs' figures begin: `mesh-study`
 /// writes `mesh-sensitivity-wings.png` and `mesh-sample-wings.png`,
-/// `rate-study` writes `rate-sensitivity.png`. No figure of the report's
-/// own begins so.
-pub const STUDY_FIGURES: [&str; 2] = ["mesh-", "rate-"];
+/// `rate-study` writes `rate-sensitivity.png`, `fracture-study` writes
+/// `fracture-griffith.png` and `fracture-beam.png`. No figure of the
+/// report's own begins so (checked by `every_study_figure_is_kept`).
+pub const STUDY_FIGURES: [&str; 3] = ["mesh-", "rate-", "fracture-"];
 
 /// The default output folder: `reports/` at the workspace root.
 pub fn default_out() -> PathBuf {
@@ -207,4 +208,22 @@ pub fn render_page(out: &Path) -> Result<(), ReportError> {
 fn fdem_version() -> String {
     // The solver and this crate share the workspace version.
     env!("CARGO_PKG_VERSION").to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::STUDY_FIGURES;
+    use super::studies::{FIGURE, KNOWN};
+
+    /// A report written into the folder of the studies keeps each study's
+    /// figure (their names begin with a study prefix) and draws its own
+    /// again (its mesh-study figure's does not).
+    #[test]
+    fn every_study_figure_is_kept() {
+        for k in &KNOWN {
+            let name = k.figure();
+            assert!(STUDY_FIGURES.iter().any(|p| name.starts_with(p)), "{name} would be removed by a new report");
+        }
+        assert!(!STUDY_FIGURES.iter().any(|p| FIGURE.starts_with(p)), "{FIGURE} would never be removed");
+    }
 }

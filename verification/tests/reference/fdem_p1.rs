@@ -35,7 +35,8 @@
 //! The errors against P1 agree to a few percent across alpha (what the
 //! tolerance leaves). With nodal masses and kinetic damping, Kirsch level 0
 //! takes 6,700 steps to 1e-5 at beta = 1e3, level 1 11,350, and Griffith
-//! level 0 26,600 (`docs/results.md`, "Static relaxation").
+//! level 0, its corner pin and roller released first, 7,200
+//! (`docs/results.md`, "Static relaxation").
 
 use fdem_verification::reference::data::{displacement_error, fitted_slope, per_vertex, stress_error};
 use fdem_verification::reference::sweep::{Damping, Sweep, Tol};

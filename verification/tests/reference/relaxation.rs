@@ -119,26 +119,32 @@ fn nodal_masses_relax_a_graded_plate_in_five_times_fewer_steps() {
     assert!(rel < 1e-4, "the relaxed displacements differ by {rel:e}");
 }
 
-/// Kirsch's plate (level 1, 379 elements) and the single-flaw specimen
-/// with its slot (level 1, 349 elements; elements at the slot's ends about
-/// ten times smaller than elsewhere), springs `1e3 E t`: nodal masses with
-/// kinetic damping reach the ratio 1e-5 in at least 5 times fewer steps
-/// than the physical masses under local damping at the tuned alpha; both
-/// relaxed on to 1e-6, the displacements agree within 1e-4 (relative L2).
+/// Kirsch's plate (level 1, 379 elements), the Griffith plate (level 0,
+/// 365 elements, graded from 20 to 1.5 mm at the crack's tips) and the
+/// single-flaw specimen with its slot (level 1, 349 elements; elements at
+/// the slot's ends about ten times smaller than elsewhere), springs
+/// `1e3 E t`: nodal masses with kinetic damping, the held points released
+/// for a first stage (`fdem_run::release_points`), reach the ratio 1e-5 in
+/// at least 5 times fewer steps than the physical masses under local
+/// damping at the tuned alpha. Kirsch's and Griffith's displacements agree
+/// within 1e-4 (relative L2) at 1e-5; the single flaw's, both relaxed on
+/// to 1e-6.
 ///
-/// At 1e-5 itself the single flaw's two fields still differ by 5.1e-4
-/// (Kirsch's by 5.8e-5): its only x support is a corner pin, and the
-/// body's x translation against it is a mode so soft that a ratio of 1e-5
-/// leaves that much of it in either field (`fdem_run::release_pin`). At
-/// 1e-6 they differ by 1.3e-5 (Kirsch's by 1.4e-6). Measured: Kirsch
-/// 66,000 against 11,350 steps to 1e-5, the single flaw 282,900 against
-/// 23,850 (`docs/results.md`, "Static relaxation").
+/// At 1e-5 the single flaw's fields differ by 1.2e-4: the local-damping
+/// field is 5.2e-6 from the field relaxed on to a ratio of 1.4e-7, the
+/// nodal-mass one 1.2e-4 (5.1e-4 with the corner pin held throughout,
+/// whose rigid x translation is its slowest mode). Kinetic damping takes
+/// the fast modes out first and leaves its residual in the slow ones,
+/// which displace most per unit of force. Measured (2026-12-24, `cargo run
+/// --release -p fdem-verification --example relaxation`): Kirsch 66,000
+/// against 11,350 steps to 1e-5, Griffith 55,400 against 7,200, the single
+/// flaw 282,900 against 23,450 (`docs/results.md`, "Static relaxation").
 #[test]
-#[ignore = "heavy: about 1.6e8 element-steps (about 25 s); run by .ci/run"]
+#[ignore = "heavy: about 1.8e8 element-steps (about 30 s); run by .ci/run"]
 fn nodal_masses_relax_the_reference_meshes_to_the_same_field() {
     use fdem_verification::reference::case::Case;
-    use fdem_verification::reference::fdem_run::{alpha, setup};
-    for (name, level) in [("kirsch", 1), ("single-flaw", 1)] {
+    use fdem_verification::reference::fdem_run::{alpha, release_points, setup};
+    for (name, level, same_at_5) in [("kirsch", 1, true), ("griffith", 0, true), ("single-flaw", 1, false)] {
         let c = Case::load(name).unwrap_or_else(|e| panic!("{e}"));
         let mesh = c.meshes(level).unwrap_or_else(|e| panic!("{e}")).0;
         let start = |nodal: bool| {
@@ -147,6 +153,7 @@ fn nodal_masses_relax_the_reference_meshes_to_the_same_field() {
             if nodal {
                 sim.use_nodal_masses();
                 sim.set_damping(fdem::dynamics::damping::Damping::Kinetic);
+                release_points(&mut sim, &c.problem, 1e-5, 6_000_000).unwrap_or_else(|e| panic!("{e}"));
             }
             sim
         };
@@ -168,6 +175,9 @@ fn nodal_masses_relax_the_reference_meshes_to_the_same_field() {
             n_uniform as f64 / n_nodal as f64
         );
         assert!(n_uniform >= 5 * n_nodal, "{name}: {n_uniform} against {n_nodal} steps");
+        if same_at_5 {
+            assert!(at_5 < 1e-4, "{name}: relaxed to 1e-5 the displacements differ by {at_5:e}");
+        }
         assert!(at_6 < 1e-4, "{name}: relaxed to 1e-6 the displacements differ by {at_6:e}");
     }
 }

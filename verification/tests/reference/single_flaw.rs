@@ -30,8 +30,9 @@
 //!
 //! Relaxed at a thousand times the platen displacement
 //! (`fdem_run::FLAW_LOAD_SCALE` says why; the field and forces are scaled
-//! back), with nodal masses and kinetic damping (`fdem_run::solve_nodal`),
-//! to the other problems' tolerance 1e-5. Until nodal masses it was
+//! back), with nodal masses and kinetic damping, the corner pin released
+//! for a first stage (`fdem_run::solve_nodal`), to the other problems'
+//! tolerance 1e-5. Until nodal masses it was
 //! relaxed with local damping at half the stable step (`fdem_run::FLAW_STEP`),
 //! the corner pin released first, which the table below measured. Until 2026-12-17 it was relaxed at its own load and the full step
 //! to 2e-4 only, and level 2 did not relax at all (its ratio stayed at 5e-4
