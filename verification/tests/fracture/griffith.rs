@@ -228,6 +228,41 @@ fn the_cohesive_crack_is_converged_and_tends_to_griffith() {
     }
 }
 
+/// The elastic part of the study's meshes (`references/griffith_mesh_lefm.py`:
+/// scikit-fem on the upper half of each level's own mesh, P1 and P2, the
+/// critical load from the J-integral): on the same triangles as the
+/// study's runs, P1's LEFM load lies above Tada's and falls at every
+/// refinement, and P2's is within 0.6% of it. So the levels, although their
+/// fine band narrows with h while the far field stays at 4 mm, refine the
+/// elastic field as a nested family would, and the 0.2 mm level's rise in
+/// the committed study is not its mesh's elastic error.
+#[test]
+fn the_study_meshes_refine_the_elastic_critical_load_monotonically() {
+    let (bias, study) = (super::json("data/griffith-mesh-lefm.json"), super::json("../reports/fracture-griffith.json"));
+    let results = bias["results"].as_array().unwrap();
+    for a in [0.0125, 0.0175] {
+        let rows: Vec<&serde_json::Value> = results.iter().filter(|r| r["a"].as_f64() == Some(a)).collect();
+        assert_eq!(rows.len(), 3, "a = {a}: three levels");
+        for r in &rows {
+            let h = r["h"].as_f64().unwrap();
+            let run = study["runs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|x| x["a"].as_f64() == Some(a) && x["h"].as_f64() == Some(h))
+                .unwrap_or_else(|| panic!("a = {a}, h = {h}: no study run"));
+            assert_eq!(r["triangles"], run["elements"], "a = {a}, h = {h}: not the study's mesh");
+            let tada = griffith::critical_load(a);
+            assert!((r["P_tada"].as_f64().unwrap() / tada - 1.0).abs() < 1e-12, "a = {a}: Tada's load");
+            let p2 = r["P2"]["error"].as_f64().unwrap();
+            assert!(p2.abs() < 6e-3, "a = {a}, h = {h}: P2 {p2:e} from Tada");
+        }
+        let p1: Vec<f64> = rows.iter().map(|r| r["P1"]["error"].as_f64().unwrap()).collect();
+        assert!(p1.iter().all(|&e| e > 0.0), "a = {a}: P1 errors {p1:?}");
+        assert!(p1.windows(2).all(|w| w[1] < w[0]), "a = {a}: P1 errors {p1:?} do not fall at every refinement");
+    }
+}
+
 /// The rate check of the finest level (`reports/fracture-griffith-rate/`,
 /// `fracture-study griffith --levels 0.0002 --lengths 0.0125 --speed
 /// 0.5`): at half the platen speed the peak across the line moves by less
