@@ -167,11 +167,18 @@ pub fn run(mesh: &Path, a: f64, law: Law) -> Result<Outcome, String> {
 /// [`MEAN_WINDOW`] and a cap of 20 times the steps the platen needs to
 /// reach the critical load's elastic travel.
 pub fn run_at(mesh: &Path, a: f64, law: Law, speed: f64) -> Result<Outcome, String> {
+    run_with_window(mesh, a, law, speed, MEAN_WINDOW)
+}
+
+/// [`run_at`] with the damping's mean motion taken over `window` seconds
+/// instead of [`MEAN_WINDOW`] (a check of what the window does to the
+/// peak: `examples/griffith_window.rs`).
+pub fn run_with_window(mesh: &Path, a: f64, law: Law, speed: f64, window: f64) -> Result<Outcome, String> {
     let probe = Scene::from_toml(&scene_text(mesh, law, speed, 1000, 1), "griffith (probe)", Path::new("."))
         .map_err(|e| e.to_string())?;
     let (_, sim) = fdem::run::build(&probe).map_err(|e| e.to_string())?;
     let dt = sim.params().step.dt;
-    let mean_steps = (MEAN_WINDOW / dt).round().max(1.0) as u64;
+    let mean_steps = (window / dt).round().max(1.0) as u64;
     let travel = critical_load(a) / (W * THICKNESS) * H / plane_modulus();
     let steps = (20.0 * travel / (speed * dt)).ceil() as u64;
     let text = scene_text(mesh, law, speed, mean_steps, steps);
