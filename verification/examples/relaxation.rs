@@ -26,7 +26,7 @@ use anyhow::{Context, bail};
 use fdem::drive::{Rules, drive_bare};
 use fdem::dynamics::damping::Damping;
 use fdem_verification::reference::case::Case;
-use fdem_verification::reference::fdem_run::{alpha, release_points, setup};
+use fdem_verification::reference::fdem_run::{alpha, relative_difference, release_points, setup};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -66,11 +66,7 @@ fn main() -> anyhow::Result<()> {
         let out = drive_bare(&mut sim, &mut rules);
         let u: Vec<[f64; 2]> = (0..sim.model.nodes.len()).map(|i| sim.model.nodes.displacement(i)).collect();
         let off = match &first {
-            Some(f) => {
-                let diff: f64 = u.iter().zip(f).map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sum();
-                let norm: f64 = f.iter().map(|b| b[0] * b[0] + b[1] * b[1]).sum();
-                format!(", {:.2e} from the first way's field", (diff / norm).sqrt())
-            }
+            Some(f) => format!(", {:.2e} from the first way's field", relative_difference(&u, f)),
             None => String::new(),
         };
         println!(

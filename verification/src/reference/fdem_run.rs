@@ -155,12 +155,7 @@ pub fn setup(problem: &Problem, mesh: &ConformingMesh, beta: f64, alpha: f64) ->
         }
     }
     for (p, bits) in points {
-        let found: Vec<usize> = (0..sim.model.nodes.len())
-            .filter(|&i| {
-                let q = sim.model.nodes.pos0[i];
-                (q[0] - p[0]).hypot(q[1] - p[1]) < 1e-12 * (1.0 + p[0].abs() + p[1].abs())
-            })
-            .collect();
+        let found = copies_at(&sim.model.nodes, p);
         if found.is_empty() {
             return Err(format!("{}: no mesh node at the held point {p:?}", problem.name));
         }
@@ -199,12 +194,7 @@ fn release_pin(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64
     let (_, points) = problem.conditions();
     let n = sim.model.nodes.len();
     let pinned: Vec<usize> = (0..n)
-        .filter(|&i| {
-            let q = sim.model.nodes.pos0[i];
-            points.iter().any(|(p, bits)| {
-                bits & 1 != 0 && (q[0] - p[0]).hypot(q[1] - p[1]) < 1e-12 * (1.0 + p[0].abs() + p[1].abs())
-            })
-        })
+        .filter(|&i| points.iter().any(|&(p, bits)| bits & 1 != 0 && at_point(sim.model.nodes.pos0[i], p)))
         .collect();
     for &i in &pinned {
         sim.model.nodes.fixed[i] &= !1;
@@ -268,19 +258,8 @@ pub fn release_points(sim: &mut Simulation, problem: &Problem, tol: f64, max_ste
     if points.is_empty() {
         return Ok(());
     }
-    let n = sim.model.nodes.len();
-    let held: Vec<(Vec<usize>, u8, [f64; 2])> = points
-        .iter()
-        .map(|&(p, bits)| {
-            let copies = (0..n)
-                .filter(|&i| {
-                    let q = sim.model.nodes.pos0[i];
-                    (q[0] - p[0]).hypot(q[1] - p[1]) < 1e-12 * (1.0 + p[0].abs() + p[1].abs())
-                })
-                .collect();
-            (copies, bits, p)
-        })
-        .collect();
+    let held: Vec<(Vec<usize>, u8, [f64; 2])> =
+        points.iter().map(|&(p, bits)| (copies_at(&sim.model.nodes, p), bits, p)).collect();
     for (copies, bits, _) in &held {
         for &i in copies {
             sim.model.nodes.fixed[i] &= !bits;
@@ -305,10 +284,8 @@ pub fn release_points(sim: &mut Simulation, problem: &Problem, tol: f64, max_ste
             nalgebra::DMatrix::<f64>::zeros(unknowns.len(), unknowns.len()),
             nalgebra::DVector::<f64>::zeros(unknowns.len()),
         );
+        // Every point has a copy: `setup` fails on a point without one.
         for (copies, bits, p) in &held {
-            if copies.is_empty() {
-                continue;
-            }
             let m = copies.len() as f64;
             let at = |c: usize| copies.iter().map(|&i| nodes.pos[i][c]).sum::<f64>() / m;
             let q = [at(0), at(1)];
@@ -382,6 +359,28 @@ fn remove_rigid_motion(nodes: &mut fdem::model::Nodes, free: [bool; 2], turn: bo
         nodes.vel[i][0] -= v[0] - omega * y;
         nodes.vel[i][1] -= v[1] + omega * x;
     }
+}
+
+/// Whether the reference position `q` is the held point `p` (to round-off
+/// in its coordinates).
+fn at_point(q: [f64; 2], p: [f64; 2]) -> bool {
+    (q[0] - p[0]).hypot(q[1] - p[1]) < 1e-12 * (1.0 + p[0].abs() + p[1].abs())
+}
+
+/// The node copies whose reference position is the held point `p`.
+fn copies_at(nodes: &fdem::model::Nodes, p: [f64; 2]) -> Vec<usize> {
+    (0..nodes.len()).filter(|&i| at_point(nodes.pos0[i], p)).collect()
+}
+
+/// The relative L2 difference of the displacements `a` from `b`, over
+/// every node copy (the same mesh): `sqrt(sum |a - b|^2 / sum |b|^2)`.
+pub fn relative_difference(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    let (mut diff, mut norm) = (0.0, 0.0);
+    for (ua, ub) in a.iter().zip(b) {
+        diff += (ua[0] - ub[0]).powi(2) + (ua[1] - ub[1]).powi(2);
+        norm += ub[0].powi(2) + ub[1].powi(2);
+    }
+    (diff / norm).sqrt()
 }
 
 /// Hold the components `bits` of node `i` at the exact displacement

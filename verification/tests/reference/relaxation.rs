@@ -93,14 +93,8 @@ fn relax(scene: &Scene) -> (Simulation, u64) {
 /// The relative L2 difference of `a`'s nodal displacements from `b`'s
 /// (every node copy; the same mesh).
 fn difference(a: &Simulation, b: &Simulation) -> f64 {
-    let (a, b) = (&a.model.nodes, &b.model.nodes);
-    let (mut diff, mut norm) = (0.0, 0.0);
-    for i in 0..a.len() {
-        let (ua, ub) = (a.displacement(i), b.displacement(i));
-        diff += (ua[0] - ub[0]).powi(2) + (ua[1] - ub[1]).powi(2);
-        norm += ub[0].powi(2) + ub[1].powi(2);
-    }
-    (diff / norm).sqrt()
+    let u = |s: &Simulation| (0..s.model.nodes.len()).map(|i| s.model.nodes.displacement(i)).collect::<Vec<_>>();
+    fdem_verification::reference::fdem_run::relative_difference(&u(a), &u(b))
 }
 
 #[test]
