@@ -13,7 +13,8 @@ coarse far field made the finer levels' elastic solutions stiffer, the
 critical load computed on those meshes would stop falling with h_lig.
 
 What. For each crack half-length a of the study and each level h_lig of
-it (0.8, 0.4, 0.2 mm), the study's mesh is generated again by
+it (0.8, 0.4, 0.2 mm, and the 0.1 mm level of its short-window
+run, reports/fracture-griffith-window/), the study's mesh is generated again by
 griffith_plate.py (the same gmsh version makes the same mesh) and its
 upper half (the triangles above the crack's line) solved by scikit-fem
 with P1 and with P2 triangles: the plate of griffith_lefm.py (W = 0.05 m,
@@ -48,7 +49,7 @@ W, H, T = 0.05, 0.1, 0.1
 E, NU, GC = 20e9, 0.25, 0.0586
 H_FAR = 0.004
 A_VALUES = [0.0125, 0.0175]
-LEVELS = [0.0008, 0.0004, 0.0002]
+LEVELS = [0.0008, 0.0004, 0.0002, 0.0001]
 MU = E / (2 * (1 + NU))
 LAM = E * NU / ((1 + NU) * (1 - 2 * NU))
 E_PRIME = E / (1 - NU ** 2)

@@ -235,20 +235,24 @@ fn the_cohesive_crack_is_converged_and_tends_to_griffith() {
 /// refinement, and P2's is within 0.6% of it. So the levels, although their
 /// fine band narrows with h while the far field stays at 4 mm, refine the
 /// elastic field as a nested family would, and the 0.2 mm level's rise in
-/// the committed study is not its mesh's elastic error.
+/// the committed study is not its mesh's elastic error. The fourth level,
+/// 0.1 mm, is the short-window study's.
 #[test]
 fn the_study_meshes_refine_the_elastic_critical_load_monotonically() {
-    let (bias, study) = (super::json("data/griffith-mesh-lefm.json"), super::json("../reports/fracture-griffith.json"));
+    let bias = super::json("data/griffith-mesh-lefm.json");
+    let studies = [
+        super::json("../reports/fracture-griffith.json"),
+        super::json("../reports/fracture-griffith-window/fracture-griffith.json"),
+    ];
     let results = bias["results"].as_array().unwrap();
     for a in [0.0125, 0.0175] {
         let rows: Vec<&serde_json::Value> = results.iter().filter(|r| r["a"].as_f64() == Some(a)).collect();
-        assert_eq!(rows.len(), 3, "a = {a}: three levels");
+        assert_eq!(rows.len(), 4, "a = {a}: four levels");
         for r in &rows {
             let h = r["h"].as_f64().unwrap();
-            let run = study["runs"]
-                .as_array()
-                .unwrap()
+            let run = studies
                 .iter()
+                .flat_map(|s| s["runs"].as_array().unwrap())
                 .find(|x| x["a"].as_f64() == Some(a) && x["h"].as_f64() == Some(h))
                 .unwrap_or_else(|| panic!("a = {a}, h = {h}: no study run"));
             assert_eq!(r["triangles"], run["elements"], "a = {a}, h = {h}: not the study's mesh");
@@ -288,4 +292,63 @@ fn the_finest_griffith_level_is_quasi_static() {
     };
     let change = peak(&half) / peak(&study) - 1.0;
     assert!(change.abs() < 0.03, "half the speed moves the peak by {:+.2}%", 100.0 * change);
+}
+
+/// The study again under a sixteenth of its damping window
+/// (`reports/fracture-griffith-window/`, `fracture-study griffith --window
+/// 1.525e-5 --laws softening --levels 0.0008,0.0004,0.0002,0.0001`), with
+/// a fourth, 0.1 mm level. Local damping acts against each node's
+/// departure from its mean motion over the window, and while the process
+/// zone opens that carries load like a viscosity. With the shorter window
+/// every level finer than the coarsest (where the process zone spans one
+/// element) is within 3% of the continuum cohesive crack the law
+/// discretises (`griffith::cohesive_load`, scikit-fem), the 3% a halving of
+/// the loading rate may move a quasi-static load by; the finest level is
+/// within 10% of Griffith's load; and every level splits the plate along
+/// the crack's line only, dissipates `G_I` times the crack area within 5%
+/// and closes the energy balance within 1%. (The error against the cohesive crack does
+/// not fall at every refinement: `docs/results.md`.)
+#[test]
+fn under_a_short_damping_window_the_finer_levels_run_at_the_cohesive_load() {
+    let (study, short) = (
+        super::json("../reports/fracture-griffith.json"),
+        super::json("../reports/fracture-griffith-window/fracture-griffith.json"),
+    );
+    let window = short["mean_window"].as_f64().unwrap();
+    assert!(window < study["mean_window"].as_f64().unwrap() / 10.0, "a window of {window:e} s");
+    assert_eq!(short["speed"], study["speed"], "the study's platen speed");
+    let runs = short["runs"].as_array().unwrap();
+    for a in [0.0125, 0.0175] {
+        let coh = griffith::cohesive_load(a).unwrap();
+        let mut of: Vec<&serde_json::Value> =
+            runs.iter().filter(|r| r["a"].as_f64() == Some(a) && r["law_name"] == "softening").collect();
+        of.sort_by(|x, y| y["h"].as_f64().unwrap().total_cmp(&x["h"].as_f64().unwrap()));
+        let h: Vec<f64> = of.iter().map(|r| r["h"].as_f64().unwrap()).collect();
+        assert_eq!(h, [0.0008, 0.0004, 0.0002, 0.0001], "a = {a}: the levels");
+        let lig = griffith::ligament_area(a);
+        for r in &of {
+            let what = format!("a = {a}, h = {}", r["h"]);
+            let get = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{what}: no `{k}`"));
+            assert_eq!(r["past_peak"], true, "{what}: not past its peak");
+            assert!((get("crack_area_on_line") / lig - 1.0).abs() < 1e-9, "{what}: not split along the line");
+            assert!(get("crack_area") - get("crack_area_on_line") < 1e-9 * lig, "{what}: a crack off the line");
+            // Within the 5% a straight crack is held to (with the shorter
+            // window 1.0001 to 1.0052: less damped, the springs take a
+            // little more than G_I A_s between them, by mixed-mode opening
+            // or damage short of breaking beside the line).
+            assert!(
+                (get("energy_ratio") - 1.0).abs() < 0.05,
+                "{what}: fracture energy / (G_I area) {}",
+                get("energy_ratio")
+            );
+            assert!(get("balance_residual").abs() < 0.01, "{what}: energy residual {:e}", get("balance_residual"));
+        }
+        let errors: Vec<f64> = of.iter().map(|r| r["section_peak"].as_f64().unwrap() / coh - 1.0).collect();
+        assert!(
+            errors[1..].iter().all(|e| e.abs() < 0.03),
+            "a = {a}: the errors against the cohesive crack, {errors:?}, exceed 3% below 0.8 mm"
+        );
+        let finest = of[3]["section_peak"].as_f64().unwrap() / griffith::critical_load(a) - 1.0;
+        assert!(finest.abs() < 0.10, "a = {a}: {:+.2}% from Griffith's load on the finest level", 100.0 * finest);
+    }
 }

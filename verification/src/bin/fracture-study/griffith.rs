@@ -195,7 +195,7 @@ fn figure(runs: &[Run], lengths: &[f64], path: &Path) -> Result<()> {
     Ok(())
 }
 
-fn markdown(runs: &[Run], trends: &[Trend], lengths: &[f64], speed: f64) -> Result<String> {
+fn markdown(runs: &[Run], trends: &[Trend], lengths: &[f64], speed: f64, window: f64) -> Result<String> {
     let mut md = String::new();
     writeln!(md, "# Fracture convergence: mode I growth against Griffith\n")?;
     writeln!(
@@ -212,7 +212,7 @@ fn markdown(runs: &[Run], trends: &[Trend], lengths: &[f64], speed: f64) -> Resu
          carry the softening law's linear cohesive zone (scikit-fem, `references/griffith_cohesive.py`): the \
          limit the softening law should converge to, below P_c because l_ch / a is not zero.\n",
         griffith::characteristic_length() * 1e3,
-        griffith::MEAN_WINDOW * 1e3,
+        window * 1e3,
         speed,
         griffith::STOP_BELOW_PEAK
     )?;
@@ -292,8 +292,17 @@ fn markdown(runs: &[Run], trends: &[Trend], lengths: &[f64], speed: f64) -> Resu
     Ok(md)
 }
 
-/// Every run of `lengths` x `levels` x `laws`, `jobs` at a time.
-fn run_all(levels: &[f64], lengths: &[f64], laws: &[Law], meshes: &Path, jobs: usize, speed: f64) -> Result<Vec<Run>> {
+/// Every run of `lengths` x `levels` x `laws`, `jobs` at a time, with
+/// local damping's mean motion over `window` seconds.
+fn run_all(
+    levels: &[f64],
+    lengths: &[f64],
+    laws: &[Law],
+    meshes: &Path,
+    jobs: usize,
+    speed: f64,
+    window: f64,
+) -> Result<Vec<Run>> {
     let mut levels = levels.to_vec();
     levels.sort_by(|x, y| y.total_cmp(x));
     let mut todo = Vec::new();
@@ -310,7 +319,7 @@ fn run_all(levels: &[f64], lengths: &[f64], laws: &[Law], meshes: &Path, jobs: u
     todo.reverse();
     super::in_parallel(jobs, todo, |(a, h, law, path): (f64, f64, Law, PathBuf)| -> Result<Run> {
         eprintln!("fracture-study: a = {:.1} mm, h = {:.2} mm, {} ...", a * 1e3, h * 1e3, law.name());
-        let outcome = griffith::run_at(&path, a, law, speed).map_err(|e| anyhow!(e))?;
+        let outcome = griffith::run_with_window(&path, a, law, speed, window).map_err(|e| anyhow!(e))?;
         let error = outcome.section_peak / griffith::critical_load(a) - 1.0;
         let platen_error = outcome.peak_load / griffith::critical_load(a) - 1.0;
         let energy_ratio = matches!(law, Law::Softening { .. })
@@ -338,12 +347,15 @@ pub fn study(o: super::Options) -> Result<()> {
     let names = o.laws.unwrap_or_else(|| vec!["softening".into(), "brittle".into()]);
     let laws = super::laws(&names, G_I, G_II)?;
     let mut speed = griffith::SPEED * o.speed;
+    let mut window = o.window.unwrap_or(griffith::MEAN_WINDOW);
     let (out, meshes, jobs, render) = (o.out, o.meshes, o.jobs, o.render);
     ensure!(lengths.iter().all(|&a| 2.0 * a < griffith::W), "--lengths: a crack must be shorter than the plate");
     let mut runs = match &render {
         Some(path) => {
-            let (runs, s, _) = super::read_render::<Run>(path)?;
+            let (runs, s, v) = super::read_render::<Run>(path)?;
             speed = s;
+            // Runs written before the window was an option used the default.
+            window = v["mean_window"].as_f64().unwrap_or(griffith::MEAN_WINDOW);
             if let Some(r) = runs.iter().find(|r| r.law_name != "softening" && r.law_name != "brittle") {
                 bail!("{}: a run of law `{}`", path.display(), r.law_name);
             }
@@ -352,7 +364,7 @@ pub fn study(o: super::Options) -> Result<()> {
             lengths.dedup();
             runs
         }
-        None => run_all(&levels, &lengths, &laws, &meshes, jobs, speed)?,
+        None => run_all(&levels, &lengths, &laws, &meshes, jobs, speed, window)?,
     };
     runs.sort_by(|x, y| x.a.total_cmp(&y.a).then(x.law_name.cmp(&y.law_name).reverse()).then(y.h.total_cmp(&x.h)));
     for r in &mut runs {
@@ -372,7 +384,7 @@ pub fn study(o: super::Options) -> Result<()> {
     }
     std::fs::create_dir_all(out.join("figures"))?;
     figure(&runs, &lengths, &out.join("figures/fracture-griffith.png"))?;
-    let md = markdown(&runs, &trends, &lengths, speed)?;
+    let md = markdown(&runs, &trends, &lengths, speed, window)?;
     std::fs::write(out.join("fracture-griffith.md"), &md)?;
     let refs: Vec<_> = lengths
         .iter()
@@ -393,7 +405,7 @@ pub fn study(o: super::Options) -> Result<()> {
         "g_ii": G_II,
         "characteristic_length": griffith::characteristic_length(),
         "speed": speed,
-        "mean_window": griffith::MEAN_WINDOW,
+        "mean_window": window,
         "references": refs,
         "runs": runs,
         "trends": trends,

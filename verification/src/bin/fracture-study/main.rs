@@ -12,14 +12,16 @@
 //! gmsh==4.13.1`) into `--meshes` (default `target/fracture-meshes`),
 //! once. Runs go `--jobs` at a time (default 2), each on one thread.
 //!
-//! Usage: `cargo run --release -p fdem-verification --bin fracture-study -- CASE [--out reports] [--levels H,...] [--laws softening,brittle] [--meshes DIR] [--jobs 2] [--speed FACTOR] [--stop FRACTION] [--render FILE.json]`
+//! Usage: `cargo run --release -p fdem-verification --bin fracture-study -- CASE [--out reports] [--levels H,...] [--laws softening,brittle] [--meshes DIR] [--jobs 2] [--speed FACTOR] [--stop FRACTION] [--window SECONDS] [--render FILE.json]`
 //!
 //! `--speed` runs the platen at that factor of its default speed (a
 //! loading-rate check). `beam` also takes `--stop FRACTION`: each run stops
 //! once the load has fallen below that fraction of its peak (default 0.5;
 //! 0.9 is enough to find the peak in about half the steps). `--render FILE.json` writes the markdown, the JSON
 //! and the figure again from an earlier run's JSON without running.
-//! `griffith` also takes `--lengths A,...` (crack half-lengths, m).
+//! `griffith` also takes `--lengths A,...` (crack half-lengths, m) and
+//! `--window SECONDS`, the time local damping averages each node's motion
+//! over (default `griffith::MEAN_WINDOW`, 0.244 ms).
 
 mod beam;
 mod griffith;
@@ -44,6 +46,8 @@ pub struct Options {
     /// `beam` only: stop a run once the load is below this fraction of
     /// its peak.
     pub stop: Option<f64>,
+    /// `griffith` only: local damping's mean-motion window, s.
+    pub window: Option<f64>,
 }
 
 pub fn parse_list(s: &str, what: &str) -> Result<Vec<f64>> {
@@ -145,6 +149,7 @@ fn main() -> Result<()> {
         render: None,
         lengths: None,
         stop: None,
+        window: None,
     };
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or_else(|| anyhow!("{a} needs a value"));
@@ -154,6 +159,7 @@ fn main() -> Result<()> {
             "--levels" => o.levels = Some(parse_list(&value()?, "--levels")?),
             "--lengths" if case == "griffith" => o.lengths = Some(parse_list(&value()?, "--lengths")?),
             "--stop" if case == "beam" => o.stop = Some(value()?.parse().context("--stop")?),
+            "--window" if case == "griffith" => o.window = Some(parse_list(&value()?, "--window")?[0]),
             "--jobs" => o.jobs = value()?.parse().context("--jobs")?,
             "--speed" => o.speed = parse_list(&value()?, "--speed")?[0],
             "--render" => o.render = Some(PathBuf::from(value()?)),
