@@ -305,8 +305,9 @@ fn the_finest_griffith_level_is_quasi_static() {
 /// discretises (`griffith::cohesive_load`, scikit-fem), the 3% a halving of
 /// the loading rate may move a quasi-static load by; the finest level is
 /// within 10% of Griffith's load; and every level splits the plate along
-/// the crack's line only, dissipates `G_I` times the crack area within 5%
-/// and closes the energy balance within 1%. (The error against the cohesive crack does
+/// the crack's line only, its broken springs absorbing `G_I` per unit of
+/// crack area, dissipates `G_I` times the crack area within 5% in all and
+/// closes the energy balance within 1%. (The error against the cohesive crack does
 /// not fall at every refinement: `docs/results.md`.)
 #[test]
 fn under_a_short_damping_window_the_finer_levels_run_at_the_cohesive_load() {
@@ -332,10 +333,12 @@ fn under_a_short_damping_window_the_finer_levels_run_at_the_cohesive_load() {
             assert_eq!(r["past_peak"], true, "{what}: not past its peak");
             assert!((get("crack_area_on_line") / lig - 1.0).abs() < 1e-9, "{what}: not split along the line");
             assert!(get("crack_area") - get("crack_area_on_line") < 1e-9 * lig, "{what}: a crack off the line");
-            // Within the 5% a straight crack is held to (with the shorter
-            // window 1.0001 to 1.0052: less damped, the springs take a
-            // little more than G_I A_s between them, by mixed-mode opening
-            // or damage short of breaking beside the line).
+            // The broken springs on the line took G_I A_s each; with the
+            // shorter window springs beside the line also soften a little,
+            // short of breaking, so the total is held to the 5% a straight
+            // crack is held to.
+            let on_line = r["dissipation"]["on_line_broken"].as_f64().unwrap() / (G_I * get("crack_area"));
+            assert!((on_line - 1.0).abs() < 1e-3, "{what}: the line's broken springs took {on_line} G_I A");
             assert!(
                 (get("energy_ratio") - 1.0).abs() < 0.05,
                 "{what}: fracture energy / (G_I area) {}",
