@@ -13,9 +13,9 @@ coarse far field made the finer levels' elastic solutions stiffer, the
 critical load computed on those meshes would stop falling with h_lig.
 
 What. For each crack half-length a of the study and each level h_lig of
-it (0.8, 0.4, 0.2 mm, and the 0.1 mm level of its short-window
-run, reports/fracture-griffith-window/), the study's mesh is generated again by
-griffith_plate.py (the same gmsh version makes the same mesh) and its
+it (0.8, 0.4, 0.2 mm, and the 0.1 mm level of its short-window run,
+reports/fracture-griffith-window/), the study's mesh is generated again
+by griffith_plate.py (the same gmsh version makes the same mesh) and its
 upper half (the triangles above the crack's line) solved by scikit-fem
 with P1 and with P2 triangles: the plate of griffith_lefm.py (W = 0.05 m,
 H = 0.1 m, t = 0.1 m, plane strain, E = 20 GPa, nu = 0.25, G_c = 0.0586

@@ -307,8 +307,8 @@ fn the_finest_griffith_level_is_quasi_static() {
 /// within 10% of Griffith's load; and every level splits the plate along
 /// the crack's line only, its broken springs absorbing `G_I` per unit of
 /// crack area, dissipates `G_I` times the crack area within 5% in all and
-/// closes the energy balance within 1%. (The error against the cohesive crack does
-/// not fall at every refinement: `docs/results.md`.)
+/// closes the energy balance within 1%. (The error against the cohesive
+/// crack does not fall at every refinement: `docs/results.md`.)
 #[test]
 fn under_a_short_damping_window_the_finer_levels_run_at_the_cohesive_load() {
     let (study, short) = (
