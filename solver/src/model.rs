@@ -117,6 +117,11 @@ pub struct Interfaces {
     /// stage, so that its vector kernel finds the blocks that need the law
     /// from one byte an interface. Empty for the brittle law.
     pub soft: Vec<u8>,
+    /// Per interface, whether it lies in one of the scene's unbreakable
+    /// zones (`interface.unbreakable`): its springs stay elastic whatever
+    /// their force, and never soften or break. Empty where the scene has
+    /// no such zone.
+    pub unbreakable: Vec<bool>,
 }
 
 impl Interfaces {

@@ -52,6 +52,51 @@ fn check_softening(sim: &Simulation, soft: &Softening) -> Result<(), (&'static s
     Ok(())
 }
 
+/// Mark the interfaces whose reference midpoints lie in one of `boxes`
+/// (`interface.unbreakable`, closed boxes) as unbreakable; the key and the
+/// reason for a box that holds no interface, or for one that holds a
+/// flaw's interface (a flaw is broken from the start).
+fn mark_unbreakable(sim: &mut Simulation, boxes: &[[f64; 4]]) -> Result<(), (String, String)> {
+    if boxes.is_empty() {
+        return Ok(());
+    }
+    let (ifs, pos0) = (&mut sim.model.interfaces, &sim.model.nodes.pos0);
+    ifs.unbreakable = vec![false; ifs.len()];
+    for (k, b) in boxes.iter().enumerate() {
+        let key = format!("interface.unbreakable[{k}]");
+        let mut held = 0usize;
+        for i in 0..ifs.len() {
+            let [p, q] = ifs.a[i].map(|n| pos0[n as usize]);
+            let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+            if m[0] >= b[0] && m[0] <= b[2] && m[1] >= b[1] && m[1] <= b[3] {
+                if ifs.flaw[i] != u32::MAX {
+                    return Err((
+                        key,
+                        format!(
+                            "the box [{}, {}, {}, {}] m holds the midpoint ({:e}, {:e}) m of a flaw's interface, \
+                             which is broken from the start; keep the unbreakable zones off the flaws",
+                            b[0], b[1], b[2], b[3], m[0], m[1]
+                        ),
+                    ));
+                }
+                ifs.unbreakable[i] = true;
+                held += 1;
+            }
+        }
+        if held == 0 {
+            return Err((
+                key,
+                format!(
+                    "the box [{}, {}, {}, {}] m holds no interface's midpoint: it lies outside the mesh or between \
+                     its element edges",
+                    b[0], b[1], b[2], b[3]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl Simulation {
     /// Build the simulation of a validated scene on its conforming mesh:
     /// explode, masses, reference shapes, boundary conditions, initial
@@ -65,6 +110,7 @@ impl Simulation {
         if let Some(soft) = scene.springs.softening {
             check_softening(&sim, &soft).map_err(|(key, reason)| err(key, reason))?;
         }
+        mark_unbreakable(&mut sim, &scene.unbreakable).map_err(|(key, reason)| err(&key, reason))?;
         if scene.time.mass == MassRule::Nodal {
             sim.use_nodal_masses();
         }
@@ -241,11 +287,72 @@ impl Simulation {
 /// from the start) and tractions (lumped to the edge nodes as external
 /// forces). The first velocity boundary is the platen whose load the
 /// breaks record. An error names the boundary and the reason.
+/// The exploded nodes at the mesh node at `p` (m): those of the conforming
+/// node nearest to it, which must lie within a millionth of the model's
+/// size of it; the reason if none does.
+fn point_nodes(sim: &Simulation, p: [f64; 2]) -> Result<Vec<usize>, String> {
+    let n = &sim.model.nodes;
+    let d2 = |q: [f64; 2]| (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
+    let Some(near) = (0..n.len()).min_by(|&i, &j| d2(n.pos0[i]).total_cmp(&d2(n.pos0[j]))) else {
+        return Err("the mesh has no nodes".into());
+    };
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for q in &n.pos0 {
+        for c in 0..2 {
+            lo[c] = lo[c].min(q[c]);
+            hi[c] = hi[c].max(q[c]);
+        }
+    }
+    let size = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
+    let (q, d) = (n.pos0[near], d2(n.pos0[near]).sqrt());
+    if d > 1e-6 * size {
+        return Err(format!(
+            "no node of the mesh at ({:e}, {:e}) m: the nearest is at ({:e}, {:e}) m, {d:.3e} m away; give a node's \
+             coordinates (put a point there in the mesh)",
+            p[0], p[1], q[0], q[1]
+        ));
+    }
+    let parent = n.parent[near];
+    Ok((0..n.len()).filter(|&i| n.parent[i] == parent).collect())
+}
+
 fn apply_boundaries(sim: &mut Simulation, scene: &Scene) -> Result<(), SceneError> {
     let err = |key: String, reason: String| SceneError::Invalid { file: scene.origin.clone(), key, reason };
     // Which boundary set each constrained component, for conflict messages.
     let mut owner = vec![[usize::MAX; 2]; sim.model.nodes.len()];
     for (k, b) in scene.boundaries.iter().enumerate() {
+        if let Some(p) = b.point {
+            let nodes = point_nodes(sim, p).map_err(|reason| err(format!("boundary[{k}].point"), reason))?;
+            let comps = match b.kind {
+                BoundaryKind::Fixed => [true, true],
+                BoundaryKind::Roller(Axis::X) => [true, false],
+                BoundaryKind::Roller(Axis::Y) => [false, true],
+                _ => unreachable!("validation allows only fixed and roller boundaries at a point"),
+            };
+            let n = &mut sim.model.nodes;
+            for i in nodes {
+                for c in (0..2).filter(|&c| comps[c]) {
+                    if n.fixed[i] & (1 << c) != 0 && n.vel_bc[i][c] != 0.0 {
+                        return Err(err(
+                            format!("boundary[{k}]"),
+                            format!(
+                                "holds the {} component at a node that boundary[{}] moves at {} m/s (at ({:.4}, {:.4}))",
+                                ["x", "y"][c],
+                                owner[i][c],
+                                n.vel_bc[i][c],
+                                n.pos0[i][0],
+                                n.pos0[i][1]
+                            ),
+                        ));
+                    }
+                    n.fixed[i] |= 1 << c;
+                    n.vel_bc[i][c] = 0.0;
+                    n.vel[i][c] = 0.0;
+                    owner[i][c] = k;
+                }
+            }
+            continue;
+        }
         let Some(gi) = sim.model.groups.iter().position(|g| g.name == b.edge) else {
             let names: Vec<&str> = sim.model.groups.iter().map(|g| g.name.as_str()).collect();
             return Err(err(

@@ -18,6 +18,9 @@ pub(super) struct Rows<'a> {
     pub softening: &'a mut [[History; 2]],
     /// [`Interfaces::soft`] of the rows (empty for the brittle law).
     pub soft: &'a mut [u8],
+    /// [`Interfaces::unbreakable`] of the rows (empty: every row may
+    /// break).
+    pub unbreakable: &'a [bool],
 }
 
 impl<'a> Rows<'a> {
@@ -33,6 +36,7 @@ impl<'a> Rows<'a> {
             shear: &mut ifs.shear,
             softening: &mut ifs.softening,
             soft: &mut ifs.soft,
+            unbreakable: &ifs.unbreakable,
         }
     }
 

@@ -201,6 +201,7 @@ impl SpringStage {
         let shared = SharedForce::new(force);
         let (owner, owned_block) = (&self.owner, &self.owned_block);
         let ranges = self.deferred.len();
+        let unbreakable = &ifs.unbreakable;
         // The softening law's memory per range, or an empty slice for each
         // range under the brittle law.
         let softening = if ifs.softening.is_empty() {
@@ -226,7 +227,9 @@ impl SpringStage {
             .for_each(|(r, ((a, b, length, state, normal, shear), (softening, soft), deferred, brk))| {
                 deferred.clear();
                 brk.clear();
-                let mut rows = Rows { first: r * RANGE, a, b, length, state, normal, shear, softening, soft };
+                let unbreakable = unbreakable.get(r * RANGE..(r * RANGE + RANGE).min(unbreakable.len())).unwrap_or(&[]);
+                let first = r * RANGE;
+                let mut rows = Rows { first, a, b, length, state, normal, shear, softening, soft, unbreakable };
                 let w = RangeWriter { force: shared, owner, range: r as u32, kept: deferred };
                 let mut sink = Owned { w, owned_block };
                 run_rows(&mut rows, pos, kn, ks, fracture, &mut sink, brk);
@@ -430,6 +433,87 @@ mod tests {
             onsets > 100 && softening > 50 && softened_broken > 20 && breaks > softened_broken,
             "{onsets} onsets, {softening} interfaces softening, {softened_broken} ends broken after softening, {breaks} breaks"
         );
+    }
+
+    /// Interfaces of an unbreakable zone stay elastic in every kernel: over
+    /// steps that load the springs far past their envelope, under both
+    /// laws, the scalar loop, the AVX2 loop and the parallel stage agree
+    /// bit for bit; no unbreakable end breaks, softens or is recorded, and
+    /// each carries the force it would without fracture, while the other
+    /// interfaces break.
+    #[test]
+    fn unbreakable_interfaces_stay_elastic_in_every_kernel() {
+        use crate::interface::softening::Softening;
+        let model = explode(&structured(0.1, 0.1, 50, 50));
+        let mut rnd = crate::testing::uniform(0x2f6b_1f09_77d4_a3c1u64);
+        let jitter: Vec<[f64; 2]> = model.nodes.pos0.iter().map(|_| [rnd(), rnd()]).collect();
+        let soft = Softening { fracture_energy: 4e-6, fracture_energy_shear: 5.5e-6 };
+        let n = model.nodes.len();
+        let avx2 = cfg!(target_arch = "x86_64") && crate::simd::avx2();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");
+        for softening in [None, Some(soft)] {
+            let fr = Fracture { tensile_strength: 2e4, cohesion: 1e5, friction: 0.2, thickness: 0.1, softening };
+            let mut ifs = model.interfaces.clone();
+            if softening.is_some() {
+                ifs.softening = vec![Default::default(); ifs.len()];
+                ifs.soft = vec![0; ifs.len()];
+            }
+            // Every third interface, and a run of them across a range's end.
+            ifs.unbreakable = (0..ifs.len()).map(|i| i % 3 == 0 || (RANGE - 37..RANGE + 50).contains(&i)).collect();
+            let (mut s_ifs, mut v_ifs, mut p_ifs, mut e_ifs) = (ifs.clone(), ifs.clone(), ifs.clone(), ifs.clone());
+            let mut stage = SpringStage::new(&ifs, n);
+            let (mut s_breaks, mut v_breaks, mut p_breaks, mut e_breaks) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let mut beyond = 0;
+            for step in 1..=6 {
+                let amp = 8e-11 * step as f64;
+                let pos: Vec<[f64; 2]> =
+                    model.nodes.pos0.iter().zip(&jitter).map(|(p, j)| [p[0] + amp * j[0], p[1] + amp * j[1]]).collect();
+                let mut force = [vec![[0.0; 2]; n], vec![[0.0; 2]; n], vec![[0.0; 2]; n], vec![[0.0; 2]; n]];
+                let mut rows = Rows::all(&mut s_ifs);
+                let all = 0..rows.len();
+                run_rows_range(all, &mut rows, &pos, 1e11, 1e11, Some(&fr), &mut Direct(&mut force[0]), &mut s_breaks);
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    let mut rows = Rows::all(&mut v_ifs);
+                    let sink = &mut Direct(&mut force[1]);
+                    // SAFETY: AVX2 is present (checked above).
+                    unsafe {
+                        super::super::spring_avx2::run(&mut rows, &pos, 1e11, 1e11, Some(&fr), sink, &mut v_breaks)
+                    };
+                }
+                pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut force[2], &mut p_breaks));
+                // Without fracture: the elastic forces.
+                add_spring_forces(&mut e_ifs, &pos, 1e11, 1e11, None, &mut force[3], &mut e_breaks);
+                let bits = |v: &[[f64; 2]]| v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
+                let key = |b: &Break| (b.interface, b.end, b.mode, b.normal.to_bits(), b.shear.to_bits());
+                let mut others = vec![("parallel", &p_ifs, &force[2], &p_breaks)];
+                if avx2 {
+                    others.push(("avx2", &v_ifs, &force[1], &v_breaks));
+                }
+                for (what, o_ifs, o_force, o_breaks) in others {
+                    assert!(bits(&force[0]) == bits(o_force), "step {step}, {what}: forces differ");
+                    assert!(bits(&s_ifs.normal) == bits(&o_ifs.normal) && bits(&s_ifs.shear) == bits(&o_ifs.shear));
+                    assert_eq!(s_ifs.state, o_ifs.state, "step {step}, {what}");
+                    assert_eq!(s_ifs.soft, o_ifs.soft, "step {step}, {what}");
+                    assert!(s_breaks.iter().map(key).eq(o_breaks.iter().map(key)), "step {step}, {what}: records");
+                }
+                for i in (0..ifs.len()).filter(|&i| ifs.unbreakable[i]) {
+                    assert_eq!(s_ifs.state[i], [SpringState::Intact; 2], "unbreakable interface {i}");
+                    assert!(s_ifs.softening.get(i).is_none_or(|h| h[0].kappa == 0.0 && h[1].kappa == 0.0));
+                    assert!(bits(&s_ifs.normal[i..=i]) == bits(&e_ifs.normal[i..=i]), "interface {i}: not elastic");
+                    assert!(bits(&s_ifs.shear[i..=i]) == bits(&e_ifs.shear[i..=i]), "interface {i}: not elastic");
+                    let area = 0.05 * s_ifs.length[i];
+                    beyond += (0..2).filter(|&k| s_ifs.normal[i][k] > 2e4 * area).count();
+                }
+            }
+            assert!(s_breaks.iter().all(|b| !ifs.unbreakable[b.interface as usize]), "a record of an unbreakable end");
+            let broken = s_ifs.state.iter().flatten().filter(|s| !s.is_intact()).count();
+            assert!(
+                broken > 100 && beyond > 100,
+                "{broken} ends broken, {beyond} unbreakable ends beyond the strength"
+            );
+        }
     }
 
     /// A block writes without looking up exactly the nodes no earlier range

@@ -9,7 +9,9 @@
 //! loop instead (breaks are rare). Under the softening law an interface
 //! with an end that has softened and not yet broken goes through the
 //! scalar loop alone, in its place in the order, and the block's other
-//! lanes through the vector code.
+//! lanes through the vector code. An interface of an unbreakable zone
+//! that is beyond its envelope sends its block through the scalar loop,
+//! which keeps it elastic.
 
 use std::arch::x86_64::*;
 

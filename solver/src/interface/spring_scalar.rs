@@ -41,6 +41,8 @@ pub(super) fn one_interface<S: Sink>(
     let (a, b) = (rows.a[j], rows.b[j]);
     let (state, normal, shear) = (&mut rows.state[j], &mut rows.normal[j], &mut rows.shear[j]);
     let history = rows.softening.get_mut(j);
+    // An interface of an unbreakable zone: its springs as without fracture.
+    let fracture = if rows.unbreakable.get(j) == Some(&true) { None } else { fracture };
     let e = interface_ends(a, b, rows.length[j], state, normal, shear, history, pos, kn, ks, fracture);
     if let (Some(soft), Some(h)) = (rows.soft.get_mut(j), rows.softening.get(j)) {
         *soft = u8::from(state[0].is_intact() && h[0].kappa > 0.0)

@@ -90,6 +90,10 @@ pub struct RawInterface {
     pub fracture_energy: Option<f64>,
     /// `G_II`, J/m^2 (softening law; default `fracture_energy`).
     pub fracture_energy_shear: Option<f64>,
+    /// Boxes `[x_min, y_min, x_max, y_max]`, m, whose interfaces never
+    /// break.
+    #[serde(default)]
+    pub unbreakable: Vec<Vec<f64>>,
 }
 
 /// A point `[x, y]`: exactly two numbers (serde's `[f64; 2]` alone would
@@ -108,7 +112,10 @@ fn point<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBoundary {
-    pub edge: String,
+    /// The named edge group (or `point`).
+    pub edge: Option<String>,
+    /// `fixed` or `roller` at one node of the mesh: `[x, y]`, m.
+    pub point: Option<Vec<f64>>,
     pub kind: RawBoundaryKind,
     /// `roller`: `"x"` or `"y"`, the component held at zero.
     pub fix: Option<String>,

@@ -173,8 +173,14 @@ pub enum BoundaryKind {
 
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Boundary {
-    /// The named edge group of the mesh.
+    /// The named edge group of the mesh; empty for a boundary at a point.
+    #[serde(skip_serializing_if = "String::is_empty")]
     pub edge: String,
+    /// A `fixed` or `roller` boundary at the node of the mesh at this
+    /// point (m), instead of an edge: a pin or a roller that leaves the
+    /// body free to rotate about it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 2]>,
     pub kind: BoundaryKind,
 }
 
@@ -274,6 +280,13 @@ pub struct Scene {
     pub mesh: MeshSource,
     pub material: Material,
     pub springs: Springs,
+    /// `interface.unbreakable`: boxes `[x_min, y_min, x_max, y_max]` (m) in
+    /// which every interface whose midpoint lies (in the reference
+    /// configuration) stays elastic: it never softens or breaks. Elastic
+    /// zones at supports and platens, where a concentrated reaction would
+    /// otherwise crack the model.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub unbreakable: Vec<[f64; 4]>,
     pub boundaries: Vec<Boundary>,
     /// How motion is damped: local damping (of coefficient `damping`) or
     /// kinetic damping.

@@ -97,6 +97,7 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
     let mesh = mesh(&c, &raw, base)?;
     let material = material(&c, &raw.material)?;
     let springs = springs(&c, &raw.interface, &material)?;
+    let unbreakable = unbreakable(&c, &raw.interface.unbreakable)?;
     let boundaries = boundaries(&c, &raw.boundary, &mesh)?;
     let (damping_kind, damping, damping_mean_steps) = damping(&c, raw.damping.as_ref())?;
     let time = time(&c, &raw.time, &material, &boundaries)?;
@@ -109,6 +110,7 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
         mesh,
         material,
         springs,
+        unbreakable,
         boundaries,
         damping_kind,
         damping,
@@ -329,6 +331,39 @@ fn law(c: &Check, i: &RawInterface) -> Result<Option<Softening>, SceneError> {
     }
 }
 
+/// `interface.unbreakable`: each box four finite numbers
+/// `[x_min, y_min, x_max, y_max]` (m) with `x_min < x_max` and
+/// `y_min < y_max`. (Whether a box holds an interface is checked when the
+/// simulation is built.)
+fn unbreakable(c: &Check, raw: &[Vec<f64>]) -> Result<Vec<[f64; 4]>, SceneError> {
+    raw.iter()
+        .enumerate()
+        .map(|(k, v)| {
+            let key = format!("interface.unbreakable[{k}]");
+            let b = <[f64; 4]>::try_from(v.as_slice()).map_err(|_| {
+                c.err(&key, format!("must be a box [x_min, y_min, x_max, y_max] of four numbers (m), got {} numbers", v.len()))
+            })?;
+            for x in b {
+                c.finite(&key, x)?;
+            }
+            if b[0] < b[2] && b[1] < b[3] {
+                Ok(b)
+            } else {
+                Err(c.err(
+                    &key,
+                    format!(
+                        "a box [x_min, y_min, x_max, y_max] needs x_min < x_max and y_min < y_max, got [{}, {}, {}, {}]",
+                        num(b[0]),
+                        num(b[1]),
+                        num(b[2]),
+                        num(b[3])
+                    ),
+                ))
+            }
+        })
+        .collect()
+}
+
 /// `[[boundary]]`: each boundary's kind and keys (the built-in specimen's
 /// edges by name).
 fn boundaries(c: &Check, raw: &[RawBoundary], mesh: &MeshSource) -> Result<Vec<Boundary>, SceneError> {
@@ -357,7 +392,35 @@ fn boundaries(c: &Check, raw: &[RawBoundary], mesh: &MeshSource) -> Result<Vec<B
                 format!("a `{name}` boundary has no key `{stray}` (its keys are `kind`, {})", keys.join(", ")),
             ));
         }
-        let edge = &b.edge;
+        let point = match (&b.edge, &b.point) {
+            (Some(_), Some(_)) => {
+                return Err(c.err(key("point"), "give `edge` (an edge group) or `point` ([x, y], m), not both"));
+            }
+            (None, None) => {
+                return Err(c.err(
+                    key("edge"),
+                    "missing: give `edge` (an edge group of the mesh) or `point` ([x, y] of one of its nodes, m)",
+                ));
+            }
+            (Some(_), None) => None,
+            (None, Some(p)) => {
+                let p = <[f64; 2]>::try_from(p.as_slice()).map_err(|_| {
+                    c.err(key("point"), format!("must be [x, y], two numbers (m), got {} numbers", p.len()))
+                })?;
+                for x in p {
+                    c.finite(&key("point"), x)?;
+                }
+                if !matches!(b.kind, RawBoundaryKind::Fixed | RawBoundaryKind::Roller) {
+                    return Err(c.err(
+                        key("point"),
+                        "a boundary at a point is `fixed` or `roller` (a pin or a roller support); \
+                         velocities and tractions go on an `edge`",
+                    ));
+                }
+                Some(p)
+            }
+        };
+        let edge = b.edge.clone().unwrap_or_default();
         let kind = match b.kind {
             RawBoundaryKind::Fixed => BoundaryKind::Fixed,
             RawBoundaryKind::Roller => {
@@ -387,6 +450,7 @@ fn boundaries(c: &Check, raw: &[RawBoundary], mesh: &MeshSource) -> Result<Vec<B
             }
         };
         if let MeshSource::Generated(_) = mesh
+            && point.is_none()
             && !["bottom", "right", "top", "left"].contains(&edge.as_str())
         {
             return Err(c.err(
@@ -394,7 +458,7 @@ fn boundaries(c: &Check, raw: &[RawBoundary], mesh: &MeshSource) -> Result<Vec<B
                 format!("the built-in specimen has edges \"bottom\", \"right\", \"top\", \"left\"; got \"{edge}\""),
             ));
         }
-        boundaries.push(Boundary { edge: edge.clone(), kind });
+        boundaries.push(Boundary { edge, point, kind });
     }
     Ok(boundaries)
 }

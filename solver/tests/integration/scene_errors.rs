@@ -550,3 +550,95 @@ fn softening_fracture_energy_below_the_smallest() {
         ok.replacen("law = \"softening\"", &format!("law = \"softening\"\nfracture_energy_shear = {:e}", g2 * 1.01), 1);
     assert!(build(&load(&ok).unwrap()).is_ok());
 }
+
+#[test]
+fn unbreakable_boxes_of_the_wrong_shape() {
+    let text = edited("friction = 0.2", "friction = 0.2\nunbreakable = [[0.0, 0.0, 0.1, 0.02], [0.0, 0.0, 0.1]]");
+    assert_invalid(load(&text), "interface.unbreakable[1]", &["four numbers (m)", "got 3 numbers"]);
+    let text = edited("friction = 0.2", "friction = 0.2\nunbreakable = [[0.1, 0.0, 0.0, 0.02]]");
+    assert_invalid(
+        load(&text),
+        "interface.unbreakable[0]",
+        &["x_min < x_max and y_min < y_max", "got [0.1, 0, 0, 0.02]"],
+    );
+    let text = edited("friction = 0.2", "friction = 0.2\nunbreakable = [[0.0, 0.0, inf, 0.02]]");
+    assert_invalid(load(&text), "interface.unbreakable[0]", &["must be a finite number"]);
+}
+
+/// A box that holds no interface (outside the specimen), or one that holds
+/// a flaw's interface, is refused when the simulation is built; a box
+/// along the bottom edge builds and marks the interfaces in it, and only
+/// those.
+#[test]
+fn unbreakable_boxes_off_the_mesh_or_on_a_flaw() {
+    let text = edited("friction = 0.2", "friction = 0.2\nunbreakable = [[0.0, 0.0, 0.1, 0.02], [0.2, 0.0, 0.3, 0.1]]");
+    let scene = load(&text).unwrap_or_else(|e| panic!("a box is checked against the mesh only: {e}"));
+    assert_invalid(build(&scene).map(|(_, sim)| sim), "interface.unbreakable[1]", &["holds no interface's midpoint"]);
+    let text = edited("friction = 0.2", "friction = 0.2\nunbreakable = [[0.04, 0.09, 0.06, 0.11]]");
+    let scene = load(&text).unwrap();
+    assert_invalid(
+        build(&scene).map(|(_, sim)| sim),
+        "interface.unbreakable[0]",
+        &["a flaw's interface", "off the flaws"],
+    );
+    let text = edited("friction = 0.2", "friction = 0.2\nunbreakable = [[0.0, 0.0, 0.1, 0.02]]");
+    let (_, sim) = build(&load(&text).unwrap()).unwrap_or_else(|e| panic!("a box along the bottom builds: {e}"));
+    let (ifs, pos0) = (&sim.model.interfaces, &sim.model.nodes.pos0);
+    let marked = ifs.unbreakable.iter().filter(|&&u| u).count();
+    assert!(marked > 10 && marked < ifs.len() / 5, "{marked} of {} interfaces marked", ifs.len());
+    for i in 0..ifs.len() {
+        let y = 0.5 * (pos0[ifs.a[i][0] as usize][1] + pos0[ifs.a[i][1] as usize][1]);
+        assert_eq!(ifs.unbreakable[i], y <= 0.02, "interface {i} at y = {y}");
+    }
+}
+
+/// A boundary names an edge or a point, not both and not neither; at a
+/// point it is fixed or a roller, given as two finite numbers.
+#[test]
+fn point_boundaries_of_the_wrong_form() {
+    let pin = |lines: &str| edited("[damping]", &format!("[[boundary]]\n{lines}\n\n[damping]"));
+    let text = pin("edge = \"left\"\npoint = [0.0, 0.0]\nkind = \"fixed\"");
+    assert_invalid(load(&text), "boundary[2].point", &["not both"]);
+    let text = pin("kind = \"fixed\"");
+    assert_invalid(load(&text), "boundary[2].edge", &["missing", "`point`"]);
+    let text = pin("point = [0.0]\nkind = \"fixed\"");
+    assert_invalid(load(&text), "boundary[2].point", &["must be [x, y]", "got 1 numbers"]);
+    let text = pin("point = [0.0, nan]\nkind = \"fixed\"");
+    assert_invalid(load(&text), "boundary[2].point", &["must be a finite number"]);
+    let text = pin("point = [0.0, 0.0]\nkind = \"velocity\"\nvx = 1.0");
+    assert_invalid(load(&text), "boundary[2].point", &["`fixed` or `roller`", "go on an `edge`"]);
+}
+
+/// A point that is not a node of the mesh is refused when the simulation
+/// is built, with the nearest node; a pin at the specimen's corner holds
+/// both components of the corner's nodes and no others.
+#[test]
+fn point_boundaries_on_and_off_the_nodes() {
+    let pin = |at: &str| edited("[damping]", &format!("[[boundary]]\npoint = {at}\nkind = \"fixed\"\n\n[damping]"));
+    let scene = load(&pin("[0.0013, 0.0]")).unwrap_or_else(|e| panic!("a point is checked on the mesh only: {e}"));
+    assert_invalid(
+        build(&scene).map(|(_, sim)| sim),
+        "boundary[2].point",
+        &["no node of the mesh at", "the nearest is at (0e0, 0e0) m"],
+    );
+    let (_, sim) = build(&load(&pin("[0.0, 0.0]")).unwrap()).unwrap_or_else(|e| panic!("a pin at the corner: {e}"));
+    let n = &sim.model.nodes;
+    let at_corner = |i: usize| n.pos0[i] == [0.0, 0.0];
+    let corner: Vec<usize> = (0..n.len()).filter(|&i| at_corner(i)).collect();
+    assert!(!corner.is_empty(), "a node at the corner");
+    for i in 0..n.len() {
+        // The bottom edge's roller holds y everywhere on it.
+        let on_bottom = n.pos0[i][1] == 0.0;
+        let expected = if at_corner(i) {
+            0b11
+        } else if on_bottom {
+            0b10
+        } else {
+            n.fixed[i] & 0b10
+        };
+        assert_eq!(n.fixed[i] & 0b11, expected, "node {i} at {:?}", n.pos0[i]);
+        if !on_bottom {
+            assert_eq!(n.fixed[i] & 0b01, 0, "node {i} at {:?} holds x", n.pos0[i]);
+        }
+    }
+}

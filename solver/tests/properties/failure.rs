@@ -241,6 +241,7 @@ fn one_interface(length: f64) -> Interfaces {
         shear: vec![[0.0; 2]],
         softening: Vec::new(),
         soft: Vec::new(),
+        unbreakable: Vec::new(),
     }
 }
 

@@ -208,12 +208,15 @@ fn main_inner() -> Result<ExitCode> {
             let (mesh, sim) = build(&scene)?;
             let st = mesh.stats();
             let p = sim.params().step;
+            let ifs = &sim.model.interfaces;
+            let held = ifs.unbreakable.iter().filter(|&&u| u).count();
+            let unbreakable = if held > 0 { format!(", {held} unbreakable") } else { String::new() };
             eprintln!(
-                "{}: {} elements, {} interfaces ({} on flaws), min angle {:.1} deg, dt {:.3e} s ({:.2} of the computed limit {:.3e} s)",
+                "{}: {} elements, {} interfaces ({} on flaws{unbreakable}), min angle {:.1} deg, dt {:.3e} s ({:.2} of the computed limit {:.3e} s)",
                 scene.name,
                 sim.model.elements.len(),
-                sim.model.interfaces.len(),
-                sim.model.interfaces.flaw.iter().filter(|&&f| f != u32::MAX).count(),
+                ifs.len(),
+                ifs.flaw.iter().filter(|&&f| f != u32::MAX).count(),
                 st.min_angle_deg,
                 p.dt,
                 p.dt / p.limit,
