@@ -175,7 +175,7 @@ fn unknown_key_in_a_boundary() {
     assert_parse(
         load(&text),
         line,
-        &["vz = 0.0", "unknown field `vz`", "expected one of `edge`, `kind`, `fix`, `vx`, `vy`"],
+        &["vz = 0.0", "unknown field `vz`", "expected one of `edge`, `point`, `kind`, `fix`, `vx`, `vy`"],
     );
 }
 
@@ -210,8 +210,8 @@ fn boundary_without_kind() {
 #[test]
 fn boundary_without_edge() {
     let text = edited(BASE, "edge = \"top\"\n", "");
-    // The line of the `[[boundary]]` that lacks it, the second one.
-    assert_parse(load(&text), line_of(&text, "kind = \"velocity\"") - 1, &["[[boundary]]", "missing field `edge`"]);
+    // The second `[[boundary]]`, which names neither an edge nor a point.
+    assert_invalid(load(&text), "boundary[1].edge", &["missing", "an edge group of the mesh", "`point`"]);
 }
 
 #[test]
