@@ -5,7 +5,8 @@ supports 125 mm apart, a central notch of depth D/2 from the bottom edge.
 The notch is a slit (physical line flaw0, pre-broken) from (L/2, 0) to
 (L/2, D/2); the ligament above it, up to the top edge, is meshed on (in
 no physical group: bonded), so that a mode I crack can run straight
-along element edges. Element edge h_lig in a band of +-8 h_lig about the
+along element edges. The middle of each support, (25, 0) and (150, 0) mm,
+is a node of the mesh (the beam rests on it). Element edge h_lig in a band of +-8 h_lig about the
 ligament, h_far away from it. Physical lines: support_left and
 support_right (bottom, S_HALF either side of x = 25 and 150 mm), load
 (top, S_HALF either side of mid-span); the rest of the boundary is in no
@@ -35,9 +36,11 @@ occ = gmsh.model.occ
 beam = occ.addRectangle(0, 0, 0, L, D)
 mouth, tip, top = occ.addPoint(xc, 0, 0), occ.addPoint(xc, D / 2, 0), occ.addPoint(xc, D, 0)
 curves = [(1, occ.addLine(mouth, tip)), (1, occ.addLine(tip, top))]
-# Points that cut the supports and the loading strip out of the edges.
+# Points that cut the supports and the loading strip out of the edges, and
+# the supports' middles, where the beam rests (on a node of the mesh).
 cuts = [(0, occ.addPoint(x, y, 0)) for x, y in [
-    (x_left - S_HALF, 0), (x_left + S_HALF, 0), (x_right - S_HALF, 0), (x_right + S_HALF, 0),
+    (x_left - S_HALF, 0), (x_left, 0), (x_left + S_HALF, 0),
+    (x_right - S_HALF, 0), (x_right, 0), (x_right + S_HALF, 0),
     (xc - S_HALF, D), (xc + S_HALF, D)]]
 occ.fragment([(2, beam)], curves + cuts)
 occ.synchronize()

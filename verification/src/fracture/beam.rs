@@ -24,9 +24,13 @@
 //!
 //! The meshes are from `references/notched_beam.py`: edge `h` in a band of
 //! `+-8 h` about the ligament, which is meshed on (so the crack can run
-//! straight up from the notch), 2.5 mm away from it. Supports and the
-//! loading strip are 5 mm wide: the left support fixed, the right a
-//! roller, the strip moving down at [`SPEED`]. Nodal masses make the
+//! straight up from the notch), 2.5 mm away from it. The beam rests on a
+//! pin at the left support's middle and a roller at the right one's (a
+//! node of the mesh each, so that the beam turns freely about them, as
+//! on the experiment's rollers), and is loaded through a 5 mm strip
+//! moving down at [`SPEED`]. The interfaces within 10 mm of the supports,
+//! and of the strip off the ligament's line, are unbreakable
+//! ([`zones`]). Nodal masses make the
 //! run's time fictitious; the beam starts on the elastic motion for its
 //! speed (the static field under a small load, relaxed with kinetic
 //! damping, scaled to the strip's speed), so that no loading wave
@@ -47,7 +51,8 @@ pub const D: f64 = 0.05;
 pub const SPAN: f64 = 0.125;
 pub const THICKNESS: f64 = 0.05;
 pub const NOTCH: f64 = 0.025;
-/// Half the width of each support and of the loading strip, m.
+/// Half the width of the loading strip (and of the supports' edge groups
+/// in the mesh, which the scene leaves unused), m.
 pub const STRIP_HALF: f64 = 0.0025;
 /// Young's modulus (Pa), Poisson's ratio, density (kg/m^3); plane stress.
 pub const E: f64 = 37e9;
@@ -62,16 +67,48 @@ pub const G_I: f64 = 143.2;
 pub const G_II: f64 = 1432.0;
 /// The loading strip's speed, m/s of the run's (fictitious) time.
 pub const SPEED: f64 = 0.02;
-/// The time local damping averages each node's motion over, s.
-pub const MEAN_WINDOW: f64 = 2e-5;
+/// The time local damping averages each node's motion over, s: short
+/// enough that the damping does not carry load as the process zone opens
+/// (`docs/results.md`), and still 78 steps on the 4 mm level and more on
+/// the finer ones (148 at 2 mm), far longer than an element's own period
+/// of a few steps.
+pub const MEAN_WINDOW: f64 = 1.25e-6;
 /// Stop when the load has fallen below this fraction of its peak.
 pub const STOP_BELOW_PEAK: f64 = 0.5;
 /// The experiment's peak load, N: the lowest and the highest of the
 /// envelope over the tests.
 pub const PUBLISHED_PEAK: [f64; 2] = [932.8, 1113.9];
+/// The unbalanced-force ratio the static field is relaxed to: the pins'
+/// concentrated reactions leave its max norm a floor of about 1.5e-6
+/// (measured on the 4 mm mesh), so 1e-6 is never reached.
+pub const STATIC_RATIO: f64 = 1e-5;
 /// The load of the static field the run starts from, N: well below any
 /// spring's strength away from the notch's tip.
 pub const START_LOAD: f64 = 100.0;
+
+/// Half the width and the height of the elastic zone about each support
+/// and the strip, m.
+pub const ZONE_HALF: f64 = 0.01;
+pub const ZONE_HEIGHT: f64 = 0.01;
+
+/// The unbreakable zones (`interface.unbreakable`), boxes
+/// `[x_min, y_min, x_max, y_max]` in m: [`ZONE_HALF`] either side of each
+/// support and [`ZONE_HEIGHT`] up from the bottom edge, and the same
+/// under the loading strip on either side of the ligament's line, which
+/// stays free to break. They stand for the bearing plates: without them
+/// the springs next to the pins' concentrated reactions, and at the
+/// strip's edges, would soften and take a share of the fracture energy
+/// that belongs to no crack.
+pub fn zones() -> [[f64; 4]; 4] {
+    let (xl, xr, xc) = ((L - SPAN) / 2.0, (L + SPAN) / 2.0, L / 2.0);
+    let off = 1e-6;
+    [
+        [xl - ZONE_HALF, 0.0, xl + ZONE_HALF, ZONE_HEIGHT],
+        [xr - ZONE_HALF, 0.0, xr + ZONE_HALF, ZONE_HEIGHT],
+        [xc - ZONE_HALF, D - ZONE_HEIGHT, xc - off, D],
+        [xc + off, D - ZONE_HEIGHT, xc + ZONE_HALF, D],
+    ]
+}
 
 /// `l_ch = E G_I / T^2` (plane stress), m.
 pub fn characteristic_length() -> f64 {
@@ -139,8 +176,9 @@ pub fn scene_text(mesh: &Path, law: Law, speed: f64, steps: u64, static_load: Op
          plane = \"stress\"\n\
          [interface]\nnormal_stiffness = {{ times_e = 100 }}\nshear_stiffness = {{ times_e = 100 }}\n\
          tensile_strength = {TENSILE:e}\ncohesion = {COHESION:e}\nfriction = {FRICTION}\n{law_lines}\
-         [[boundary]]\nedge = \"support_left\"\nkind = \"fixed\"\n\
-         [[boundary]]\nedge = \"support_right\"\nkind = \"roller\"\nfix = \"y\"\n\
+         unbreakable = {zones:?}\n\
+         [[boundary]]\npoint = [{xl:e}, 0.0]\nkind = \"fixed\"\n\
+         [[boundary]]\npoint = [{xr:e}, 0.0]\nkind = \"roller\"\nfix = \"y\"\n\
          [[boundary]]\nedge = \"load\"\n{load}\
          [damping]\n{damping}\
          [time]\nsteps = {steps}\n{stop}safety = 0.9\nmass = \"nodal\"\n\
@@ -148,19 +186,22 @@ pub fn scene_text(mesh: &Path, law: Law, speed: f64, steps: u64, static_load: Op
         mesh = mesh.display().to_string(),
         law = law.name(),
         law_lines = law.toml(),
+        zones = zones(),
+        xl = (L - SPAN) / 2.0,
+        xr = (L + SPAN) / 2.0,
     )
 }
 
 /// The static displacement of every node under [`START_LOAD`] on the
-/// strip (springs unbreakable), relaxed to an unbalanced-force ratio of
-/// 1e-6, and the strip's mean deflection under it, m.
+/// strip (springs unbreakable), relaxed to the unbalanced-force ratio
+/// [`STATIC_RATIO`], and the strip's mean deflection under it, m.
 pub fn elastic_field(mesh: &Path, law: Law) -> Result<(Vec<[f64; 2]>, f64), String> {
     let text = scene_text(mesh, law, SPEED, 5_000_000, Some(START_LOAD));
     let scene = Scene::from_toml(&text, &format!("notched beam, static ({})", mesh.display()), Path::new("."))
         .map_err(|e| e.to_string())?;
     let (_, mut sim) = fdem::run::build(&scene).map_err(|e| e.to_string())?;
     sim.set_fracture(false);
-    let mut rules = Rules::until(scene.time.steps).converged(1e-6, 100);
+    let mut rules = Rules::until(scene.time.steps).converged(STATIC_RATIO, 100);
     let stop = drive_bare(&mut sim, &mut rules).into_result().map_err(|e| e.to_string())?;
     if stop != Stop::Converged {
         return Err(format!("{}: the static field did not converge in {} steps", scene.origin, sim.step));
@@ -189,6 +230,12 @@ pub fn run_at(mesh: &Path, law: Law, speed: f64) -> Result<Outcome, String> {
 /// (a peak-only run, such as a loading-rate check, stops sooner than the
 /// study's [`STOP_BELOW_PEAK`]).
 pub fn run_until(mesh: &Path, law: Law, speed: f64, stop: f64) -> Result<Outcome, String> {
+    run_with(mesh, law, speed, MEAN_WINDOW, stop)
+}
+
+/// [`run_until`] with local damping against each node's mean motion over
+/// `window` seconds.
+pub fn run_with(mesh: &Path, law: Law, speed: f64, window: f64, stop: f64) -> Result<Outcome, String> {
     if !(stop > 0.0 && stop < 1.0) {
         return Err(format!("notched beam: a stop below the peak of {stop} is not between 0 and 1"));
     }
@@ -202,7 +249,7 @@ pub fn run_until(mesh: &Path, law: Law, speed: f64, stop: f64) -> Result<Outcome
     let travel = (deflection * PUBLISHED_PEAK[1] / START_LOAD).abs();
     scene.time.steps = (40.0 * travel / (speed * dt)).ceil() as u64;
     start_on_elastic_motion(&mut sim, &u, deflection, speed);
-    sim.damp_against_mean_motion((MEAN_WINDOW / dt).round().max(1.0));
+    sim.damp_against_mean_motion((window / dt).round().max(1.0));
     let gauge = Gauge::across(&sim, mouth());
     super::run_built(&scene, sim, on_ligament, Some(&gauge))
 }

@@ -78,6 +78,11 @@ fn check_run(o: &Outcome, what: &str, softening: bool) {
         assert!((ratio - 1.0).abs() < 0.05, "{what}: broken on the ligament, dissipated / (G_I area) = {ratio}");
         let parts = d.on_line_broken + d.on_line_damaged + d.off_line_broken + d.off_line_damaged;
         assert!((parts / o.fracture_energy - 1.0).abs() < 1e-6, "{what}: the parts sum to {parts:e} J");
+        // With the beam on pins and the unbreakable zones about them and
+        // the strip, almost nothing is dissipated off the ligament: the
+        // energy goes into the crack and its process zone.
+        let off = (d.off_line_broken + d.off_line_damaged) / o.fracture_energy;
+        assert!(off < 0.05, "{what}: {:.2}% of the fracture energy dissipated off the ligament", 100.0 * off);
     }
     assert!(o.balance_residual.abs() < 0.01, "{what}: energy balance misses {:e} of the energy in", o.balance_residual);
     // The softening branch: past the peak, the load falls below 60% of
@@ -123,12 +128,13 @@ fn the_beam_at_2_mm_is_the_committed_run() {
 
 /// The committed study's runs: every level past its peak and below the
 /// plastic limit, its energy balance closed; under the softening law the
-/// crack straight up the ligament; the brittle law weaker on the
-/// finest level. (Whether the peak converges under refinement is not
-/// asserted: at the study's strip speed the finer levels' peaks still
-/// depend on the speed, `docs/results.md`.)
+/// crack straight up the ligament, less than 5% of the fracture energy
+/// dissipated off it, and the peak converged under refinement (each
+/// refinement changes it less than the one before, the two finest levels
+/// within 3%: the suite's target); the brittle law weaker on the finest
+/// level.
 #[test]
-fn committed_beam_runs_stay_below_the_plastic_limit() {
+fn committed_beam_runs_stay_below_the_plastic_limit_and_converge() {
     let runs = committed_runs();
     let mut finest = Vec::new();
     for law in ["softening", "brittle"] {
@@ -146,7 +152,18 @@ fn committed_beam_runs_stay_below_the_plastic_limit() {
             if law == "softening" {
                 let off = num("crack_area") - num("crack_area_on_line");
                 assert!(off < 1e-9 * beam::ligament_area(), "h = {h}: {off:e} m^2 of crack off the ligament");
+                let d = &r["dissipation"];
+                let off = (d["off_line_broken"].as_f64().unwrap() + d["off_line_damaged"].as_f64().unwrap())
+                    / num("fracture_energy");
+                assert!(off < 0.05, "h = {h}: {:.2}% of the fracture energy off the ligament", 100.0 * off);
             }
+        }
+        if law == "softening" {
+            let p: Vec<f64> = of.iter().map(|(_, r)| r["peak_load"].as_f64().unwrap()).collect();
+            let changes: Vec<f64> = p.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+            assert!(changes.windows(2).all(|c| c[1] < c[0]), "the refinements change the peak by {changes:?} N");
+            let two = p[p.len() - 1] / p[p.len() - 2] - 1.0;
+            assert!(two.abs() < 0.03, "the two finest levels differ by {:+.2}%", 100.0 * two);
         }
         finest.push(of.last().unwrap().1["peak_load"].as_f64().unwrap());
     }
@@ -155,7 +172,9 @@ fn committed_beam_runs_stay_below_the_plastic_limit() {
 
 /// The loading-rate series (`reports/fracture-beam-rate/`, from
 /// `fracture-study beam --levels H --laws softening --speed 0.5` and
-/// `--speed 0.25`): on 4, 2 and 1 mm, each level's peak at a quarter of
+/// `--speed 0.25`, made with the beam held over its 5 mm support edges
+/// and damped against the mean motion over 20 us, as `docs/results.md`
+/// cites them): on 4, 2 and 1 mm, each level's peak at a quarter of
 /// the strip's speed is within 3% of its peak at half the speed (the
 /// rate's share is down to that), and at a quarter of the speed each
 /// refinement changes the peak less than the one before and the two

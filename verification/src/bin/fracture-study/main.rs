@@ -19,9 +19,10 @@
 //! once the load has fallen below that fraction of its peak (default 0.5;
 //! 0.9 is enough to find the peak in about half the steps). `--render FILE.json` writes the markdown, the JSON
 //! and the figure again from an earlier run's JSON without running.
-//! `griffith` also takes `--lengths A,...` (crack half-lengths, m) and
-//! `--window SECONDS`, the time local damping averages each node's motion
-//! over (default `griffith::MEAN_WINDOW`, 0.244 ms).
+//! `griffith` also takes `--lengths A,...` (crack half-lengths, m).
+//! `--window SECONDS` is the time local damping averages each node's
+//! motion over (default `griffith::MEAN_WINDOW`, 0.244 ms, and
+//! `beam::MEAN_WINDOW`, 1.25 us).
 
 mod beam;
 mod griffith;
@@ -46,7 +47,7 @@ pub struct Options {
     /// `beam` only: stop a run once the load is below this fraction of
     /// its peak.
     pub stop: Option<f64>,
-    /// `griffith` only: local damping's mean-motion window, s.
+    /// Local damping's mean-motion window, s.
     pub window: Option<f64>,
 }
 
@@ -159,7 +160,7 @@ fn main() -> Result<()> {
             "--levels" => o.levels = Some(parse_list(&value()?, "--levels")?),
             "--lengths" if case == "griffith" => o.lengths = Some(parse_list(&value()?, "--lengths")?),
             "--stop" if case == "beam" => o.stop = Some(value()?.parse().context("--stop")?),
-            "--window" if case == "griffith" => o.window = Some(parse_list(&value()?, "--window")?[0]),
+            "--window" => o.window = Some(parse_list(&value()?, "--window")?[0]),
             "--jobs" => o.jobs = value()?.parse().context("--jobs")?,
             "--speed" => o.speed = parse_list(&value()?, "--speed")?[0],
             "--render" => o.render = Some(PathBuf::from(value()?)),
