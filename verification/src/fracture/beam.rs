@@ -5,7 +5,7 @@
 //!
 //! # The geometry and the material
 //!
-//! `L x D = 175 x 50 mm`, 50 mm thick, on supports 125 mm apart, loaded at
+//! `L x D = 175 x 50 mm`, 50 mm thick, on a pin and a roller 125 mm apart, loaded at
 //! mid-span, with a central notch of depth `D / 2` from the bottom edge
 //! (here a slit). The concrete: `E = 37 GPa`, `nu = 0.21`, density
 //! 2346 kg/m^3, tensile strength 3.9 MPa, fracture energy

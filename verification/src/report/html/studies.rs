@@ -188,7 +188,8 @@ fn beam(s: &mut String, st: &Study) {
     let _ = writeln!(
         s,
         "<p>The half-notched beam of depth 50 mm of Gr&eacute;goire, Rojas-Solano &amp; Pijaudier-Cabot (Int. J. \
-         Numer. Anal. Meth. Geomech. 37, 2013, 1434): 175 x 50 mm, 50 mm thick, on supports 125 mm apart, a \
+         Numer. Anal. Meth. Geomech. 37, 2013, 1434): 175 x 50 mm, 50 mm thick, on a pin and a roller 125 mm \
+         apart, with unbreakable zones about them and about the loading strip (for the bearing plates), a \
          central notch 25 mm deep, loaded at mid-span; plane stress, E = 37 GPa, tensile strength 3.9 MPa, G_I = \
          {} J/m^2, so that l_ch = E G_I / f_t^2 = {} m, seven times the depth. The ligament is meshed on, so the \
          crack runs straight up from the notch. The experiment's peak load lies between {} and {} N over its \
@@ -234,11 +235,15 @@ fn beam(s: &mut String, st: &Study) {
             Col("exponent m of P = c h^m", "load_exponent", Fmt::Num(2)),
         ],
     );
-    *s += "<p>At the study's strip speed the finer levels' peaks still depend on the speed. The loading-rate \
-          series in <code>fracture-beam-rate/</code> runs the softening law on the 4, 2 and 1 mm levels at half \
-          and a quarter of the speed: at a quarter, each refinement changes the peak less than the one before and \
-          the two finest levels agree within 3% (<code>docs/results.md</code>, the test \
-          <code>the_peak_converges_at_a_quarter_of_the_strip_speed</code>).</p>\n";
+    let _ = writeln!(
+        s,
+        "<p>Local damping acts against each node's motion less its mean over {} us; a longer window carries \
+         load like a viscosity as the process zone opens. The loading-rate series in \
+         <code>fracture-beam-rate/</code> was made with the beam held over its 5 mm support edges and a 20 us \
+         window (<code>docs/results.md</code>, the test \
+         <code>the_peak_converges_at_a_quarter_of_the_strip_speed</code>).</p>",
+        num(number("mean_window") * 1e6, 3),
+    );
 }
 
 fn mesh(s: &mut String, st: &Study) {
