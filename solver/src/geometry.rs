@@ -69,6 +69,18 @@ pub fn min_angle_deg(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     ang(a, b, c).min(ang(b, c, a)).min(ang(c, a, b)).to_degrees()
 }
 
+/// The diagonal of the axis-aligned box around `points`, m (0 for none).
+pub fn diameter(points: &[[f64; 2]]) -> f64 {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for c in 0..2 {
+            lo[c] = lo[c].min(p[c]);
+            hi[c] = hi[c].max(p[c]);
+        }
+    }
+    if points.is_empty() { 0.0 } else { ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt() }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

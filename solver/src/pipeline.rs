@@ -183,18 +183,13 @@ impl Simulation {
     ) -> Simulation {
         let t = material.thickness;
         let rho = material.density * density_scale;
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for e in 0..model.elements.len() {
             let x = [model.nodes.pos0[3 * e], model.nodes.pos0[3 * e + 1], model.nodes.pos0[3 * e + 2]];
             let (g, a) = cst::reference(x).expect("mesh checked: counter-clockwise, non-degenerate");
             model.elements.grad[e] = g;
             model.elements.area[e] = a;
-            for (k, p) in x.iter().enumerate() {
+            for k in 0..3 {
                 model.nodes.mass[3 * e + k] = rho * a * t / 3.0;
-                for c in 0..2 {
-                    lo[c] = lo[c].min(p[c]);
-                    hi[c] = hi[c].max(p[c]);
-                }
             }
         }
         if springs.softening.is_some() {
@@ -204,7 +199,7 @@ impl Simulation {
         let lame = material.plane_lame();
         let (dt_free, dt_node) = stable_step(&model, lame, t, springs.kn, springs.ks);
         let dt_limit = damped_limit(dt_free, alpha);
-        let diameter = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
+        let diameter = crate::geometry::diameter(&model.nodes.pos0);
         let mut contacts = Contacts::new(model.elements.len());
         contacts.neighbours = Neighbours::new(&model.nodes.parent, model.elements.len());
         let ifs = &model.interfaces;

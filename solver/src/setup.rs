@@ -18,6 +18,7 @@ use crate::dynamics::damping::{Against, Damping, DampingFrame};
 use crate::dynamics::mass::{MassRule, nodal_masses};
 use crate::dynamics::timestep::{TimeStep, damped_limit, limit_with_extra, scene_dt, stable_step};
 use crate::error::SceneError;
+use crate::geometry::diameter;
 use crate::interface::softening::Softening;
 use crate::mesh::ConformingMesh;
 use crate::mesh::explode::explode;
@@ -290,22 +291,14 @@ impl Simulation {
 /// The exploded nodes at the mesh node at `p` (m): those of the conforming
 /// node nearest to it, which must lie within a millionth of the model's
 /// size of it; the reason if none does.
-fn point_nodes(sim: &Simulation, p: [f64; 2]) -> Result<Vec<usize>, String> {
+fn point_nodes(sim: &Simulation, p: [f64; 2]) -> Result<Vec<u32>, String> {
     let n = &sim.model.nodes;
     let d2 = |q: [f64; 2]| (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
     let Some(near) = (0..n.len()).min_by(|&i, &j| d2(n.pos0[i]).total_cmp(&d2(n.pos0[j]))) else {
         return Err("the mesh has no nodes".into());
     };
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for q in &n.pos0 {
-        for c in 0..2 {
-            lo[c] = lo[c].min(q[c]);
-            hi[c] = hi[c].max(q[c]);
-        }
-    }
-    let size = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
     let (q, d) = (n.pos0[near], d2(n.pos0[near]).sqrt());
-    if d > 1e-6 * size {
+    if d > 1e-6 * diameter(&n.pos0) {
         return Err(format!(
             "no node of the mesh at ({:e}, {:e}) m: the nearest is at ({:e}, {:e}) m, {d:.3e} m away; give a node's \
              coordinates (put a point there in the mesh)",
@@ -313,7 +306,7 @@ fn point_nodes(sim: &Simulation, p: [f64; 2]) -> Result<Vec<usize>, String> {
         ));
     }
     let parent = n.parent[near];
-    Ok((0..n.len()).filter(|&i| n.parent[i] == parent).collect())
+    Ok((0..n.len() as u32).filter(|&i| n.parent[i as usize] == parent).collect())
 }
 
 fn apply_boundaries(sim: &mut Simulation, scene: &Scene) -> Result<(), SceneError> {
@@ -321,96 +314,74 @@ fn apply_boundaries(sim: &mut Simulation, scene: &Scene) -> Result<(), SceneErro
     // Which boundary set each constrained component, for conflict messages.
     let mut owner = vec![[usize::MAX; 2]; sim.model.nodes.len()];
     for (k, b) in scene.boundaries.iter().enumerate() {
-        if let Some(p) = b.point {
-            let nodes = point_nodes(sim, p).map_err(|reason| err(format!("boundary[{k}].point"), reason))?;
-            let comps = match b.kind {
-                BoundaryKind::Fixed => [true, true],
-                BoundaryKind::Roller(Axis::X) => [true, false],
-                BoundaryKind::Roller(Axis::Y) => [false, true],
-                _ => unreachable!("validation allows only fixed and roller boundaries at a point"),
-            };
-            let n = &mut sim.model.nodes;
-            for i in nodes {
-                for c in (0..2).filter(|&c| comps[c]) {
-                    if n.fixed[i] & (1 << c) != 0 && n.vel_bc[i][c] != 0.0 {
-                        return Err(err(
-                            format!("boundary[{k}]"),
-                            format!(
-                                "holds the {} component at a node that boundary[{}] moves at {} m/s (at ({:.4}, {:.4}))",
-                                ["x", "y"][c],
-                                owner[i][c],
-                                n.vel_bc[i][c],
-                                n.pos0[i][0],
-                                n.pos0[i][1]
-                            ),
-                        ));
-                    }
-                    n.fixed[i] |= 1 << c;
-                    n.vel_bc[i][c] = 0.0;
-                    n.vel[i][c] = 0.0;
-                    owner[i][c] = k;
-                }
+        // The nodes the boundary holds: at its point, or its edge group's.
+        let (nodes, meet): (Vec<u32>, &str) = match b.point {
+            Some(p) => {
+                let nodes = point_nodes(sim, p).map_err(|reason| err(format!("boundary[{k}].point"), reason))?;
+                (nodes, "the point lies on that boundary")
             }
-            continue;
-        }
-        let Some(gi) = sim.model.groups.iter().position(|g| g.name == b.edge) else {
-            let names: Vec<&str> = sim.model.groups.iter().map(|g| g.name.as_str()).collect();
-            return Err(err(
-                format!("boundary[{k}].edge"),
-                format!("the mesh has no edge group \"{}\"; it has {:?}", b.edge, names),
-            ));
+            None => {
+                let Some(gi) = sim.model.groups.iter().position(|g| g.name == b.edge) else {
+                    let names: Vec<&str> = sim.model.groups.iter().map(|g| g.name.as_str()).collect();
+                    return Err(err(
+                        format!("boundary[{k}].edge"),
+                        format!("the mesh has no edge group \"{}\"; it has {:?}", b.edge, names),
+                    ));
+                };
+                if matches!(b.kind, BoundaryKind::Velocity(_)) && sim.platen.is_none() {
+                    sim.platen = Some(gi);
+                }
+                if let BoundaryKind::Traction { t, pressure } = b.kind {
+                    let th = sim.params.elastic.thickness;
+                    let nodes = &mut sim.model.nodes;
+                    for &[p, q] in &sim.model.groups[gi].edges {
+                        let (xp, xq) = (nodes.pos0[p as usize], nodes.pos0[q as usize]);
+                        let (dx, dy) = (xq[0] - xp[0], xq[1] - xp[1]);
+                        // Outward normal times length: the edge turned clockwise.
+                        let (nl_x, nl_y) = (dy, -dx);
+                        let l = (dx * dx + dy * dy).sqrt();
+                        let fx = 0.5 * th * (t[0] * l - pressure * nl_x);
+                        let fy = 0.5 * th * (t[1] * l - pressure * nl_y);
+                        for v in [p, q] {
+                            nodes.ext[v as usize][0] += fx;
+                            nodes.ext[v as usize][1] += fy;
+                        }
+                    }
+                    continue;
+                }
+                (sim.model.groups[gi].nodes.clone(), "the two edges meet there")
+            }
         };
-        if matches!(b.kind, BoundaryKind::Velocity(_)) && sim.platen.is_none() {
-            sim.platen = Some(gi);
-        }
         let comps: [Option<f64>; 2] = match b.kind {
             BoundaryKind::Fixed => [Some(0.0), Some(0.0)],
             BoundaryKind::Roller(Axis::X) => [Some(0.0), None],
             BoundaryKind::Roller(Axis::Y) => [None, Some(0.0)],
             BoundaryKind::Velocity(v) => v,
-            BoundaryKind::Traction { t, pressure } => {
-                let th = sim.params.elastic.thickness;
-                let nodes = &mut sim.model.nodes;
-                for &[p, q] in &sim.model.groups[gi].edges {
-                    let (xp, xq) = (nodes.pos0[p as usize], nodes.pos0[q as usize]);
-                    let (dx, dy) = (xq[0] - xp[0], xq[1] - xp[1]);
-                    // Outward normal times length: the edge turned clockwise.
-                    let (nl_x, nl_y) = (dy, -dx);
-                    let l = (dx * dx + dy * dy).sqrt();
-                    let fx = 0.5 * th * (t[0] * l - pressure * nl_x);
-                    let fy = 0.5 * th * (t[1] * l - pressure * nl_y);
-                    for v in [p, q] {
-                        nodes.ext[v as usize][0] += fx;
-                        nodes.ext[v as usize][1] += fy;
-                    }
-                }
-                continue;
-            }
+            BoundaryKind::Traction { .. } => unreachable!("a traction acts on an edge and was applied above"),
         };
-        for &node in &sim.model.groups[gi].nodes {
-            let nodes = &mut sim.model.nodes;
-            let i = node as usize;
+        let n = &mut sim.model.nodes;
+        for i in nodes.into_iter().map(|node| node as usize) {
             for (c, val) in comps.iter().enumerate() {
                 let Some(v) = *val else { continue };
-                if nodes.fixed[i] & (1 << c) != 0 && nodes.vel_bc[i][c] != v {
+                if n.fixed[i] & (1 << c) != 0 && n.vel_bc[i][c] != v {
                     let prior = owner[i][c];
                     return Err(err(
                         format!("boundary[{k}]"),
                         format!(
-                            "prescribes the {} velocity {v} m/s at a node that boundary[{prior}] already holds at {} m/s (at ({:.4}, {:.4})); the two edges meet there",
+                            "prescribes the {} velocity {v} m/s at a node that boundary[{prior}] already holds at {} m/s (at ({:.4}, {:.4})); {meet}",
                             ["x", "y"][c],
-                            nodes.vel_bc[i][c],
-                            nodes.pos0[i][0],
-                            nodes.pos0[i][1]
+                            n.vel_bc[i][c],
+                            n.pos0[i][0],
+                            n.pos0[i][1]
                         ),
                     ));
                 }
                 // A constrained component moves at its prescribed
                 // velocity from the start (the state's kinetic energy
                 // and the boundary's work count it from step 0).
-                nodes.fixed[i] |= 1 << c;
-                nodes.vel_bc[i][c] = v;
-                nodes.vel[i][c] = v;
+                n.fixed[i] |= 1 << c;
+                n.vel_bc[i][c] = v;
+                n.vel[i][c] = v;
                 owner[i][c] = k;
             }
         }
