@@ -14,7 +14,10 @@
 //! (nodal masses, local damping). Every way runs the same setup (boundary
 //! conditions and load scale of `fdem_run::setup`) and stops at 1e-5 or
 //! after the step cap (third argument, default 2,000,000); a way written
-//! `WAY@TOL` stops at the ratio `TOL` instead. After every way but the
+//! `WAY@TOL` stops at the ratio `TOL` instead, and `WAY-rest` reads the
+//! ratio only at the steps where kinetic damping has just stopped every
+//! node (the peaks of the kinetic energy, where the slowest mode left
+//! passes through its equilibrium) instead of every 50 steps. After every way but the
 //! first, the relative L2 difference of its displacements (every node
 //! copy) from the first way's is printed: a first way taken to a tight
 //! ratio (`local@1e-8`) is then the converged field the others are
@@ -23,7 +26,7 @@
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use fdem::drive::{Rules, drive_bare};
+use fdem::drive::{Flow, Rules, drive, drive_bare};
 use fdem::dynamics::damping::Damping;
 use fdem_verification::reference::case::Case;
 use fdem_verification::reference::fdem_run::{alpha, relative_difference, release_points, setup};
@@ -45,6 +48,11 @@ fn main() -> anyhow::Result<()> {
             None => (spec, 1e-5),
         };
         let start = Instant::now();
+        // `WAY-rest`: the ratio read only at kinetic-damping restarts.
+        let (way, at_rest) = match way.strip_suffix("-rest") {
+            Some(w) => (w, true),
+            None => (way, false),
+        };
         let a = if way.ends_with("local") { alpha(name) } else { 0.0 };
         let mut sim = setup(&case.problem, &mesh, 1e3, a).map_err(anyhow::Error::msg)?;
         match way {
@@ -62,8 +70,23 @@ fn main() -> anyhow::Result<()> {
             "nodal-local" => sim.use_nodal_masses(),
             other => bail!("unknown way {other:?}: local, kinetic, nodal-kinetic, nodal-kinetic-held or nodal-local"),
         }
-        let mut rules = Rules::until(max).converged(tol, 50);
-        let out = drive_bare(&mut sim, &mut rules);
+        let (rules, out) = if at_rest {
+            let mut rules = Rules::until(max);
+            let mut at_restart = |sim: &mut fdem::Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
+                Ok(if sim.kinetic == 0.0 && sim.unbalanced_ratio() < tol {
+                    Flow::Stop("at rest".into())
+                } else {
+                    Flow::Continue
+                })
+            };
+            let out = drive(&mut sim, &mut rules, &mut [&mut at_restart]);
+            rules.readings.ratio = sim.unbalanced_ratio();
+            (rules, out)
+        } else {
+            let mut rules = Rules::until(max).converged(tol, 50);
+            let out = drive_bare(&mut sim, &mut rules);
+            (rules, out)
+        };
         let u: Vec<[f64; 2]> = (0..sim.model.nodes.len()).map(|i| sim.model.nodes.displacement(i)).collect();
         let off = match &first {
             Some(f) => format!(", {:.2e} from the first way's field", relative_difference(&u, f)),

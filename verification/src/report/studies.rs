@@ -41,7 +41,7 @@ pub struct Known {
 }
 
 /// Every study, in the page's order.
-pub const KNOWN: [Known; 9] = [
+pub const KNOWN: [Known; 11] = [
     Known {
         name: "mesh-sensitivity",
         kind: Kind::Mesh,
@@ -75,14 +75,30 @@ pub const KNOWN: [Known; 9] = [
         kind: Kind::Mesh,
         title: "The 1.7 mm size under the softening interface law",
         command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0017 \
-                  --name mesh-softening-fine --softening 1.5e-4,3.75e-3",
+                  --name mesh-softening-fine --softening 1.5e-4,3.75e-3 --max-steps 420000",
     },
     Known {
         name: "mesh-softening-finest",
         kind: Kind::Mesh,
         title: "The 1.4 mm size under the softening interface law",
         command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0014 \
-                  --name mesh-softening-finest --softening 1.5e-4,3.75e-3",
+                  --name mesh-softening-finest --softening 1.5e-4,3.75e-3 --max-steps 420000",
+    },
+    Known {
+        name: "mesh-softening-fine-more",
+        kind: Kind::Mesh,
+        title: "Four more meshes of the 1.7 mm size under the softening interface law",
+        command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0017 \
+                  --factors 0.97,0.99,1.01,1.03 --name mesh-softening-fine-more --softening 1.5e-4,3.75e-3 \
+                  --max-steps 420000",
+    },
+    Known {
+        name: "mesh-softening-finest-more",
+        kind: Kind::Mesh,
+        title: "Four more meshes of the 1.4 mm size under the softening interface law",
+        command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0014 \
+                  --factors 0.97,0.99,1.01,1.03 --name mesh-softening-finest-more --softening 1.5e-4,3.75e-3 \
+                  --max-steps 420000",
     },
     Known {
         name: "rate-sensitivity",
