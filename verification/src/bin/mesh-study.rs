@@ -320,6 +320,11 @@ fn run(
     })
 }
 
+/// `n` in words up to six.
+fn count_word(n: usize) -> String {
+    ["no", "one", "two", "three", "four", "five", "six"].get(n).map_or(n.to_string(), |w| w.to_string())
+}
+
 fn fmt_range(r: Option<(f64, f64)>, digits: usize) -> String {
     r.map_or("-".into(), |(lo, hi)| format!("{lo:.digits$} .. {hi:.digits$} (spread {:.digits$})", hi - lo))
 }
@@ -404,15 +409,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         },
         {
             let n = sizes.len();
-            let count =
-                ["no", "one", "two", "three", "four", "five", "six"].get(n).map_or(n.to_string(), |w| w.to_string());
-            format!("{count} element size{}", if n == 1 { "" } else { "s" })
+            format!("{} element size{}", count_word(n), if n == 1 { "" } else { "s" })
         },
         if factors == DEFAULT_FACTORS {
             "three meshes each (the size and 2% either side)".to_string()
         } else {
             let list = factors.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(", ");
-            format!("{} meshes each (the size times {list})", factors.len())
+            format!("{} meshes each (the size times {list})", count_word(factors.len()))
         },
         1e3 * REACH
     )?;

@@ -242,26 +242,63 @@ fn en_echelon_wings_then_tensile_coalescence() {
 }
 
 /// The single flaw under the softening law on the mesh study's two finest
-/// sizes (`reports/mesh-softening-fine.json`, 1.7 mm, and
-/// `mesh-softening-finest.json`, 1.4 mm; three meshes each, every run
-/// past its peak to half of it): the mean load at which the first
-/// interface is fully broken at a tip agrees within 5% between the two
-/// sizes. (The mean peak loads, 992.7 and 1093.4 N, are 10.2% apart, just
-/// outside the 10% asked of them, within the meshes' own scatter: sd 111
-/// and 56 N. `docs/results.md` gives the figures; no test holds them.)
+/// sizes, seven meshes each (`reports/mesh-softening-fine.json` and
+/// `mesh-softening-fine-more.json`, 1.7 mm; `mesh-softening-finest.json`
+/// and `mesh-softening-finest-more.json`, 1.4 mm; every run past its peak
+/// to half of it): the mean load at which the first interface is fully
+/// broken at a tip agrees within 5% between the two sizes, and the mean
+/// peak load within 10%, the convergence a fracture energy should give.
+/// Under the brittle law the onset on the same scene keeps falling as the
+/// mesh is refined (`mesh-sensitivity.json` at 4.0 mm against
+/// `mesh-fine.json` at 1.4 mm): by more than a quarter.
+///
+/// Measured: onset 239.6 and 235.0 N (-1.9%), peak 1034.5 and 1086.1 N
+/// (+5.0%; the three first meshes of each size alone: 10.2%); one mesh
+/// scatters the peak by 92 and 122 N (sd), so the difference of the means
+/// has a standard error of about 5.6%. The brittle onset: 96.3 N at 4.0 mm,
+/// 59.5 N at 1.4 mm (-38%).
 #[test]
-fn the_single_flaw_softening_onset_agrees_on_the_finest_sizes() {
-    let onsets = |name: &str| -> f64 {
-        let v = json(&format!("../reports/{name}.json"));
-        let cases = v["cases"].as_array().unwrap();
-        assert_eq!(cases.len(), 3, "{name}: three meshes");
-        let mean = |key: &str| cases.iter().map(|c| c[key].as_f64().unwrap()).sum::<f64>() / cases.len() as f64;
-        for c in cases {
-            assert!(c["half_peak_step"].as_u64().is_some(), "{name}: a run did not fall to half its peak: {c}");
+fn the_single_flaw_softening_loads_agree_on_the_finest_sizes() {
+    let cases = |names: &[&str], nominal: f64| -> Vec<serde_json::Value> {
+        let mut all = Vec::new();
+        for name in names {
+            let v = json(&format!("../reports/{name}.json"));
+            for c in v["cases"].as_array().unwrap() {
+                if (c["nominal_size"].as_f64().unwrap() - nominal).abs() < 1e-9 {
+                    all.push(c.clone());
+                }
+            }
         }
-        mean("onset_load")
+        all
     };
-    let (fine, finest) = (onsets("mesh-softening-fine"), onsets("mesh-softening-finest"));
-    let onset = finest / fine - 1.0;
-    assert!(onset.abs() < 0.05, "onset {fine:.1} N at 1.7 mm, {finest:.1} N at 1.4 mm: {:+.1}%", 100.0 * onset);
+    let mean = |cases: &[serde_json::Value], key: &str| {
+        cases.iter().map(|c| c[key].as_f64().unwrap()).sum::<f64>() / cases.len() as f64
+    };
+    let softening = |names: &[&str], nominal: f64| {
+        let c = cases(names, nominal);
+        assert_eq!(c.len(), 7, "{names:?}: seven meshes of {nominal} m");
+        for run in &c {
+            assert!(run["half_peak_step"].as_u64().is_some(), "{names:?}: a run did not fall to half its peak: {run}");
+        }
+        (mean(&c, "onset_load"), mean(&c, "peak_load"))
+    };
+    let fine = softening(&["mesh-softening-fine", "mesh-softening-fine-more"], 0.0017);
+    let finest = softening(&["mesh-softening-finest", "mesh-softening-finest-more"], 0.0014);
+    let (onset, peak) = (finest.0 / fine.0 - 1.0, finest.1 / fine.1 - 1.0);
+    println!(
+        "softening: onset {:.1} N at 1.7 mm, {:.1} N at 1.4 mm ({:+.1}%); peak {:.1} and {:.1} N ({:+.1}%)",
+        fine.0,
+        finest.0,
+        100.0 * onset,
+        fine.1,
+        finest.1,
+        100.0 * peak
+    );
+    assert!(onset.abs() < 0.05, "onset {:.1} N at 1.7 mm, {:.1} N at 1.4 mm: {:+.1}%", fine.0, finest.0, 100.0 * onset);
+    assert!(peak.abs() < 0.10, "peak {:.1} N at 1.7 mm, {:.1} N at 1.4 mm: {:+.1}%", fine.1, finest.1, 100.0 * peak);
+    let (coarse, fine) = (cases(&["mesh-sensitivity"], 0.004), cases(&["mesh-fine"], 0.0014));
+    assert_eq!((coarse.len(), fine.len()), (3, 3), "three brittle meshes a size");
+    let fall = mean(&fine, "onset_load") / mean(&coarse, "onset_load") - 1.0;
+    println!("brittle: onset {:+.1}% from 4.0 to 1.4 mm", 100.0 * fall);
+    assert!(fall < -0.25, "the brittle onset moved by only {:+.1}% from 4.0 to 1.4 mm", 100.0 * fall);
 }
