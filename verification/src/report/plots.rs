@@ -459,18 +459,19 @@ fn size_scatter<DB: DrawingBackend>(
 /// Every run of the mesh studies against its element size: the load at
 /// wing onset, the peak load (of the runs whose load fell to half of it)
 /// and the initiation angles (with the maximum tangential stress
-/// prediction and its 15-degree band), one colour per study; `None` when
-/// there is no mesh study.
+/// prediction and its 15-degree band), one colour per study (a study
+/// `NAME-more`, further meshes of the sizes of `NAME`, in `NAME`'s colour
+/// and under one label with it); `None` when there is no mesh study.
 pub fn study_figure(studies: &Studies, dir: &Path) -> Result<Option<String>, ReportError> {
     let mesh: Vec<_> = studies.list.iter().filter(|s| s.known.kind == Kind::Mesh).collect();
     if mesh.is_empty() {
         return Ok(None);
     }
     let get = |c: &Value, k: &str| c.get(k).and_then(Value::as_f64);
-    let (mut onset, mut peak, mut angles) = (Vec::new(), Vec::new(), Vec::new());
-    for (i, st) in mesh.iter().enumerate() {
+    let (mut onset, mut peak, mut angles): (Vec<Points>, Vec<Points>, Vec<Points>) =
+        (Vec::new(), Vec::new(), Vec::new());
+    for st in &mesh {
         let cases = st.json.get("cases").and_then(Value::as_array).map_or(&[][..], Vec::as_slice);
-        let colour = COLOURS[i % COLOURS.len()];
         let of = |k: &str| -> Vec<(f64, f64)> {
             cases.iter().filter_map(|c| Some((get(c, "element_size")?, get(c, k)?))).collect()
         };
@@ -479,17 +480,26 @@ pub fn study_figure(studies: &Studies, dir: &Path) -> Result<Option<String>, Rep
             .filter_map(|c| Some((get(c, "element_size")?, c.get("wing_angles")?.as_array()?)))
             .flat_map(|(h, a)| a.iter().filter_map(Value::as_f64).map(move |a| (h, a)))
             .collect();
-        let label = st.known.name.to_string();
-        onset.push((label.clone(), colour, of("onset_load")));
         // A peak only where the load fell to half of it: a run capped
         // while still loading has not reached its peak.
-        let peaks = cases
+        let peaks: Vec<(f64, f64)> = cases
             .iter()
             .filter(|c| c.get("half_peak_step").is_some_and(|s| !s.is_null()))
             .filter_map(|c| Some((get(c, "element_size")?, get(c, "peak_load")?)))
             .collect();
-        peak.push((label.clone(), colour, peaks));
-        angles.push((label, colour, wings));
+        let name = st.known.name;
+        let base = name.strip_suffix("-more").and_then(|b| onset.iter().position(|s| s.0 == b));
+        if let Some(k) = base {
+            for (series, points) in [(&mut onset, of("onset_load")), (&mut peak, peaks), (&mut angles, wings)] {
+                series[k].0 = format!("{} (+more)", series[k].0);
+                series[k].2.extend(points);
+            }
+        } else {
+            let colour = COLOURS[onset.len() % COLOURS.len()];
+            onset.push((name.to_string(), colour, of("onset_load")));
+            peak.push((name.to_string(), colour, peaks));
+            angles.push((name.to_string(), colour, wings));
+        }
     }
     let top = |s: &[Points]| s.iter().flat_map(|s| s.2.iter().map(|p| p.1)).fold(0.0, f64::max);
     let (alo, ahi) = angles
