@@ -13,9 +13,9 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BenchRow {
     /// Criterion's id, `group/bench[/parameter]`.
     pub id: String,
@@ -35,7 +35,7 @@ pub struct BenchRow {
 /// timed steps (a running stage takes a few percent at least).
 pub const SKIPPED_SHARE: f64 = 0.01;
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Performance {
     /// Where the results were read, relative to the workspace if inside it.
     pub source: String,
@@ -47,6 +47,25 @@ pub struct Performance {
     pub threads: usize,
     pub rows: Vec<BenchRow>,
     pub figure: Option<String>,
+    /// The `fdem` version of an earlier report whose results these are,
+    /// when this report found no criterion results of its own
+    /// ([`carried_over`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub carried_from: Option<String>,
+}
+
+/// The performance section of an earlier report (`report.json` at
+/// `path`), for a report that finds no criterion results of its own: a
+/// report made on a machine where the benchmarks have not run keeps the
+/// last ones measured rather than dropping them. `None` when there is no
+/// such file or it has no performance section.
+pub fn carried_over(path: &Path) -> Option<Performance> {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+    let mut p: Performance = serde_json::from_value(v.get("performance")?.clone()).ok()?;
+    if p.carried_from.is_none() {
+        p.carried_from = Some(v.get("fdem_version").and_then(|s| s.as_str()).unwrap_or("?").to_string());
+    }
+    Some(p)
 }
 
 /// The folders criterion may have written to: `$CARGO_TARGET_DIR` and the
@@ -141,6 +160,7 @@ pub fn collect(dirs: &[PathBuf]) -> Option<Performance> {
                 threads: rayon::current_num_threads(),
                 rows,
                 figure: None,
+                carried_from: None,
             });
         }
     }
@@ -178,5 +198,25 @@ mod tests {
         // No whole step of the intact model to compare with: no share.
         assert_eq!(rows[3].share_of_step, None);
         assert_eq!(rows[4].share_of_step, None);
+    }
+
+    /// The committed report's benchmarks come back whole from its
+    /// `report.json`, marked with the version they were measured with; a
+    /// report without them, or no file, gives none.
+    #[test]
+    fn an_earlier_reports_benchmarks_are_carried_over() {
+        let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("../reports/report.json");
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&committed).unwrap()).unwrap();
+        let p = carried_over(&committed).expect("the committed report has its benchmarks");
+        assert_eq!(p.rows.len(), v["performance"]["rows"].as_array().unwrap().len());
+        assert_eq!(p.rows[0].id, v["performance"]["rows"][0]["id"].as_str().unwrap());
+        assert_eq!(p.carried_from.as_deref(), v["fdem_version"].as_str());
+        let dir = std::env::temp_dir().join(format!("fdem-carried-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bare = dir.join("report.json");
+        std::fs::write(&bare, r#"{"fdem_version": "0.1.0", "performance": null}"#).unwrap();
+        assert!(carried_over(&bare).is_none(), "a report without benchmarks");
+        assert!(carried_over(&dir.join("none.json")).is_none(), "no report");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

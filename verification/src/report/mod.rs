@@ -130,6 +130,9 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
     let start = Instant::now();
     let figures = out.join("figures");
     std::fs::create_dir_all(&figures).map_err(|e| ReportError::io(&figures, e))?;
+    // Read before anything is written: the benchmarks of the report this
+    // one replaces, kept if no criterion results are found this time.
+    let earlier = bench::carried_over(&out.join("report.json"));
     // Figures of an earlier report that this one may not draw again; the
     // study programs' figures (`mesh-study`, `rate-study`) are theirs and
     // stay.
@@ -152,7 +155,7 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
         scene_results.push(r);
         scene_data.push(d);
     }
-    let performance = bench::collect(&cfg.bench_dirs);
+    let performance = bench::collect(&cfg.bench_dirs).or(earlier);
 
     progress.start("figures", 1);
     let mut report = Report {
@@ -170,7 +173,8 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
         plots::scene_figures(r, d, &figures)?;
     }
     if let Some(p) = &mut report.performance {
-        plots::performance_figure(p, &report.fdem_version, &figures)?;
+        let version = p.carried_from.clone().unwrap_or_else(|| report.fdem_version.clone());
+        plots::performance_figure(p, &version, &figures)?;
     }
     let found = studies_beside(out, &figures)?;
     progress.finish("figures drawn");

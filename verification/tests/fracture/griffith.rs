@@ -318,40 +318,53 @@ fn under_a_short_damping_window_the_finer_levels_run_at_the_cohesive_load() {
     let window = short["mean_window"].as_f64().unwrap();
     assert!(window < study["mean_window"].as_f64().unwrap() / 10.0, "a window of {window:e} s");
     assert_eq!(short["speed"], study["speed"], "the study's platen speed");
-    let runs = short["runs"].as_array().unwrap();
     for a in [0.0125, 0.0175] {
-        let coh = griffith::cohesive_load(a).unwrap();
-        let mut of: Vec<&serde_json::Value> =
-            runs.iter().filter(|r| r["a"].as_f64() == Some(a) && r["law_name"] == "softening").collect();
-        of.sort_by(|x, y| y["h"].as_f64().unwrap().total_cmp(&x["h"].as_f64().unwrap()));
-        let h: Vec<f64> = of.iter().map(|r| r["h"].as_f64().unwrap()).collect();
-        assert_eq!(h, [0.0008, 0.0004, 0.0002, 0.0001], "a = {a}: the levels");
-        let lig = griffith::ligament_area(a);
-        for r in &of {
-            let what = format!("a = {a}, h = {}", r["h"]);
-            let get = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{what}: no `{k}`"));
-            assert_eq!(r["past_peak"], true, "{what}: not past its peak");
-            assert!((get("crack_area_on_line") / lig - 1.0).abs() < 1e-9, "{what}: not split along the line");
-            assert!(get("crack_area") - get("crack_area_on_line") < 1e-9 * lig, "{what}: a crack off the line");
-            // The broken springs on the line took G_I A_s each; with the
-            // shorter window springs beside the line also soften a little,
-            // short of breaking, so the total is held to the 5% a straight
-            // crack is held to.
-            let on_line = r["dissipation"]["on_line_broken"].as_f64().unwrap() / (G_I * get("crack_area"));
-            assert!((on_line - 1.0).abs() < 1e-3, "{what}: the line's broken springs took {on_line} G_I A");
-            assert!(
-                (get("energy_ratio") - 1.0).abs() < 0.05,
-                "{what}: fracture energy / (G_I area) {}",
-                get("energy_ratio")
-            );
-            assert!(get("balance_residual").abs() < 0.01, "{what}: energy residual {:e}", get("balance_residual"));
-        }
-        let errors: Vec<f64> = of.iter().map(|r| r["section_peak"].as_f64().unwrap() / coh - 1.0).collect();
+        let errors = check_four_levels(&short, a);
         assert!(
             errors[1..].iter().all(|e| e.abs() < 0.03),
             "a = {a}: the errors against the cohesive crack, {errors:?}, exceed 3% below 0.8 mm"
         );
-        let finest = of[3]["section_peak"].as_f64().unwrap() / griffith::critical_load(a) - 1.0;
-        assert!(finest.abs() < 0.10, "a = {a}: {:+.2}% from Griffith's load on the finest level", 100.0 * finest);
     }
+}
+
+/// The softening runs of crack half-length `a` in a study on the four
+/// levels 0.8 to 0.1 mm: each past its peak, split along the crack's line
+/// only, its broken springs on the line absorbing `G_I` per unit of crack
+/// area (to 1e-3), `G_I` times the crack area within 5% in all, the energy
+/// balance within 1%; the finest level within 10% of Griffith's load. The
+/// peaks' errors against the continuum cohesive crack, coarsest first.
+fn check_four_levels(v: &serde_json::Value, a: f64) -> Vec<f64> {
+    let coh = griffith::cohesive_load(a).unwrap();
+    let mut of: Vec<&serde_json::Value> = v["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["a"].as_f64() == Some(a) && r["law_name"] == "softening")
+        .collect();
+    of.sort_by(|x, y| y["h"].as_f64().unwrap().total_cmp(&x["h"].as_f64().unwrap()));
+    let h: Vec<f64> = of.iter().map(|r| r["h"].as_f64().unwrap()).collect();
+    assert_eq!(h, [0.0008, 0.0004, 0.0002, 0.0001], "a = {a}: the levels");
+    let lig = griffith::ligament_area(a);
+    for r in &of {
+        let what = format!("a = {a}, h = {}", r["h"]);
+        let get = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{what}: no `{k}`"));
+        assert_eq!(r["past_peak"], true, "{what}: not past its peak");
+        assert!((get("crack_area_on_line") / lig - 1.0).abs() < 1e-9, "{what}: not split along the line");
+        assert!(get("crack_area") - get("crack_area_on_line") < 1e-9 * lig, "{what}: a crack off the line");
+        // The broken springs on the line took G_I A_s each; with a short
+        // window springs beside the line also soften a little, short of
+        // breaking, so the total is held to the 5% a straight crack is
+        // held to.
+        let on_line = r["dissipation"]["on_line_broken"].as_f64().unwrap() / (G_I * get("crack_area"));
+        assert!((on_line - 1.0).abs() < 1e-3, "{what}: the line's broken springs took {on_line} G_I A");
+        assert!(
+            (get("energy_ratio") - 1.0).abs() < 0.05,
+            "{what}: fracture energy / (G_I area) {}",
+            get("energy_ratio")
+        );
+        assert!(get("balance_residual").abs() < 0.01, "{what}: energy residual {:e}", get("balance_residual"));
+    }
+    let finest = of[3]["section_peak"].as_f64().unwrap() / griffith::critical_load(a) - 1.0;
+    assert!(finest.abs() < 0.10, "a = {a}: {:+.2}% from Griffith's load on the finest level", 100.0 * finest);
+    of.iter().map(|r| r["section_peak"].as_f64().unwrap() / coh - 1.0).collect()
 }

@@ -25,13 +25,22 @@ pub fn section(s: &mut String, v: &Value) {
          the same default thread pool unless <code>RAYON_NUM_THREADS</code> was set when they ran.</p>",
         escape(str_at(p, "/source").unwrap_or("?"))
     );
+    let carried = str_at(p, "/carried_from");
+    if let Some(version) = carried {
+        let _ = writeln!(
+            s,
+            "<p class=\"note\">No criterion results were found when this report was made: these are the \
+             previous report's, measured with fdem {}, carried over.</p>",
+            escape(version)
+        );
+    }
     *s += &kv_table(
         v,
         "",
         &[
             Col("machine", "performance/machine", Fmt::Text),
             Col("threads", "performance/threads", Fmt::Int),
-            Col("fdem version", "fdem_version", Fmt::Text),
+            Col("fdem version", if carried.is_some() { "performance/carried_from" } else { "fdem_version" }, Fmt::Text),
         ],
     );
     let _ = writeln!(
@@ -63,7 +72,7 @@ pub fn section(s: &mut String, v: &Value) {
              thread{}, fdem {}.",
             escape(str_at(p, "/machine").unwrap_or("?")),
             if threads == 1 { "" } else { "s" },
-            escape(str_at(v, "/fdem_version").unwrap_or("?"))
+            escape(carried.or(str_at(v, "/fdem_version")).unwrap_or("?"))
         ),
     );
 }
