@@ -368,3 +368,42 @@ fn check_four_levels(v: &serde_json::Value, a: f64) -> Vec<f64> {
     assert!(finest.abs() < 0.10, "a = {a}: {:+.2}% from Griffith's load on the finest level", 100.0 * finest);
     of.iter().map(|r| r["section_peak"].as_f64().unwrap() / coh - 1.0).collect()
 }
+
+/// The short-window study again at half the platen speed
+/// (`reports/fracture-griffith-half/`, `fracture-study griffith --window
+/// 1.525e-5 --laws softening --levels 0.0008,0.0004,0.0002,0.0001 --speed
+/// 0.5`). Each level moves by less than 3% from the full speed's (the
+/// suite's tolerance for a halving of a quasi-static rate), every run
+/// passes the per-run checks of the full-speed study, and the peak's error
+/// against the continuum cohesive crack the law discretises falls at every
+/// refinement for both crack lengths: the finest level's rise at full
+/// speed (a = 12.5 mm, +0.73%) was the loading rate's.
+///
+/// Measured: against `P_coh`, +5.73, -0.34, -0.30 and +0.22% (a = 12.5
+/// mm) and +3.27, -0.41, -0.18 and +0.11% (17.5 mm); the finest levels
+/// are 3.45 and 4.59% below Griffith's load.
+#[test]
+fn at_half_speed_the_error_against_the_cohesive_crack_falls_at_every_refinement() {
+    let (full, half) = (
+        super::json("../reports/fracture-griffith-window/fracture-griffith.json"),
+        super::json("../reports/fracture-griffith-half/fracture-griffith.json"),
+    );
+    assert_eq!(half["mean_window"], full["mean_window"], "the full-speed study's window");
+    let ratio = half["speed"].as_f64().unwrap() / full["speed"].as_f64().unwrap();
+    assert!((ratio - 0.5).abs() < 1e-12, "half the platen speed, not {ratio}");
+    for a in [0.0125, 0.0175] {
+        let (at_half, at_full) = (check_four_levels(&half, a), check_four_levels(&full, a));
+        for (k, (e_half, e_full)) in at_half.iter().zip(&at_full).enumerate() {
+            let change = (1.0 + e_half) / (1.0 + e_full) - 1.0;
+            assert!(
+                change.abs() < 0.03,
+                "a = {a}, level {k}: half the speed moves the peak by {:+.2}%",
+                100.0 * change
+            );
+        }
+        assert!(
+            at_half.windows(2).all(|w| w[1].abs() < w[0].abs()),
+            "a = {a}: the errors against the cohesive crack at half speed, {at_half:?}, do not fall at every refinement"
+        );
+    }
+}
