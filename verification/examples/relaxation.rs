@@ -17,10 +17,10 @@
 //! `WAY@TOL` stops at the ratio `TOL` instead, and `WAY-rest` reads the
 //! ratio only at the steps where kinetic damping has just stopped every
 //! node (the peaks of the kinetic energy, where the slowest mode left
-//! passes through its equilibrium) instead of every 50 steps. After every way but the
-//! first, the relative L2 difference of its displacements (every node
-//! copy) from the first way's is printed: a first way taken to a tight
-//! ratio (`local@1e-8`) is then the converged field the others are
+//! passes through its equilibrium) instead of every 50 steps. After every
+//! way but the first, the relative L2 difference of its displacements
+//! (every node copy) from the first way's is printed: a first way taken to
+//! a tight ratio (`local@1e-8`) is then the converged field the others are
 //! measured against.
 
 use std::time::Instant;
