@@ -4,24 +4,30 @@
 //!
 //! ```text
 //! cargo run --release -p fdem-verification --example relaxation -- kirsch 1
-//! cargo run --release -p fdem-verification --example relaxation -- single-flaw 0 local,nodal-kinetic
+//! cargo run --release -p fdem-verification --example relaxation -- single-flaw 0 local,nodal-kinetic-ls
 //! ```
 //!
 //! Ways (comma-separated; all five by default): `local` (the physical
 //! masses, local damping at the problem's tuned `fdem_run::alpha`),
 //! `kinetic` (the physical masses, kinetic damping), `nodal-kinetic`
-//! (nodal masses, kinetic damping: `fdem_run::solve_nodal`), `nodal-local`
-//! (nodal masses, local damping). Every way runs the same setup (boundary
-//! conditions and load scale of `fdem_run::setup`) and stops at 1e-5 or
-//! after the step cap (third argument, default 2,000,000); a way written
-//! `WAY@TOL` stops at the ratio `TOL` instead, and `WAY-rest` reads the
-//! ratio only at the steps where kinetic damping has just stopped every
-//! node (the peaks of the kinetic energy, where the slowest mode left
-//! passes through its equilibrium) instead of every 50 steps. After every
-//! way but the first, the relative L2 difference of its displacements
-//! (every node copy) from the first way's is printed: a first way taken to
-//! a tight ratio (`local@1e-8`) is then the converged field the others are
-//! measured against.
+//! (nodal masses, kinetic damping, the held points released for a first
+//! stage: `fdem_run::release_points`), `nodal-kinetic-held` (the same with
+//! the points held throughout), `nodal-local` (nodal masses, local
+//! damping). Every way runs the same setup (boundary conditions and load
+//! scale of `fdem_run::setup`) and stops at 1e-5 or after the step cap
+//! (third argument, default 2,000,000), reading the ratio every 50 steps.
+//! A way written `WAY@TOL` stops at the ratio `TOL` instead. `WAY-rest`
+//! reads the ratio only at the steps where kinetic damping has just
+//! stopped every node (the peaks of the kinetic energy, where the slowest
+//! mode left passes through its equilibrium). `WAY-lsN` (a kinetic way)
+//! searches over the last N motions at each restart and reads the ratio
+//! only after a search (`fdem_verification::reference::search`; N
+//! defaults to `fdem_run::SEARCH_DEPTH`): `nodal-kinetic-ls` is the
+//! references' way (`fdem_run::relax_nodal`). After every way, the
+//! relative L2 difference of its displacements (every node copy) from each
+//! earlier way's is printed: a first way taken to a tight ratio
+//! (`local@1e-8`) is then the converged field the others are measured
+//! against.
 
 use std::time::Instant;
 
@@ -29,7 +35,8 @@ use anyhow::{Context, bail};
 use fdem::drive::{Flow, Rules, drive, drive_bare};
 use fdem::dynamics::damping::Damping;
 use fdem_verification::reference::case::Case;
-use fdem_verification::reference::fdem_run::{alpha, relative_difference, release_points, setup};
+use fdem_verification::reference::fdem_run::{SEARCH_DEPTH, alpha, relative_difference, release_points, setup};
+use fdem_verification::reference::search::Search;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -41,7 +48,7 @@ fn main() -> anyhow::Result<()> {
     let max: u64 = args.get(3).map(|s| s.parse()).transpose().context("MAX_STEPS")?.unwrap_or(2_000_000);
     let case = Case::load(name).map_err(anyhow::Error::msg)?;
     let mesh = case.meshes(level).map_err(anyhow::Error::msg)?.0;
-    let mut first: Option<Vec<[f64; 2]>> = None;
+    let mut earlier: Vec<(&str, Vec<[f64; 2]>)> = Vec::new();
     for spec in ways.split(',') {
         let (way, tol) = match spec.split_once('@') {
             Some((w, t)) => (w, t.parse::<f64>().with_context(|| format!("the ratio of {spec:?}"))?),
@@ -53,6 +60,16 @@ fn main() -> anyhow::Result<()> {
             Some(w) => (w, true),
             None => (way, false),
         };
+        // `WAY-lsN`: a search over the last N motions at each restart.
+        let (way, depth) = match way.rsplit_once("-ls") {
+            Some((w, "")) => (w, SEARCH_DEPTH),
+            Some((w, d)) => (w, d.parse().with_context(|| format!("the depth of {spec:?}"))?),
+            None => (way, 0),
+        };
+        let ls = depth > 0;
+        if ls && !way.contains("kinetic") {
+            bail!("{spec:?}: a search needs kinetic damping's restarts");
+        }
         let a = if way.ends_with("local") { alpha(name) } else { 0.0 };
         let mut sim = setup(&case.problem, &mesh, 1e3, a).map_err(anyhow::Error::msg)?;
         match way {
@@ -61,7 +78,7 @@ fn main() -> anyhow::Result<()> {
             "nodal-kinetic" => {
                 sim.use_nodal_masses();
                 sim.set_damping(Damping::Kinetic);
-                release_points(&mut sim, &case.problem, tol, max).map_err(anyhow::Error::msg)?;
+                release_points(&mut sim, &case.problem, tol, max, depth).map_err(anyhow::Error::msg)?;
             }
             "nodal-kinetic-held" => {
                 sim.use_nodal_masses();
@@ -82,16 +99,21 @@ fn main() -> anyhow::Result<()> {
             let out = drive(&mut sim, &mut rules, &mut [&mut at_restart]);
             rules.readings.ratio = sim.unbalanced_ratio();
             (rules, out)
+        } else if ls {
+            // The ratio read after each search only.
+            let mut rules = Rules::until(max);
+            let mut search = Search::stopping_at(depth, tol);
+            let out = drive(&mut sim, &mut rules, &mut [&mut search]);
+            rules.readings.ratio = search.ratio;
+            (rules, out)
         } else {
             let mut rules = Rules::until(max).converged(tol, 50);
             let out = drive_bare(&mut sim, &mut rules);
             (rules, out)
         };
         let u: Vec<[f64; 2]> = (0..sim.model.nodes.len()).map(|i| sim.model.nodes.displacement(i)).collect();
-        let off = match &first {
-            Some(f) => format!(", {:.2e} from the first way's field", relative_difference(&u, f)),
-            None => String::new(),
-        };
+        let off: String =
+            earlier.iter().map(|(w, f)| format!(", {:.2e} from {w}'s field", relative_difference(&u, f))).collect();
         println!(
             "{name} level {level} ({} elements) {spec}: {} after {} steps, ratio {:.2e}, {:.2} s{off}",
             mesh.triangles.len(),
@@ -100,7 +122,7 @@ fn main() -> anyhow::Result<()> {
             rules.readings.ratio,
             start.elapsed().as_secs_f64()
         );
-        first.get_or_insert(u);
+        earlier.push((spec, u));
     }
     Ok(())
 }

@@ -31,6 +31,7 @@ use fdem::mesh::ConformingMesh;
 use fdem::{Simulation, SolverError};
 
 use super::problem::{Condition, Problem, Shape};
+use super::search::Search;
 use crate::simulation;
 
 /// The relaxed FDEM field.
@@ -55,6 +56,10 @@ pub struct FdemField {
 /// The relaxation tolerance (unbalanced-force ratio) of the comparisons
 /// under mesh refinement.
 pub const TOL: f64 = 1e-5;
+
+/// The kinetic cycles' motions a nodal-mass relaxation searches over at
+/// each restart ([`Search`]), and reads its ratio after.
+pub const SEARCH_DEPTH: usize = 3;
 
 /// The factor on `flaw`'s platen displacement while it relaxes; the field
 /// and stresses returned are divided by it (the problem is linear: no
@@ -252,8 +257,17 @@ fn release_pin(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64
 /// points are held again. The caller relaxes the held body to `tol`: what
 /// is left is what the springs between the copies of each point carry.
 /// Nothing is done for a problem without points. The static state is the
-/// one the held body would reach.
-pub fn release_points(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64) -> Result<(), String> {
+/// one the held body would reach. With `search` above 0 the first
+/// stage searches over that many of its last motions at each kinetic
+/// restart and reads its ratio only after a search
+/// ([`Search::stopping_at`]); with 0 it reads the ratio every 50 steps.
+pub fn release_points(
+    sim: &mut Simulation,
+    problem: &Problem,
+    tol: f64,
+    max_steps: u64,
+    search: usize,
+) -> Result<(), String> {
     let (_, points) = problem.conditions();
     if points.is_empty() {
         return Ok(());
@@ -272,8 +286,13 @@ pub fn release_points(sim: &mut Simulation, problem: &Problem, tol: f64, max_ste
         remove_rigid_motion(&mut sim.model.nodes, free, turn);
         Ok(Flow::Continue)
     };
-    let mut rules = Rules::until(max_steps).converged(tol, 50);
-    drive(sim, &mut rules, &mut [&mut no_rigid_motion]).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
+    let out = if search > 0 {
+        let mut searching = Search::stopping_at(search, tol);
+        drive(sim, &mut Rules::until(max_steps), &mut [&mut no_rigid_motion, &mut searching])
+    } else {
+        drive(sim, &mut Rules::until(max_steps).converged(tol, 50), &mut [&mut no_rigid_motion])
+    };
+    out.into_result().map_err(|e| format!("{}: {e}", problem.name))?;
     // The rigid motion (tx, ty, theta) that puts the held components at
     // their exact displacement, in the least-squares sense.
     let s = load_scale(problem);
@@ -468,13 +487,15 @@ fn field(sim: &Simulation, problem: &Problem, start: Instant, ratio: f64) -> Fde
 
 /// Relax `problem` on `mesh` (springs `beta E t`) with nodal masses
 /// ([`fdem::dynamics::mass`]: every node at the stability limit of the one
-/// step) and kinetic damping, to the unbalanced-force ratio `tol` (checked
-/// every 50 steps) within `max_steps`; the relaxed simulation is returned
-/// beside the field. A problem held at points relaxes first with them
-/// released ([`release_points`]); no load scale other than the problem's,
-/// the full step. Measured on the committed levels, this takes 5 to 13
-/// times fewer steps to 1e-5 than local damping at the tuned [`alpha`]
-/// with the physical masses (the table in `docs/results.md`, "Static
+/// step) and kinetic damping with a search at each restart, to the
+/// unbalanced-force ratio `tol` (read after each search) within
+/// `max_steps` ([`relax_nodal`]); the relaxed simulation is returned beside
+/// the field. A problem held at points relaxes first with them released
+/// ([`release_points`]); no load scale other than the problem's, the full
+/// step. Measured on the committed levels, this takes 4.2 to 28 times
+/// fewer steps to 1e-5 than local damping at the tuned [`alpha`] with the
+/// physical masses, and its fields are within 3.3e-5 of fields relaxed a
+/// million steps further (the tables in `docs/results.md`, "Static
 /// relaxation").
 pub fn solve_nodal_keeping(
     problem: &Problem,
@@ -487,13 +508,30 @@ pub fn solve_nodal_keeping(
     let mut sim = setup(problem, mesh, beta, 0.0)?;
     sim.use_nodal_masses();
     sim.set_damping(fdem::dynamics::damping::Damping::Kinetic);
-    release_points(&mut sim, problem, tol, max_steps)?;
-    let mut rules = Rules::until(max_steps).converged(tol, 50);
-    drive_bare(&mut sim, &mut rules).into_result().map_err(|e| format!("{}: {e}", problem.name))?;
-    let ratio = rules.readings.ratio;
+    let ratio = relax_nodal(&mut sim, problem, tol, max_steps)?;
     let what = format!("{} (beta {beta:e}, {} elements, nodal masses)", problem.name, mesh.triangles.len());
     converged(&what, tol, max_steps, ratio)?;
     Ok((field(&sim, problem, start, ratio), sim))
+}
+
+/// Relax `sim` (nodal masses, kinetic damping, `problem`'s conditions) to
+/// the ratio `tol` within `max_steps` in all: the points released first
+/// ([`release_points`]), then the held body ([`search_to`]), both
+/// searching over their last [`SEARCH_DEPTH`] motions at each restart.
+/// Returns the ratio reached (read after the last search).
+pub fn relax_nodal(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64) -> Result<f64, String> {
+    release_points(sim, problem, tol, max_steps, SEARCH_DEPTH)?;
+    search_to(sim, tol, max_steps).map_err(|e| format!("{}: {e}", problem.name))
+}
+
+/// Relax `sim` by its kinetic damping with a search over the last
+/// [`SEARCH_DEPTH`] motions at each restart ([`Search`]) until the
+/// ratio read after a search is below `tol`, or until step `max_steps`.
+/// Returns the last ratio read (infinite if no search was made).
+pub fn search_to(sim: &mut Simulation, tol: f64, max_steps: u64) -> Result<f64, SolverError> {
+    let mut search = Search::stopping_at(SEARCH_DEPTH, tol);
+    drive(sim, &mut Rules::until(max_steps), &mut [&mut search]).into_result()?;
+    Ok(search.ratio)
 }
 
 /// [`solve_nodal_keeping`]'s field.

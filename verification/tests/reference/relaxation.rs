@@ -18,9 +18,11 @@
 //! the physical masses under local damping at the tuned alpha = 0.2 (the
 //! reference problems' `fdem_run::alpha` for the Kirsch plate; the
 //! paper's 0.8 is slower still), and the two relaxed displacement fields
-//! agree within 1e-4 (relative L2 over every node copy). Measured
-//! (2026-12-21, 2 vCPU AMD EPYC, `fdem run` on one thread): 723,180 steps
-//! (85 s) against 6,730 (0.8 s), 107 times fewer.
+//! agree within 1e-4 (relative L2 over every node copy); both also with
+//! the reference relaxations' search at each restart
+//! (`fdem_verification::reference::search`). Measured (2026-12-21,
+//! 2 vCPU AMD EPYC, `fdem run` on one thread): 723,180 steps (85 s)
+//! against 6,730 (0.8 s), 107 times fewer.
 
 use std::path::Path;
 
@@ -97,71 +99,86 @@ fn difference(a: &Simulation, b: &Simulation) -> f64 {
     fdem_verification::reference::fdem_run::relative_difference(&u(a), &u(b))
 }
 
+/// Relax with kinetic damping and the search over the last
+/// `fdem_run::SEARCH_DEPTH` motions at each restart to 1e-5 (read after
+/// each search); the simulation and its steps.
+fn relax_searching(scene: &Scene) -> (Simulation, u64) {
+    use fdem_verification::reference::fdem_run::search_to;
+    let (_, mut sim) = fdem::run::build(scene).unwrap_or_else(|e| panic!("{e}"));
+    let ratio = search_to(&mut sim, 1e-5, scene.time.steps).unwrap_or_else(|e| panic!("{e}"));
+    assert!(ratio < 1e-5, "{}: ratio {ratio:e} after {} steps", scene.origin, sim.step);
+    let steps = sim.step;
+    (sim, steps)
+}
+
 #[test]
 #[ignore = "heavy: about 1.3e9 element-steps with the physical masses (about 90 s); run by .ci/run"]
 fn nodal_masses_relax_a_graded_plate_in_five_times_fewer_steps() {
     let (uniform, n_uniform) = relax(&scene("alpha = 0.2", "uniform"));
     let (nodal, n_nodal) = relax(&scene("kind = \"kinetic\"", "nodal"));
-    let rel = difference(&nodal, &uniform);
+    let (searched, n_searched) = relax_searching(&scene("kind = \"kinetic\"", "nodal"));
+    let (rel, rel_searched) = (difference(&nodal, &uniform), difference(&searched, &uniform));
     println!(
         "graded plate ({} elements): physical masses, local damping 0.2: {n_uniform} steps; nodal masses, kinetic \
-         damping: {n_nodal} steps ({:.1} times fewer); displacements differ by {rel:.2e} (relative L2)",
+         damping: {n_nodal} steps ({:.1} times fewer), displacements {rel:.2e} from the first (relative L2); with \
+         the search: {n_searched} steps ({:.1} times fewer), {rel_searched:.2e}",
         nodal.model.elements.len(),
-        n_uniform as f64 / n_nodal as f64
+        n_uniform as f64 / n_nodal as f64,
+        n_uniform as f64 / n_searched as f64
     );
-    assert!(n_uniform >= 5 * n_nodal, "only {:.2} times fewer steps", n_uniform as f64 / n_nodal as f64);
-    assert!(rel < 1e-4, "the relaxed displacements differ by {rel:e}");
+    for (what, n, rel) in [("nodal masses", n_nodal, rel), ("with the search", n_searched, rel_searched)] {
+        assert!(n_uniform >= 5 * n, "{what}: only {:.2} times fewer steps", n_uniform as f64 / n as f64);
+        assert!(rel < 1e-4, "{what}: the relaxed displacements differ by {rel:e}");
+    }
 }
 
 /// Kirsch's plate (level 1, 379 elements), the Griffith plate (level 0,
-/// 365 elements, graded from 20 to 1.5 mm at the crack's tips) and the
-/// single-flaw specimen with its slot (level 1, 349 elements; elements at
-/// the slot's ends about ten times smaller than elsewhere), springs
-/// `1e3 E t`: nodal masses with kinetic damping, the held points released
-/// for a first stage (`fdem_run::release_points`), reach the ratio 1e-5 in
-/// at least 5 times fewer steps than the physical masses under local
-/// damping at the tuned alpha. Kirsch's and Griffith's displacements agree
-/// within 1e-4 (relative L2) at 1e-5; the single flaw's, both relaxed on
-/// to 1e-6.
+/// 365 elements, graded from 20 to 1.5 mm at the crack's tips), the
+/// uniaxial block (level 0, 42 elements) and the single-flaw specimen with
+/// its slot (level 1, 349 elements; elements at the slot's ends about ten
+/// times smaller than elsewhere), springs `1e3 E t`: nodal masses with
+/// kinetic damping and a search over the last three motions at each
+/// restart, the held points released for a first stage
+/// (`fdem_run::relax_nodal`), reach the ratio 1e-5 in at least 5 times
+/// fewer steps than the physical masses under local damping at the tuned
+/// alpha, and the two fields agree within 1e-4 (relative L2 over every
+/// node copy) at 1e-5 and again both relaxed on to 1e-6.
 ///
-/// At 1e-5 the single flaw's fields differ by 1.2e-4: the local-damping
-/// field is 5.2e-6 from the field relaxed on to a ratio of 1.4e-7, the
-/// nodal-mass one 1.2e-4 (5.1e-4 with the corner pin held throughout,
-/// whose rigid x translation is its slowest mode). Kinetic damping takes
-/// the fast modes out first and leaves its residual in the slow ones,
-/// which displace most per unit of force. Measured (2026-12-24, `cargo run
-/// --release -p fdem-verification --example relaxation`): Kirsch 66,000
-/// against 11,350 steps to 1e-5, Griffith 55,400 against 7,200, the single
-/// flaw 282,900 against 23,450 (`docs/results.md`, "Static relaxation").
+/// Without the search the uniaxial block's and the single flaw's fields at
+/// 1e-5 are 2.4e-4 and 1.2e-4 from local damping's: kinetic damping takes
+/// the fast modes out first and leaves its residual in the slowest, which
+/// displaces most per unit of force, and the search takes that mode out.
+/// Measured (2026-12-24, `cargo run --release -p fdem-verification
+/// --example relaxation -- PROBLEM LEVEL local,nodal-kinetic-ls`): Kirsch
+/// 66,000 against 10,650 steps, Griffith 55,400 against 6,361, the
+/// uniaxial block 48,250 against 4,109, the single flaw 282,900 against
+/// 10,029 (`docs/results.md`, "Static relaxation").
 #[test]
-#[ignore = "heavy: about 1.8e8 element-steps (about 30 s); run by .ci/run"]
+#[ignore = "heavy: about 4e8 element-steps (about 30 s); run by .ci/run"]
 fn nodal_masses_relax_the_reference_meshes_to_the_same_field() {
     use fdem_verification::reference::case::Case;
-    use fdem_verification::reference::fdem_run::{alpha, release_points, setup};
-    for (name, level, same_at_5) in [("kirsch", 1, true), ("griffith", 0, true), ("single-flaw", 1, false)] {
+    use fdem_verification::reference::fdem_run::{alpha, relax_nodal, search_to, setup};
+    for (name, level) in [("kirsch", 1), ("griffith", 0), ("uniaxial-stress", 0), ("single-flaw", 1)] {
         let c = Case::load(name).unwrap_or_else(|e| panic!("{e}"));
         let mesh = c.meshes(level).unwrap_or_else(|e| panic!("{e}")).0;
-        let start = |nodal: bool| {
-            let a = if nodal { 0.0 } else { alpha(name) };
-            let mut sim = setup(&c.problem, &mesh, 1e3, a).unwrap_or_else(|e| panic!("{e}"));
-            if nodal {
-                sim.use_nodal_masses();
-                sim.set_damping(fdem::dynamics::damping::Damping::Kinetic);
-                release_points(&mut sim, &c.problem, 1e-5, 6_000_000).unwrap_or_else(|e| panic!("{e}"));
-            }
-            sim
-        };
-        let relax = |sim: &mut Simulation, tol: f64| {
+        let mut uniform = setup(&c.problem, &mesh, 1e3, alpha(name)).unwrap_or_else(|e| panic!("{e}"));
+        let local = |sim: &mut Simulation, tol: f64| {
             let mut rules = Rules::until(6_000_000).converged(tol, 50);
             let out = drive_bare(sim, &mut rules);
             assert_eq!(out.stop, Stop::Converged, "{name}: ratio {:e} at {tol:e}", rules.readings.ratio);
             sim.step
         };
-        let (mut uniform, mut nodal) = (start(false), start(true));
-        let (n_uniform, n_nodal) = (relax(&mut uniform, 1e-5), relax(&mut nodal, 1e-5));
+        let n_uniform = local(&mut uniform, 1e-5);
+        let mut nodal = setup(&c.problem, &mesh, 1e3, 0.0).unwrap_or_else(|e| panic!("{e}"));
+        nodal.use_nodal_masses();
+        nodal.set_damping(fdem::dynamics::damping::Damping::Kinetic);
+        let ratio = relax_nodal(&mut nodal, &c.problem, 1e-5, 6_000_000).unwrap_or_else(|e| panic!("{e}"));
+        assert!(ratio < 1e-5, "{name}: nodal masses reached only {ratio:e}");
+        let n_nodal = nodal.step;
         let at_5 = difference(&nodal, &uniform);
-        relax(&mut uniform, 1e-6);
-        relax(&mut nodal, 1e-6);
+        local(&mut uniform, 1e-6);
+        let ratio = search_to(&mut nodal, 1e-6, 6_000_000).unwrap_or_else(|e| panic!("{e}"));
+        assert!(ratio < 1e-6, "{name}: nodal masses reached only {ratio:e} on the way to 1e-6");
         let at_6 = difference(&nodal, &uniform);
         println!(
             "{name} level {level}: to 1e-5 {n_uniform} steps with the physical masses, {n_nodal} with nodal masses \
@@ -169,9 +186,7 @@ fn nodal_masses_relax_the_reference_meshes_to_the_same_field() {
             n_uniform as f64 / n_nodal as f64
         );
         assert!(n_uniform >= 5 * n_nodal, "{name}: {n_uniform} against {n_nodal} steps");
-        if same_at_5 {
-            assert!(at_5 < 1e-4, "{name}: relaxed to 1e-5 the displacements differ by {at_5:e}");
-        }
+        assert!(at_5 < 1e-4, "{name}: relaxed to 1e-5 the displacements differ by {at_5:e}");
         assert!(at_6 < 1e-4, "{name}: relaxed to 1e-6 the displacements differ by {at_6:e}");
     }
 }
