@@ -492,11 +492,11 @@ fn field(sim: &Simulation, problem: &Problem, start: Instant, ratio: f64) -> Fde
 /// `max_steps` ([`relax_nodal`]); the relaxed simulation is returned beside
 /// the field. A problem held at points relaxes first with them released
 /// ([`release_points`]); no load scale other than the problem's, the full
-/// step. Measured on the committed levels, this takes 4.2 to 28 times
+/// step. Measured on the committed levels, this takes 5.9 to 121 times
 /// fewer steps to 1e-5 than local damping at the tuned [`alpha`] with the
-/// physical masses, and its fields are within 3.3e-5 of fields relaxed a
-/// million steps further (the tables in `docs/results.md`, "Static
-/// relaxation").
+/// physical masses, and its fields are within 7.6e-5 of fields relaxed a
+/// million steps further (3.3e-5 but for the cantilever; the tables in
+/// `docs/results.md`, "Static relaxation").
 pub fn solve_nodal_keeping(
     problem: &Problem,
     mesh: &ConformingMesh,
