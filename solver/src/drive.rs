@@ -15,8 +15,9 @@
 //!    * the load of a named boundary, `|F_y|` in N ([`PeakRule`]), when
 //!      `n % every == 0`, into a [`PeakWatch`];
 //!    * the unbalanced-force ratio ([`Simulation::unbalanced_ratio`]),
-//!      when `n % every == 0` ([`Converged`]) or `n % window == 0`
-//!      ([`Stall`]);
+//!      when `n % every == 0` ([`Converged`]; with a search at
+//!      kinetic-damping restarts, on each step after a move instead) or
+//!      `n % window == 0` ([`Stall`]);
 //! 3. every observer in order, with the rules and their readings
 //!    ([`Observer::after_step`]); an observer may adjust the simulation
 //!    (a constraint the solver does not know), fail (an output error:
@@ -300,7 +301,7 @@ impl Rules {
             r.load_now = true;
             r.past_peak = p.watch.past_peak(sim.step, r.load);
         }
-        let want_ratio = self.converged.is_some_and(|c| n.is_multiple_of(c.every))
+        let want_ratio = self.converged.is_some_and(|c| converged_reads(c, n, sim))
             || self.stall.is_some_and(|s| n.is_multiple_of(s.window));
         if want_ratio {
             r.ratio = sim.unbalanced_ratio();
@@ -320,7 +321,7 @@ impl Rules {
         }
         if let Some(c) = self.converged
             && r.ratio_now
-            && n.is_multiple_of(c.every)
+            && converged_reads(c, n, sim)
             && r.ratio < c.tol
         {
             return Some(Stop::Converged);
@@ -389,6 +390,15 @@ impl Outcome {
             None => Ok(self.stop),
         }
     }
+}
+
+/// Whether the convergence rule `c` reads the ratio at step `n` of the
+/// drive: every `c.every` steps, or, under a search at kinetic-damping
+/// restarts ([`Simulation::set_search`]), on each step after a move, when
+/// the slowest modes have just been taken out
+/// ([`crate::dynamics::search`]).
+fn converged_reads(c: Converged, n: u64, sim: &Simulation) -> bool {
+    if sim.search.is_some() { sim.searched } else { n.is_multiple_of(c.every) }
 }
 
 /// Step `sim` until one of `rules` stops it, calling every observer after

@@ -15,7 +15,11 @@
 //!    [`crate::contact::parallel`]; a scene with no active face costs
 //!    nothing here);
 //! 5. local damping and central-difference integration with the boundary
-//!    conditions ([`crate::dynamics`]), which also checks for divergence.
+//!    conditions ([`crate::dynamics`]), which also checks for divergence;
+//!    under kinetic damping, past a peak of the kinetic energy every free
+//!    velocity is zeroed, after a search has moved the body to the
+//!    energy's minimum over its last motions where one is set
+//!    ([`crate::dynamics::search`]).
 //!
 //! No step allocates: every array is sized when the simulation is built.
 //!
@@ -31,6 +35,7 @@ use crate::contact::semi_spring::ContactParams;
 use crate::contact::{ContactStage, Contacts, edge_of};
 use crate::dynamics::damping::Damping;
 use crate::dynamics::integrate::{Partial, integrate};
+use crate::dynamics::search::Search;
 use crate::dynamics::timestep::{TimeStep, damped_limit, stable_step};
 use crate::element::{batch, cst};
 use crate::error::SolverError;
@@ -164,6 +169,12 @@ pub struct Simulation {
     /// Per node: the mean velocity local damping measures motion against
     /// against the mean motion (m/s; [`Against::MeanMotion`]); empty otherwise.
     pub(crate) vel_mean: Vec<[f64; 2]>,
+    /// The search at kinetic-damping restarts, if set
+    /// ([`Simulation::set_search`]).
+    pub search: Option<Search>,
+    /// The last step's forces were taken at a point a search moved to
+    /// (what a drive's convergence rule reads, when there is a search).
+    pub searched: bool,
 }
 
 impl Simulation {
@@ -255,6 +266,8 @@ impl Simulation {
             drift: f64::INFINITY,
             partials: vec![Partial::default(); nodes.div_ceil(crate::dynamics::integrate::CHUNK)],
             vel_mean: Vec::new(),
+            search: None,
+            searched: false,
         }
     }
 
@@ -292,6 +305,9 @@ impl Simulation {
         let p = self.params;
         let mut lap = Lap::start();
         let m = &mut self.model;
+        if let Some(s) = &mut self.search {
+            s.begin_step(&m.nodes.pos);
+        }
         // 1-2. External plus element forces: element e owns nodes 3e..3e+2,
         // so it sets their sums outright (no separate pass over `ext`), and
         // elements run in parallel with no synchronisation.
@@ -415,6 +431,7 @@ impl Simulation {
         }
         self.stage_times.contact_forces += lap.lap();
         let m = &mut self.model;
+        self.searched = self.search.as_mut().is_some_and(|s| s.after_forces(&m.nodes.force));
         // 5. Damping and integration.
         // A kinetic-damping restart (velocities zeroed in the last step, its
         // kinetic energy recorded as 0; at rest at the start too) starts
@@ -435,12 +452,19 @@ impl Simulation {
         self.step += 1;
         self.time += p.step.dt;
         self.kinetic = out.kinetic;
+        let mut moved = false;
         if p.damping == Damping::Kinetic && out.kinetic < peak {
             // Past a peak of the kinetic energy: stop every free component.
             // The energy taken counts as damping; the kinetic energy is
-            // then 0, and the next step a restart.
+            // then 0, and the next step a restart. A search first moves the
+            // body to the energy's minimum over its last motions.
             self.kinetic = 0.0;
             let n = &mut m.nodes;
+            if let Some(flows) = self.search.as_mut().and_then(|s| s.at_restart(n)) {
+                self.damping_work += flows.damped;
+                self.external_work += flows.work_in;
+                moved = true;
+            }
             for i in 0..n.len() {
                 for c in 0..2 {
                     if n.fixed[i] & (1 << c) == 0 {
@@ -450,7 +474,8 @@ impl Simulation {
                 }
             }
         }
-        self.drift = out.drift;
+        // A move leaves the drift unknown.
+        self.drift = if moved { f64::INFINITY } else { out.drift };
         self.damping_work += out.damped;
         self.external_work += out.work_in;
         if let Some(node) = out.diverged {

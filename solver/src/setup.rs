@@ -16,6 +16,7 @@ use crate::contact::edge_of;
 use crate::contact::semi_spring;
 use crate::dynamics::damping::{Against, Damping, DampingFrame};
 use crate::dynamics::mass::{MassRule, nodal_masses};
+use crate::dynamics::search::Search;
 use crate::dynamics::timestep::{TimeStep, damped_limit, limit_with_extra, scene_dt, stable_step};
 use crate::error::SceneError;
 use crate::geometry::diameter;
@@ -117,6 +118,7 @@ impl Simulation {
         }
         if scene.damping_kind == DampingKind::Kinetic {
             sim.set_damping(Damping::Kinetic);
+            sim.set_search(scene.damping_search.unwrap_or(0));
         }
         apply_boundaries(&mut sim, scene)?;
         sim.model.nodes.force.copy_from_slice(&sim.model.nodes.ext);
@@ -154,6 +156,17 @@ impl Simulation {
             self.vel_mean.clear();
         }
         self.params.damping = damping;
+    }
+
+    /// Search over the last `depth` motions at each kinetic-damping
+    /// restart ([`crate::dynamics::search`]; 1 to
+    /// [`crate::dynamics::search::MAX_DEPTH`], clamped), starting with no
+    /// point known; 0 removes the search. It acts only under kinetic
+    /// damping. Setting it again after positions or constraints were
+    /// changed by hand forgets the points known before.
+    pub fn set_search(&mut self, depth: usize) {
+        self.search = (depth > 0).then(|| Search::new(depth, self.model.nodes.len()));
+        self.searched = false;
     }
 
     /// Set every node's mass from its own stiffness, so that each sits at

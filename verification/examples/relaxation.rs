@@ -21,9 +21,9 @@
 //! stopped every node (the peaks of the kinetic energy, where the slowest
 //! mode left passes through its equilibrium). `WAY-lsN` (a kinetic way)
 //! searches over the last N motions at each restart and reads the ratio
-//! only after a search (`fdem_verification::reference::search`; N
-//! defaults to `fdem_run::SEARCH_DEPTH`): `nodal-kinetic-ls` is the
-//! references' way (`fdem_run::relax_nodal`). After every way, the
+//! only after a search (`fdem::dynamics::search`; N defaults to
+//! `fdem_run::SEARCH_DEPTH`): `nodal-kinetic-ls` is the references' way
+//! (`fdem_run::relax_nodal`). After every way, the
 //! relative L2 difference of its displacements (every node copy) from each
 //! earlier way's is printed: a first way taken to a tight ratio
 //! (`local@1e-8`) is then the converged field the others are measured
@@ -36,7 +36,6 @@ use fdem::drive::{Flow, Rules, drive, drive_bare};
 use fdem::dynamics::damping::Damping;
 use fdem_verification::reference::case::Case;
 use fdem_verification::reference::fdem_run::{SEARCH_DEPTH, alpha, relative_difference, release_points, setup};
-use fdem_verification::reference::search::Search;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -66,23 +65,28 @@ fn main() -> anyhow::Result<()> {
             Some((w, d)) => (w, d.parse().with_context(|| format!("the depth of {spec:?}"))?),
             None => (way, 0),
         };
-        let ls = depth > 0;
-        if ls && !way.contains("kinetic") {
+        if depth > 0 && !way.contains("kinetic") {
             bail!("{spec:?}: a search needs kinetic damping's restarts");
         }
         let a = if way.ends_with("local") { alpha(name) } else { 0.0 };
         let mut sim = setup(&case.problem, &mesh, 1e3, a).map_err(anyhow::Error::msg)?;
         match way {
             "local" => {}
-            "kinetic" => sim.set_damping(Damping::Kinetic),
+            "kinetic" => {
+                sim.set_damping(Damping::Kinetic);
+                sim.set_search(depth);
+            }
             "nodal-kinetic" => {
                 sim.use_nodal_masses();
                 sim.set_damping(Damping::Kinetic);
+                // (`release_points` sets it again where there are points.)
+                sim.set_search(depth);
                 release_points(&mut sim, &case.problem, tol, max, depth).map_err(anyhow::Error::msg)?;
             }
             "nodal-kinetic-held" => {
                 sim.use_nodal_masses();
                 sim.set_damping(Damping::Kinetic);
+                sim.set_search(depth);
             }
             "nodal-local" => sim.use_nodal_masses(),
             other => bail!("unknown way {other:?}: local, kinetic, nodal-kinetic, nodal-kinetic-held or nodal-local"),
@@ -98,13 +102,6 @@ fn main() -> anyhow::Result<()> {
             };
             let out = drive(&mut sim, &mut rules, &mut [&mut at_restart]);
             rules.readings.ratio = sim.unbalanced_ratio();
-            (rules, out)
-        } else if ls {
-            // The ratio read after each search only.
-            let mut rules = Rules::until(max);
-            let mut search = Search::stopping_at(depth, tol);
-            let out = drive(&mut sim, &mut rules, &mut [&mut search]);
-            rules.readings.ratio = search.ratio;
             (rules, out)
         } else {
             let mut rules = Rules::until(max).converged(tol, 50);

@@ -5,4 +5,5 @@
 pub mod damping;
 pub mod integrate;
 pub mod mass;
+pub mod search;
 pub mod timestep;

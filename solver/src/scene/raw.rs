@@ -152,6 +152,8 @@ pub struct RawDamping {
     /// Steps of each node's mean velocity that damping measures motion
     /// against; absent for the damping frame.
     pub mean_steps: Option<f64>,
+    /// Kinetic damping only: the motions searched over at each restart.
+    pub search: Option<i64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -298,6 +298,11 @@ pub struct Scene {
     /// mean velocity over about this many steps instead of the frame of
     /// the initial motion ([`crate::dynamics::integrate::integrate`]).
     pub damping_mean_steps: Option<f64>,
+    /// `[damping] search`: under kinetic damping, move the body at each
+    /// restart to the energy's minimum over its last this many motions
+    /// ([`crate::dynamics::search`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_search: Option<usize>,
     pub time: TimeControl,
     pub output: OutputControl,
 }

@@ -76,3 +76,96 @@ fn interrupt_stops_at_the_end_of_the_step() {
     assert_eq!(drive(&mut sim, &mut rules, &mut [&mut obs]).stop, Stop::Interrupted);
     assert_eq!(sim.step, 5);
 }
+
+/// A block on rollers under a traction on its top, nodal masses and
+/// kinetic damping, `[damping] search` as given (0: none).
+fn static_block(search: usize) -> Simulation {
+    let text = format!(
+        r#"name = "static block"
+[geometry]
+width = 0.1
+height = 0.2
+element_size = 0.02
+min_angle = 25.0
+[material]
+youngs_modulus = 20e9
+poisson_ratio = 0.25
+density = 2700.0
+thickness = 0.1
+plane = "strain"
+[interface]
+normal_stiffness = {{ times_e = 1000 }}
+shear_stiffness = {{ times_e = 1000 }}
+tensile_strength = 1e12
+cohesion = 1e12
+friction = 0.2
+[[boundary]]
+edge = "bottom"
+kind = "roller"
+fix = "y"
+[[boundary]]
+edge = "left"
+kind = "roller"
+fix = "x"
+[[boundary]]
+edge = "top"
+kind = "traction"
+ty = -1e7
+[damping]
+kind = "kinetic"
+{}
+[time]
+steps = 1000000
+mass = "nodal"
+"#,
+        if search > 0 { format!("search = {search}") } else { String::new() }
+    );
+    let scene = crate::Scene::from_toml(&text, "static block", std::path::Path::new(".")).unwrap();
+    crate::run::build(&scene).unwrap().1
+}
+
+/// The relative L2 difference of `a`'s displacements from `b`'s.
+fn field_difference(a: &Simulation, b: &Simulation) -> f64 {
+    let (mut d, mut n) = (0.0, 0.0);
+    for i in 0..a.model.nodes.len() {
+        let (ua, ub) = (a.model.nodes.displacement(i), b.model.nodes.displacement(i));
+        d += (ua[0] - ub[0]).powi(2) + (ua[1] - ub[1]).powi(2);
+        n += ub[0].powi(2) + ub[1].powi(2);
+    }
+    (d / n).sqrt()
+}
+
+/// With a search the convergence rule reads the ratio only on a step after
+/// a move, and the field it stops at is nearer the static state than
+/// kinetic damping's alone at the same ratio; the moves are booked as
+/// damping, so the energy balance closes (1% of the work done, as the
+/// energy tests ask).
+#[test]
+fn a_search_stops_after_a_move_nearer_the_static_state() {
+    let mut exact = static_block(3);
+    let mut rules = Rules::until(1_000_000).converged(1e-7, 50);
+    let out = drive_bare(&mut exact, &mut rules);
+    println!(
+        "exact: {:?} at {} steps, ratio {:e}, {} elements",
+        out.stop,
+        exact.step,
+        rules.readings.ratio,
+        exact.model.elements.len()
+    );
+    assert_eq!(out.stop, Stop::Converged, "ratio {:e}", rules.readings.ratio);
+    let (mut plain, mut searched) = (static_block(0), static_block(3));
+    for sim in [&mut plain, &mut searched] {
+        let mut rules = Rules::until(1_000_000).converged(1e-5, 50);
+        assert_eq!(drive_bare(sim, &mut rules).stop, Stop::Converged);
+        assert!(rules.readings.ratio < 1e-5);
+    }
+    assert!(searched.searched, "the stop was read on a step after a move");
+    assert!(searched.search.as_ref().unwrap().searches > 0);
+    let (e_plain, e_searched) = (field_difference(&plain, &exact), field_difference(&searched, &exact));
+    println!("plain {} steps {e_plain:e}, searched {} steps {e_searched:e}", plain.step, searched.step);
+    assert!(e_searched < e_plain, "with the search {e_searched:e} from the static state, without {e_plain:e}");
+    for sim in [&plain, &searched, &exact] {
+        let e = sim.energies();
+        assert!(e.balance_residual().abs() < 1e-2 * e.work_in.abs(), "{e:?}");
+    }
+}

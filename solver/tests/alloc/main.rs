@@ -96,9 +96,10 @@ fn steps_do_not_allocate() {
     let text = fdem::scene::builtin::text("single-flaw").unwrap();
     let start = text.find("[[geometry.flaw]]").unwrap();
     let end = start + text[start..].find("[material]").unwrap();
-    let intact =
+    let intact_text =
         format!("{}{}", &text[..start], &text[end..]).replacen("element_size = 0.0026", "element_size = 0.004", 1);
-    let intact = fdem::scene::Scene::from_toml(&intact, "single-flaw (no flaw)", std::path::Path::new(".")).unwrap();
+    let intact =
+        fdem::scene::Scene::from_toml(&intact_text, "single-flaw (no flaw)", std::path::Path::new(".")).unwrap();
     let (_, mut sim) = fdem::run::build(&intact).unwrap();
     let (mut offending, judged) = allocating_steps(&mut sim, 10, 210, |_, _| true);
     assert_eq!(judged, 200, "every step after the first ten of the drive is judged");
@@ -112,6 +113,26 @@ fn steps_do_not_allocate() {
         offending = allocating_steps(&mut sim, 1, until, |_, _| true).0;
     }
     assert!(offending.is_empty(), "steps of an intact mesh allocated (step, allocations): {offending:?}");
+
+    // A static relaxation under a traction, kinetic damping with a search
+    // at its restarts, springs out of reach of breaking: the restarts'
+    // moves allocate nothing either.
+    let text = intact_text
+        .replacen("kind = \"velocity\"\nvy = -1e-5", "kind = \"traction\"\nty = -1e5", 1)
+        .replacen("\nstop_below_peak = 0.5", "\n", 1)
+        .replacen("\ninitial_velocity = \"uniaxial\"", "\n", 1)
+        .replacen("alpha = 0.8\nmean_steps = 1000", "kind = \"kinetic\"\nsearch = 3", 1)
+        .replacen("tensile_strength = 20e3", "tensile_strength = 1e12", 1)
+        .replacen("cohesion = 100e3", "cohesion = 1e12", 1);
+    let statics = fdem::scene::Scene::from_toml(&text, "single-flaw (no flaw, static)", std::path::Path::new("."));
+    let (_, mut sim) = fdem::run::build(&statics.unwrap_or_else(|e| panic!("{e}"))).unwrap();
+    // (The first peak of the kinetic energy, a quarter period of the
+    // column's axial mode, comes near step 4,600.)
+    let (offending, judged) = allocating_steps(&mut sim, 10, 40_010, |_, _| true);
+    let searches = sim.search.as_ref().map_or(0, |s| s.searches);
+    assert!(sim.breaks.is_empty(), "{} springs broke", sim.breaks.len());
+    assert!(judged == 40_000 && searches >= 2, "{judged} steps judged, {searches} searches");
+    assert!(offending.is_empty(), "steps with a search allocated (step, allocations): {offending:?}");
 
     // With fracture and contact: only steps that break a spring (or start
     // its softening) or rebuild the candidate list may allocate (a list

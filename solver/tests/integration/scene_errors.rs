@@ -321,6 +321,30 @@ fn kinetic_damping_with_a_coefficient() {
 }
 
 #[test]
+fn a_search_outside_kinetic_damping_or_out_of_range() {
+    let text = edited("alpha = 0.8", "alpha = 0.8\nsearch = 3");
+    assert_invalid(load(&text), "damping.search", &["kinetic damping only", "remove it"]);
+    for (depth, shown) in [("0", "got 0"), ("9", "got 9"), ("-2", "got -2")] {
+        let text = edited("alpha = 0.8", &format!("kind = \"kinetic\"\nsearch = {depth}"));
+        assert_invalid(load(&text), "damping.search", &["must lie in [1, 8] motions", shown]);
+    }
+    let text = edited("alpha = 0.8", "kind = \"kinetic\"\nsearch = 2.5");
+    assert!(load(&text).is_err(), "a fractional search depth is refused");
+}
+
+#[test]
+fn a_search_with_checkpoints() {
+    let text =
+        format!("{}\n[output]\ncheckpoint_every = 1000\n", edited("alpha = 0.8", "kind = \"kinetic\"\nsearch = 3"));
+    assert_invalid(load(&text), "damping.search", &["checkpoints do not store", "output.checkpoint_every"]);
+    let text = edited("alpha = 0.8", "kind = \"kinetic\"\nsearch = 3");
+    let scene = load(&text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.damping_search, Some(3));
+    let sim = load_and_build(&text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(sim.search.as_ref().map(|s| s.depth()), Some(3));
+}
+
+#[test]
 fn time_mass_unknown() {
     let text = edited("steps = 100", "steps = 100\nmass = \"lumped\"");
     assert_invalid(load(&text), "time.mass", &["must be \"uniform\" or \"nodal\", got \"lumped\""]);

@@ -31,7 +31,6 @@ use fdem::mesh::ConformingMesh;
 use fdem::{Simulation, SolverError};
 
 use super::problem::{Condition, Problem, Shape};
-use super::search::Search;
 use crate::simulation;
 
 /// The relaxed FDEM field.
@@ -58,7 +57,7 @@ pub struct FdemField {
 pub const TOL: f64 = 1e-5;
 
 /// The kinetic cycles' motions a nodal-mass relaxation searches over at
-/// each restart ([`Search`]), and reads its ratio after.
+/// each restart ([`fdem::dynamics::search`]), and reads its ratio after.
 pub const SEARCH_DEPTH: usize = 3;
 
 /// The factor on `flaw`'s platen displacement while it relaxes; the field
@@ -260,7 +259,8 @@ fn release_pin(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps: u64
 /// one the held body would reach. With `search` above 0 the first
 /// stage searches over that many of its last motions at each kinetic
 /// restart and reads its ratio only after a search
-/// ([`Search::stopping_at`]); with 0 it reads the ratio every 50 steps.
+/// ([`Simulation::set_search`]), and the held body starts a new search
+/// of the same depth; with 0 it reads the ratio every 50 steps.
 pub fn release_points(
     sim: &mut Simulation,
     problem: &Problem,
@@ -286,13 +286,10 @@ pub fn release_points(
         remove_rigid_motion(&mut sim.model.nodes, free, turn);
         Ok(Flow::Continue)
     };
-    let out = if search > 0 {
-        let mut searching = Search::stopping_at(search, tol);
-        drive(sim, &mut Rules::until(max_steps), &mut [&mut no_rigid_motion, &mut searching])
-    } else {
-        drive(sim, &mut Rules::until(max_steps).converged(tol, 50), &mut [&mut no_rigid_motion])
-    };
-    out.into_result().map_err(|e| format!("{}: {e}", problem.name))?;
+    sim.set_search(search);
+    drive(sim, &mut Rules::until(max_steps).converged(tol, 50), &mut [&mut no_rigid_motion])
+        .into_result()
+        .map_err(|e| format!("{}: {e}", problem.name))?;
     // The rigid motion (tx, ty, theta) that puts the held components at
     // their exact displacement, in the least-squares sense.
     let s = load_scale(problem);
@@ -345,6 +342,8 @@ pub fn release_points(
             hold(sim, problem, i, *bits);
         }
     }
+    // The points the search knew are those of the released body.
+    sim.set_search(search);
     Ok(())
 }
 
@@ -525,13 +524,17 @@ pub fn relax_nodal(sim: &mut Simulation, problem: &Problem, tol: f64, max_steps:
 }
 
 /// Relax `sim` by its kinetic damping with a search over the last
-/// [`SEARCH_DEPTH`] motions at each restart ([`Search`]) until the
-/// ratio read after a search is below `tol`, or until step `max_steps`.
-/// Returns the last ratio read (infinite if no search was made).
+/// [`SEARCH_DEPTH`] motions at each restart
+/// ([`fdem::dynamics::search`]) until the ratio read after a search is
+/// below `tol`, or until step `max_steps`. Returns the last ratio read
+/// (infinite if no search was made).
 pub fn search_to(sim: &mut Simulation, tol: f64, max_steps: u64) -> Result<f64, SolverError> {
-    let mut search = Search::stopping_at(SEARCH_DEPTH, tol);
-    drive(sim, &mut Rules::until(max_steps), &mut [&mut search]).into_result()?;
-    Ok(search.ratio)
+    if sim.search.as_ref().map(|s| s.depth()) != Some(SEARCH_DEPTH) {
+        sim.set_search(SEARCH_DEPTH);
+    }
+    let mut rules = Rules::until(max_steps).converged(tol, 50);
+    drive_bare(sim, &mut rules).into_result()?;
+    Ok(rules.readings.ratio)
 }
 
 /// [`solve_nodal_keeping`]'s field.

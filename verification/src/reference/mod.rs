@@ -20,5 +20,4 @@ pub mod data;
 pub mod fdem_run;
 pub mod mesh;
 pub mod problem;
-pub mod search;
 pub mod sweep;

@@ -18,9 +18,9 @@
 //! the physical masses under local damping at the tuned alpha = 0.2 (the
 //! reference problems' `fdem_run::alpha` for the Kirsch plate; the
 //! paper's 0.8 is slower still), and the two relaxed displacement fields
-//! agree within 1e-4 (relative L2 over every node copy); both also with
-//! the reference relaxations' search at each restart
-//! (`fdem_verification::reference::search`). Measured (2026-12-21,
+//! agree within 1e-4 (relative L2 over every node copy); both also with a
+//! search over the last three motions at each restart (`[damping] search
+//! = 3`, `fdem::dynamics::search`), whose energy balance closes. Measured (2026-12-21,
 //! 2 vCPU AMD EPYC, `fdem run` on one thread): 723,180 steps (85 s)
 //! against 6,730 (0.8 s), 107 times fewer.
 
@@ -99,24 +99,12 @@ fn difference(a: &Simulation, b: &Simulation) -> f64 {
     fdem_verification::reference::fdem_run::relative_difference(&u(a), &u(b))
 }
 
-/// Relax with kinetic damping and the search over the last
-/// `fdem_run::SEARCH_DEPTH` motions at each restart to 1e-5 (read after
-/// each search); the simulation and its steps.
-fn relax_searching(scene: &Scene) -> (Simulation, u64) {
-    use fdem_verification::reference::fdem_run::search_to;
-    let (_, mut sim) = fdem::run::build(scene).unwrap_or_else(|e| panic!("{e}"));
-    let ratio = search_to(&mut sim, 1e-5, scene.time.steps).unwrap_or_else(|e| panic!("{e}"));
-    assert!(ratio < 1e-5, "{}: ratio {ratio:e} after {} steps", scene.origin, sim.step);
-    let steps = sim.step;
-    (sim, steps)
-}
-
 #[test]
 #[ignore = "heavy: about 1.3e9 element-steps with the physical masses (about 90 s); run by .ci/run"]
 fn nodal_masses_relax_a_graded_plate_in_five_times_fewer_steps() {
     let (uniform, n_uniform) = relax(&scene("alpha = 0.2", "uniform"));
     let (nodal, n_nodal) = relax(&scene("kind = \"kinetic\"", "nodal"));
-    let (searched, n_searched) = relax_searching(&scene("kind = \"kinetic\"", "nodal"));
+    let (searched, n_searched) = relax(&scene("kind = \"kinetic\"\nsearch = 3", "nodal"));
     let (rel, rel_searched) = (difference(&nodal, &uniform), difference(&searched, &uniform));
     println!(
         "graded plate ({} elements): physical masses, local damping 0.2: {n_uniform} steps; nodal masses, kinetic \
@@ -126,6 +114,13 @@ fn nodal_masses_relax_a_graded_plate_in_five_times_fewer_steps() {
         n_uniform as f64 / n_nodal as f64,
         n_uniform as f64 / n_searched as f64
     );
+    // The search's moves are booked as damping: the balance closes as
+    // the energy tests ask (1% of the work done).
+    for (what, sim) in [("nodal masses", &nodal), ("with the search", &searched)] {
+        let e = sim.energies();
+        println!("{what}: work in {:.6e} J, balance residual {:.3e} J", e.work_in, e.balance_residual());
+        assert!(e.balance_residual().abs() < 1e-2 * e.work_in.abs(), "{what}: {e:?}");
+    }
     for (what, n, rel) in [("nodal masses", n_nodal, rel), ("with the search", n_searched, rel_searched)] {
         assert!(n_uniform >= 5 * n, "{what}: only {:.2} times fewer steps", n_uniform as f64 / n as f64);
         assert!(rel < 1e-4, "{what}: the relaxed displacements differ by {rel:e}");
