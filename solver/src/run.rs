@@ -83,6 +83,9 @@ pub struct Summary {
     pub wall_seconds: f64,
     pub element_steps_per_second: f64,
     pub unbalanced_ratio: f64,
+    /// With `[damping] search`: the moves the search made.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub searches: Option<u64>,
     /// Springs broken in tension and in shear.
     pub breaks_tension: usize,
     pub breaks_shear: usize,
@@ -371,6 +374,7 @@ pub fn run(
             wall_seconds: wall,
             element_steps_per_second: m.elements.len() as f64 * sim.step as f64 / wall.max(1e-9),
             unbalanced_ratio: sim.unbalanced_ratio(),
+            searches: sim.search.as_ref().map(|s| s.searches),
             breaks_tension: sim.breaks.iter().filter(|b| b.mode == SpringState::Tension).count(),
             breaks_shear: sim.breaks.iter().filter(|b| b.mode == SpringState::Shear).count(),
             friction_work: sim.friction_work,

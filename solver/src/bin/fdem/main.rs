@@ -283,7 +283,13 @@ fn main_inner() -> Result<ExitCode> {
             };
             let why = match &summary.stop {
                 Stop::Steps => "all steps taken".to_string(),
-                Stop::Converged => format!("converged (unbalanced-force ratio {:.2e})", summary.unbalanced_ratio),
+                Stop::Converged => match summary.searches {
+                    Some(n) => format!(
+                        "converged (unbalanced-force ratio {:.2e}, read after the last of {n} searches)",
+                        summary.unbalanced_ratio
+                    ),
+                    None => format!("converged (unbalanced-force ratio {:.2e})", summary.unbalanced_ratio),
+                },
                 Stop::PastPeak { load, peak, fraction } => {
                     format!(
                         "past the peak: the platen load fell to {load:.1} N, under {fraction} of its peak {peak:.1} N"
