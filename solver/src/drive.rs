@@ -60,6 +60,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crate::dynamics::damping::Damping;
 use crate::error::SolverError;
 use crate::pipeline::Simulation;
 use crate::scene::Scene;
@@ -393,12 +394,16 @@ impl Outcome {
 }
 
 /// Whether the convergence rule `c` reads the ratio at step `n` of the
-/// drive: every `c.every` steps, or, under a search at kinetic-damping
-/// restarts ([`Simulation::set_search`]), on each step after a move, when
-/// the slowest modes have just been taken out
+/// drive: every `c.every` steps, or, under kinetic damping with a search
+/// at its restarts ([`Simulation::set_search`]), on each step after a
+/// move, when the slowest modes have just been taken out
 /// ([`crate::dynamics::search`]).
 fn converged_reads(c: Converged, n: u64, sim: &Simulation) -> bool {
-    if sim.search.is_some() { sim.searched } else { n.is_multiple_of(c.every) }
+    if sim.search.is_some() && sim.params().damping == Damping::Kinetic {
+        sim.searched
+    } else {
+        n.is_multiple_of(c.every)
+    }
 }
 
 /// Step `sim` until one of `rules` stops it, calling every observer after

@@ -169,3 +169,26 @@ fn a_search_stops_after_a_move_nearer_the_static_state() {
         assert!(e.balance_residual().abs() < 1e-2 * e.work_in.abs(), "{e:?}");
     }
 }
+
+/// A search set under local damping does nothing (there are no restarts)
+/// and leaves the convergence rule reading every `every` steps: the drive
+/// stops at the step it stops at without one, with the same bits.
+#[test]
+fn a_search_under_local_damping_is_inert() {
+    let mut plain = loaded_block();
+    let mut with = plain.clone();
+    with.set_search(3);
+    // A tolerance some reading up to step 400 is below (as above).
+    let mut probe = plain.clone();
+    while probe.step < 400 {
+        probe.step().unwrap();
+    }
+    let tol = probe.unbalanced_ratio() * (1.0 + 1e-9);
+    for sim in [&mut plain, &mut with] {
+        let mut rules = Rules::until(5000).converged(tol, 25);
+        assert_eq!(drive_bare(sim, &mut rules).stop, Stop::Converged);
+    }
+    assert_eq!(with.step, plain.step);
+    assert_eq!(with.model.nodes.pos, plain.model.nodes.pos);
+    assert_eq!(with.search.as_ref().unwrap().searches, 0);
+}
