@@ -156,9 +156,12 @@ impl Search {
         if m == 0 {
             return None;
         }
-        let newest = self.slot(m);
+        // The known points' ring slots, oldest first.
+        let slots: [usize; MAX_DEPTH + 1] = std::array::from_fn(|j| self.slot(j));
+        let newest = slots[m];
         let (mut h, mut g) = (SMatrix::<f64, MAX_DEPTH, MAX_DEPTH>::zeros(), SVector::<f64, MAX_DEPTH>::zeros());
         let (mut replaced, fk) = (0.0, &self.fs[newest]);
+        let (mut dx, mut df) = ([0.0; MAX_DEPTH], [0.0; MAX_DEPTH]);
         for i in 0..nodes.len() {
             for c in 0..2 {
                 if nodes.fixed[i] & (1 << c) != 0 {
@@ -166,12 +169,13 @@ impl Search {
                 }
                 replaced += fk[i][c] * (nodes.pos[i][c] - self.start[i][c]);
                 for a in 0..m {
-                    let (s0, s1) = (self.slot(a), self.slot(a + 1));
-                    let da = self.xs[s1][i][c] - self.xs[s0][i][c];
-                    g[a] += da * fk[i][c];
+                    dx[a] = self.xs[slots[a + 1]][i][c] - self.xs[slots[a]][i][c];
+                    df[a] = self.fs[slots[a + 1]][i][c] - self.fs[slots[a]][i][c];
+                }
+                for a in 0..m {
+                    g[a] += dx[a] * fk[i][c];
                     for b in 0..m {
-                        let (t0, t1) = (self.slot(b), self.slot(b + 1));
-                        h[(a, b)] -= da * (self.fs[t1][i][c] - self.fs[t0][i][c]);
+                        h[(a, b)] -= dx[a] * df[b];
                     }
                 }
             }
@@ -197,7 +201,7 @@ impl Search {
                 }
                 let mut x = self.xs[newest][i][c];
                 for a in 0..m {
-                    x += step[a] * (self.xs[self.slot(a + 1)][i][c] - self.xs[self.slot(a)][i][c]);
+                    x += step[a] * (self.xs[slots[a + 1]][i][c] - self.xs[slots[a]][i][c]);
                 }
                 work += nodes.ext[i][c] * (x - nodes.pos[i][c]);
                 nodes.pos[i][c] = x;
