@@ -160,14 +160,19 @@ pub(super) unsafe fn run<S: Sink>(
         let (s0, s1) = (_mm256_and_pd(fsh[0], mask[0]), _mm256_and_pd(fsh[1], mask[1]));
         // The softening lanes keep their stored forces for the scalar loop
         // (which reads them as the forces before a break).
-        let kept: [[[f64; 2]; 2]; 4] = std::array::from_fn(|l| [rows.normal[i + l], rows.shear[i + l]]);
+        // (Copied only where there is one: built every block, the copy's
+        // narrow stores read back wide stall the loop.)
+        let kept: Option<[[[f64; 2]; 2]; 4]> =
+            (soft_lanes != 0).then(|| std::array::from_fn(|l| [rows.normal[i + l], rows.shear[i + l]]));
         // SAFETY: rows i..i + 4 of normal and shear: 8 doubles each.
         unsafe {
             store_pairs(rows.normal.as_mut_ptr().add(i) as *mut f64, n0, n1);
             store_pairs(rows.shear.as_mut_ptr().add(i) as *mut f64, s0, s1);
         }
-        for l in (0..4).filter(|l| soft_lanes & (1 << l) != 0) {
-            [rows.normal[i + l], rows.shear[i + l]] = kept[l];
+        if let Some(kept) = kept {
+            for l in (0..4).filter(|l| soft_lanes & (1 << l) != 0) {
+                [rows.normal[i + l], rows.shear[i + l]] = kept[l];
+            }
         }
         // The end forces fn n + fs tau, then added in interface order.
         let mut f = [[[0.0f64; 4]; 2]; 2];
