@@ -19,7 +19,21 @@ use super::Break;
 use super::force_law::Fracture;
 use super::rows::{ALL_OWNED, Rows, Sink};
 use super::spring_scalar::{one_interface, run_rows_range};
+use crate::model::SpringState;
 use crate::simd::LANE_MASKS as LANES;
+
+/// Entry m: the even bits 0, 2, 4, 6 of m as bits 0 to 3.
+const EVEN_BITS: [u8; 256] = {
+    let mut t = [0u8; 256];
+    let mut m = 0;
+    while m < 256 {
+        t[m] = ((m & 1) | (m >> 1 & 2) | (m >> 2 & 4) | (m >> 3 & 8)) as u8;
+        m += 1;
+    }
+    t
+};
+
+const _: () = assert!(SpringState::Intact as u8 == 0 && size_of::<[SpringState; 2]>() == 2);
 use crate::simd::gather;
 
 /// Lane vectors `(k0, k1)` of four interfaces as their `[f64; 2]` rows
@@ -80,16 +94,20 @@ pub(super) unsafe fn run<S: Sink>(
             _mm256_set1_pd(0.5 * fr.thickness),
         )
     });
+    // Whether every node index of the rows is in `pos` (checked once here;
+    // a block is checked on its own only if not).
+    let all_in_bounds = (rows.a.iter().chain(rows.b).flatten().fold(0u32, |m, &v| m.max(v)) as usize) < nodes;
     let mut i = 0;
     while i + 4 <= n {
         let (a, b) = (&rows.a[i..i + 4], &rows.b[i..i + 4]);
-        // Bit l of live[k]: end k of interface i + l is intact.
-        let mut live = [0usize; 2];
-        for (l, st) in rows.state[i..i + 4].iter().enumerate() {
-            for k in 0..2 {
-                live[k] |= (st[k].is_intact() as usize) << l;
-            }
-        }
+        // Bit l of live[k]: end k of interface i + l is intact
+        // ([`SpringState::Intact`] is the byte 0).
+        let mut live = {
+            // SAFETY: rows i..i + 4 of `state`: eight bytes, one per end.
+            let bytes = unsafe { std::ptr::read_unaligned(rows.state.as_ptr().add(i) as *const i64) };
+            let zero_bytes = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_cvtsi64_si128(bytes), _mm_setzero_si128())) as usize;
+            [EVEN_BITS[zero_bytes & 0xff] as usize, EVEN_BITS[(zero_bytes >> 1) & 0x7f] as usize]
+        };
         if live == [0, 0] {
             // Broken through: no force, as the scalar loop.
             rows.normal[i..i + 4].fill([0.0; 2]);
@@ -97,7 +115,7 @@ pub(super) unsafe fn run<S: Sink>(
             i += 4;
             continue;
         }
-        let in_bounds = a.iter().chain(b).all(|e| (e[0] as usize) < nodes && (e[1] as usize) < nodes);
+        let in_bounds = all_in_bounds || a.iter().chain(b).all(|e| (e[0] as usize) < nodes && (e[1] as usize) < nodes);
         // Bit l: interface i + l has a softening end (damaged, not yet
         // broken), which follows its law in the scalar loop, in its place
         // in the order; the vector lanes leave it out.
