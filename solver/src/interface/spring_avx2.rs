@@ -21,6 +21,7 @@ use super::rows::{ALL_OWNED, Rows, Sink};
 use super::spring_scalar::{one_interface, run_rows_range};
 use crate::model::SpringState;
 use crate::simd::LANE_MASKS as LANES;
+use crate::simd::gather;
 
 /// Entry m: the even bits 0, 2, 4, 6 of m as bits 0 to 3.
 const EVEN_BITS: [u8; 256] = {
@@ -34,7 +35,6 @@ const EVEN_BITS: [u8; 256] = {
 };
 
 const _: () = assert!(SpringState::Intact as u8 == 0 && size_of::<[SpringState; 2]>() == 2);
-use crate::simd::gather;
 
 /// Lane vectors `(k0, k1)` of four interfaces as their `[f64; 2]` rows
 /// (8 doubles at `out`).

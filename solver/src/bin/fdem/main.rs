@@ -319,20 +319,22 @@ fn main_inner() -> Result<ExitCode> {
                 summary.breaks_tension, summary.breaks_shear, summary.friction_work
             );
             let e = &summary.energies;
+            // An empty sum is -0: printed as 0.
+            let z = |v: f64| v + 0.0;
             println!(
                 "energy: work in {:.4e} J = kinetic {:.3e} + strain {:.3e} + springs {:.3e} + contact {:.3e} \
                  + damped {:.3e} + friction {:.3e} + broken {:.3e} + fracture {:.3e} (start {:.3e}, residual {:.1e} of \
                  the energy in)",
-                e.work_in,
-                e.kinetic,
-                e.strain,
-                e.spring,
-                e.contact,
-                e.damped,
-                e.friction,
-                e.broken,
-                e.fracture,
-                e.initial,
+                z(e.work_in),
+                z(e.kinetic),
+                z(e.strain),
+                z(e.spring),
+                z(e.contact),
+                z(e.damped),
+                z(e.friction),
+                z(e.broken),
+                z(e.fracture),
+                z(e.initial),
                 e.balance_residual() / (e.work_in + e.initial).max(f64::MIN_POSITIVE)
             );
             let t = &summary.stage_times;
