@@ -28,12 +28,12 @@
 //! history rows so far, the ParaView frames written so far, the wall time
 //! used and the driver's peak watch).
 //!
-//! ## Format (version 4)
+//! ## Format (version 5)
 //!
 //! ```text
 //! offset  size  field
 //! 0       8     magic "FDEMCKPT"
-//! 8       4     format version (u32, little-endian), 4
+//! 8       4     format version (u32, little-endian), 5
 //! 12      8     payload length in bytes (u64, little-endian)
 //! 20      4     CRC-32 (IEEE) of the payload (u32, little-endian)
 //! 24      ...   payload
@@ -70,7 +70,7 @@ pub const FILE_NAME: &str = "checkpoint.bin";
 /// The first eight bytes of a checkpoint.
 pub const MAGIC: [u8; 8] = *b"FDEMCKPT";
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 4;
+pub const VERSION: u32 = 5;
 /// Bytes before the payload.
 pub const HEADER: usize = 24;
 

@@ -21,7 +21,10 @@
 //! * under the softening law, each end spring's memory (largest effective
 //!   separation, onset, energy dissipated) and every damage onset so far
 //!   (both empty for the brittle law);
-//! * the contact state ([`ContactState`]).
+//! * the contact state ([`ContactState`]);
+//! * a search's known points and moves where the scene sets one
+//!   ([`SearchState`]), and whether the last step's forces were taken at a
+//!   point it moved to.
 //!
 //! Left out are pure scratch buffers, which every step overwrites before it
 //! reads them: the spring stage's end forces and node rows, the per-chunk
@@ -29,7 +32,8 @@
 //! the shear carried across a rebuild, the mesh-neighbour lists (derived
 //! from the mesh), the index of each active edge (derived from the active
 //! list) and the contact stage's ownership and skip budgets (made again by
-//! the next step).
+//! the next step), and a search's copy of the positions at a step's start
+//! (taken again at the next step's).
 //!
 //! Keeping it complete: a field added to [`Simulation`] that a step carries
 //! forward must be added here; the unit test `restore_gives_back_every_field`
@@ -41,6 +45,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::contact::Contact;
 use crate::contact::broad_phase::Method;
+use crate::dynamics::search::{Search, SearchState};
 use crate::interface::Break;
 use crate::interface::softening::History;
 use crate::model::SpringState;
@@ -104,6 +109,11 @@ pub struct State {
     pub softening: Vec<[History; 2]>,
     pub onsets: Vec<Break>,
     pub contact: ContactState,
+    /// The search at kinetic-damping restarts, if the scene sets one
+    /// (`[damping] search`), and whether the last step's forces were taken
+    /// at a point it moved to.
+    pub search: Option<SearchState>,
+    pub searched: bool,
 }
 
 impl Simulation {
@@ -146,6 +156,8 @@ impl Simulation {
                 stale: c.stale,
                 builds: c.builds,
             },
+            search: self.search.as_ref().map(Search::state),
+            searched: self.searched,
         }
     }
 
@@ -203,6 +215,10 @@ impl Simulation {
         // contact stage's ownership and budgets, and the drift the budgets
         // are measured against (the next step measures it again).
         self.contact_stage = Default::default();
+        if let (Some(search), Some(k)) = (&mut self.search, s.search) {
+            search.restore(k);
+        }
+        self.searched = s.searched;
         self.positions_changed();
         Ok(())
     }
@@ -246,6 +262,17 @@ impl Simulation {
         for (k, b) in s.onsets.iter().enumerate() {
             if b.interface as usize >= interfaces || b.end > 1 || b.mode != SpringState::Intact {
                 return Err(format!("damage onset {k}: interface {}, end {}, mode {:?}", b.interface, b.end, b.mode));
+            }
+        }
+        match (&self.search, &s.search) {
+            (Some(here), Some(k)) => here.check(k)?,
+            (None, None) => {}
+            (here, _) => {
+                return Err(if here.is_some() {
+                    "no search state, the scene searches at kinetic-damping restarts".to_string()
+                } else {
+                    "a search state, the scene has no search".to_string()
+                });
             }
         }
         let c = &s.contact;

@@ -86,7 +86,76 @@ pub struct Search {
     pub searches: u64,
 }
 
+/// What a search knows between two steps, as a checkpoint stores it: the
+/// ring of known points as it lies (every slot, the oldest at `head`),
+/// whether the last restart moved the body, and the moves made. (The
+/// positions at a step's start are taken again at the next step's.)
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SearchState {
+    pub depth: u32,
+    pub xs: Vec<Vec<[f64; 2]>>,
+    pub fs: Vec<Vec<[f64; 2]>>,
+    pub head: u32,
+    pub len: u32,
+    pub moved: bool,
+    pub searches: u64,
+}
+
 impl Search {
+    /// What the search knows now, for a checkpoint.
+    pub fn state(&self) -> SearchState {
+        SearchState {
+            depth: self.depth as u32,
+            xs: self.xs.clone(),
+            fs: self.fs.clone(),
+            head: self.head as u32,
+            len: self.len as u32,
+            moved: self.moved,
+            searches: self.searches,
+        }
+    }
+
+    /// Whether `s` fits this search (its depth, ring and model size); the
+    /// reason if not.
+    pub(crate) fn check(&self, s: &SearchState) -> Result<(), String> {
+        let (slots, nodes) = (self.depth + 1, self.start.len());
+        if s.depth as usize != self.depth {
+            return Err(format!("a search over {} motions, the scene's searches over {}", s.depth, self.depth));
+        }
+        if s.xs.len() != slots || s.fs.len() != slots {
+            return Err(format!(
+                "{} and {} search points, a search over {} motions keeps {slots}",
+                s.xs.len(),
+                s.fs.len(),
+                self.depth
+            ));
+        }
+        if let Some(v) = s.xs.iter().chain(&s.fs).find(|v| v.len() != nodes) {
+            return Err(format!("a search point of {} nodes, the model has {nodes}", v.len()));
+        }
+        if s.head as usize >= slots || s.len as usize > slots {
+            return Err(format!("search ring position {} and count {} out of its {slots} slots", s.head, s.len));
+        }
+        Ok(())
+    }
+
+    /// Put a checked ([`Search::check`]) state in place.
+    pub(crate) fn restore(&mut self, s: SearchState) {
+        self.xs = s.xs;
+        self.fs = s.fs;
+        self.head = s.head as usize;
+        self.len = s.len as usize;
+        self.moved = s.moved;
+        self.searches = s.searches;
+    }
+
+    /// Forget the positions at the last step's start, which the next step
+    /// takes again (for tests that compare whole states).
+    #[cfg(test)]
+    pub(crate) fn clear_scratch(&mut self) {
+        self.start.iter_mut().for_each(|p| *p = [0.0; 2]);
+    }
+
     /// A search over the last `depth` motions (1 to [`MAX_DEPTH`]) of a
     /// model of `nodes` nodes, with no point known yet.
     pub fn new(depth: usize, nodes: usize) -> Search {

@@ -103,7 +103,7 @@ pub fn validate(raw: RawScene, origin: &str, base: &Path) -> Result<Scene, Scene
     let (damping_kind, damping, damping_mean_steps) = damping(&c, raw.damping.as_ref())?;
     let time = time(&c, &raw.time, &material, &boundaries)?;
     let output = output(&c, raw.output.as_ref(), &time)?;
-    let damping_search = search(&c, raw.damping.as_ref(), damping_kind, &output)?;
+    let damping_search = search(&c, raw.damping.as_ref(), damping_kind)?;
 
     Ok(Scene {
         name: raw.name.unwrap_or_else(|| "scene".to_string()),
@@ -506,14 +506,8 @@ fn damping(c: &Check, d: Option<&RawDamping>) -> Result<(DampingKind, f64, Optio
 }
 
 /// `[damping] search`: 1 to [`MAX_DEPTH`] motions, under kinetic damping
-/// only, and not with checkpoints (they do not store the points a search
-/// knows, so a resumed run would not continue the same).
-fn search(
-    c: &Check,
-    d: Option<&RawDamping>,
-    kind: DampingKind,
-    output: &OutputControl,
-) -> Result<Option<usize>, SceneError> {
+/// only.
+fn search(c: &Check, d: Option<&RawDamping>, kind: DampingKind) -> Result<Option<usize>, SceneError> {
     let Some(depth) = d.and_then(|d| d.search) else {
         return Ok(None);
     };
@@ -526,14 +520,6 @@ fn search(
     }
     if !(1..=MAX_DEPTH as i64).contains(&depth) {
         return Err(c.err("damping.search", format!("must lie in [1, {MAX_DEPTH}] motions, got {depth}")));
-    }
-    if output.checkpoint_every.is_some() {
-        return Err(c.err(
-            "damping.search",
-            "checkpoints do not store the points a search knows: leave out `output.checkpoint_every` or \
-             `damping.search`"
-                .to_string(),
-        ));
     }
     Ok(Some(depth as usize))
 }

@@ -28,6 +28,9 @@ fn state(sim: &Simulation, wall_clock: bool) -> String {
     s.contacts.carried.clear();
     // The contact list in one run (a restored list is one).
     s.contacts.lists = vec![s.contacts.list().copied().collect()];
+    if let Some(search) = &mut s.search {
+        search.clear_scratch();
+    }
     format!("{s:?}")
 }
 
@@ -81,6 +84,59 @@ fn restore_gives_back_every_field() {
     for scene in [scene_damped_against_the_frame(), scene(), scene_softening()] {
         restores(&scene);
     }
+}
+
+/// The single flaw without its flaw, coarse, under a dead load, relaxed
+/// by kinetic damping with a search over three motions at its restarts
+/// (springs out of reach of breaking).
+fn scene_search() -> Scene {
+    let text = crate::scene::builtin::text("single-flaw").unwrap();
+    let start = text.find("[[geometry.flaw]]").unwrap();
+    let end = start + text[start..].find("[material]").unwrap();
+    let text = format!("{}{}", &text[..start], &text[end..])
+        .replacen("element_size = 0.0026", "element_size = 0.008", 1)
+        .replacen("kind = \"velocity\"\nvy = -1e-5", "kind = \"traction\"\nty = -1e5", 1)
+        .replacen("\nstop_below_peak = 0.5", "\n", 1)
+        .replacen("\ninitial_velocity = \"uniaxial\"", "\n", 1)
+        .replacen("alpha = 0.8\nmean_steps = 1000", "kind = \"kinetic\"\nsearch = 3", 1)
+        .replacen("tensile_strength = 20e3", "tensile_strength = 1e12", 1)
+        .replacen("cohesion = 100e3", "cohesion = 1e12", 1);
+    let scene = Scene::from_toml(&text, "single-flaw (no flaw, static, search)", Path::new(".")).unwrap();
+    assert_eq!(scene.damping_search, Some(3));
+    scene
+}
+
+/// A relaxation with a search, checkpointed after its second move (the
+/// ring holding three points, one step after a move), restored into a
+/// fresh simulation: the same state in every field, and the two step on
+/// identically through further restarts and moves.
+#[test]
+fn restore_gives_back_a_search() {
+    let scene = scene_search();
+    let (_, mut sim) = crate::run::build(&scene).unwrap();
+    let searches = |sim: &Simulation| sim.search.as_ref().map_or(0, |s| s.searches);
+    while searches(&sim) < 2 {
+        sim.step().unwrap();
+        assert!(sim.step < 40_000, "no second search by step 40,000");
+    }
+    let fp = Fingerprint::of(&scene, &sim);
+    let bytes = encode(&sim, &fp, &RunState::default());
+    let (_, mut back) = crate::run::build(&scene).unwrap();
+    decode(&bytes, Path::new("mem"), &scene, &mut back).unwrap();
+    assert_same(&state(&back, true), &state(&sim, true), "a field of the search is not in the checkpoint");
+    let at = searches(&sim);
+    while searches(&sim) < at + 2 {
+        sim.step().unwrap();
+        back.step().unwrap();
+        assert!(sim.step < 80_000, "no two more searches by step 80,000");
+    }
+    assert_eq!(searches(&back), searches(&sim));
+    assert_same(&state(&back, false), &state(&sim, false), "two searches after the restore");
+    // A checkpoint of a search is refused by a scene without one.
+    let mut plain = scene.clone();
+    plain.damping_search = None;
+    let (_, mut other) = crate::run::build(&plain).unwrap();
+    assert!(other.restore(sim.state()).unwrap_err().contains("a search state, the scene has no search"));
 }
 
 fn restores(scene: &Scene) {

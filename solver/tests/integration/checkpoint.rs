@@ -192,6 +192,70 @@ fn resumed_run_is_bit_identical_to_a_straight_run() {
     }
 }
 
+/// The coarse single flaw without its flaw, under a dead load of 0.1 MPa
+/// on its top, springs out of reach of breaking, relaxed with nodal masses
+/// and kinetic damping with a search over three motions at its restarts,
+/// to the unbalanced-force ratio 1e-5 (about 9,300 steps, 31 searches).
+fn scene_search() -> Scene {
+    let text = scene_text();
+    let start = text.find("[[geometry.flaw]]").unwrap();
+    let end = start + text[start..].find("[material]").unwrap();
+    let text = [
+        ("kind = \"velocity\"\nvy = -8e-5", "kind = \"traction\"\nty = -1e5"),
+        ("\nstop_below_peak = 0.5", "\nstop_unbalanced_ratio = 1e-5\nmass = \"nodal\""),
+        ("\ninitial_velocity = \"uniaxial\"", "\n"),
+        ("alpha = 0.8\nmean_steps = 1000", "kind = \"kinetic\"\nsearch = 3"),
+        ("tensile_strength = 20e3", "tensile_strength = 1e12"),
+        ("cohesion = 100e3", "cohesion = 1e12"),
+    ]
+    .iter()
+    .fold(format!("{}{}", &text[..start], &text[end..]), |t, (a, b)| {
+        assert!(t.contains(a), "the scene has no `{a}`");
+        t.replacen(a, b, 1)
+    });
+    Scene::from_toml(&text, "single-flaw (no flaw, static, search)", Path::new(".")).unwrap()
+}
+
+/// A relaxation with a search, interrupted between its searches and
+/// resumed from its checkpoint in a fresh simulation, converges at the
+/// straight run's step, after as many searches, in its state bit for bit
+/// and with its files.
+#[test]
+fn resumed_relaxation_with_a_search_is_bit_identical_to_a_straight_run() {
+    let scene = scene_search();
+    let (mesh, sim) = build(&scene).unwrap();
+    let (straight_dir, resumed_dir) = (temp("search-straight"), temp("search-resumed"));
+    let (straight_summary, straight) =
+        run(&scene, &mesh, sim, &RunOptions::new(&straight_dir), &mut |_: &fdem::run::Progress| ()).unwrap();
+    assert_eq!(straight_summary.stop, Stop::Converged);
+    let searches = |s: &Simulation| s.search.as_ref().map_or(0, |s| s.searches);
+    let flag = Arc::new(AtomicBool::new(false));
+    let opts =
+        RunOptions { checkpoint_every: Some(700), interrupt: Some(Arc::clone(&flag)), ..RunOptions::new(&resumed_dir) };
+    let (_, sim) = build(&scene).unwrap();
+    let (summary, part) =
+        run(&scene, &mesh, sim, &opts, &mut |p: &fdem::run::Progress| flag.store(p.step >= 4000, Ordering::Relaxed))
+            .unwrap();
+    assert_eq!(summary.stop, Stop::Interrupted);
+    assert!(
+        searches(&part) >= 3 && searches(&part) + 3 <= searches(&straight),
+        "the test needs searches before and after the checkpoint: {} of {}",
+        searches(&part),
+        searches(&straight)
+    );
+    drop(part);
+    let (_, fresh) = build(&scene).unwrap();
+    let opts = RunOptions { resume: Some(resumed_dir.join(checkpoint::FILE_NAME)), ..RunOptions::new(&resumed_dir) };
+    let (summary, resumed) = run(&scene, &mesh, fresh, &opts, &mut |_: &fdem::run::Progress| ()).unwrap();
+    assert_eq!((summary.stop, resumed.step), (Stop::Converged, straight.step));
+    assert_eq!(searches(&resumed), searches(&straight));
+    assert_same_state(&straight, &resumed);
+    assert_same_files(&straight_dir, &resumed_dir);
+    for d in [straight_dir, resumed_dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
 /// The `top_fy` column of a run's history.csv, by step.
 fn platen_loads(dir: &Path) -> Vec<(u64, f64)> {
     let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();

@@ -333,15 +333,14 @@ fn a_search_outside_kinetic_damping_or_out_of_range() {
 }
 
 #[test]
-fn a_search_with_checkpoints() {
-    let text =
-        format!("{}\n[output]\ncheckpoint_every = 1000\n", edited("alpha = 0.8", "kind = \"kinetic\"\nsearch = 3"));
-    assert_invalid(load(&text), "damping.search", &["checkpoints do not store", "output.checkpoint_every"]);
-    let text = edited("alpha = 0.8", "kind = \"kinetic\"\nsearch = 3");
-    let scene = load(&text).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(scene.damping_search, Some(3));
-    let sim = load_and_build(&text).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(sim.search.as_ref().map(|s| s.depth()), Some(3));
+fn a_search_is_set_from_the_scene_with_or_without_checkpoints() {
+    for extra in ["", "\n[output]\ncheckpoint_every = 1000\n"] {
+        let text = format!("{}{extra}", edited("alpha = 0.8", "kind = \"kinetic\"\nsearch = 3"));
+        let scene = load(&text).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(scene.damping_search, Some(3));
+        let sim = load_and_build(&text).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(sim.search.as_ref().map(|s| s.depth()), Some(3));
+    }
 }
 
 #[test]
