@@ -10,6 +10,9 @@ use crate::pipeline::Simulation;
 use crate::scene::Scene;
 use crate::timing::StageTimes;
 
+#[path = "../../tests/common/scenes.rs"]
+mod scenes;
+
 /// The whole simulation as text, scratch buffers reset (and the wall
 /// times per stage, unless `wall_clock`): Rust prints
 /// every float exactly (shortest round-trip form), so two equal strings
@@ -90,17 +93,12 @@ fn restore_gives_back_every_field() {
 /// by kinetic damping with a search over three motions at its restarts
 /// (springs out of reach of breaking).
 fn scene_search() -> Scene {
-    let text = crate::scene::builtin::text("single-flaw").unwrap();
-    let start = text.find("[[geometry.flaw]]").unwrap();
-    let end = start + text[start..].find("[material]").unwrap();
-    let text = format!("{}{}", &text[..start], &text[end..])
-        .replacen("element_size = 0.0026", "element_size = 0.008", 1)
-        .replacen("kind = \"velocity\"\nvy = -1e-5", "kind = \"traction\"\nty = -1e5", 1)
-        .replacen("\nstop_below_peak = 0.5", "\n", 1)
-        .replacen("\ninitial_velocity = \"uniaxial\"", "\n", 1)
-        .replacen("alpha = 0.8\nmean_steps = 1000", "kind = \"kinetic\"\nsearch = 3", 1)
-        .replacen("tensile_strength = 20e3", "tensile_strength = 1e12", 1)
-        .replacen("cohesion = 100e3", "cohesion = 1e12", 1);
+    let text = crate::scene::builtin::text("single-flaw").unwrap().replacen(
+        "element_size = 0.0026",
+        "element_size = 0.008",
+        1,
+    );
+    let text = scenes::static_search_relaxation(&text);
     let scene = Scene::from_toml(&text, "single-flaw (no flaw, static, search)", Path::new(".")).unwrap();
     assert_eq!(scene.damping_search, Some(3));
     scene

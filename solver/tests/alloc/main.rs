@@ -21,6 +21,9 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use fdem::Simulation;
+
+#[path = "../common/scenes.rs"]
+mod scenes;
 use fdem::drive::{Flow, Rules, drive};
 
 struct Counting;
@@ -117,13 +120,7 @@ fn steps_do_not_allocate() {
     // A static relaxation under a traction, kinetic damping with a search
     // at its restarts, springs out of reach of breaking: the restarts'
     // moves allocate nothing either.
-    let text = intact_text
-        .replacen("kind = \"velocity\"\nvy = -1e-5", "kind = \"traction\"\nty = -1e5", 1)
-        .replacen("\nstop_below_peak = 0.5", "\n", 1)
-        .replacen("\ninitial_velocity = \"uniaxial\"", "\n", 1)
-        .replacen("alpha = 0.8\nmean_steps = 1000", "kind = \"kinetic\"\nsearch = 3", 1)
-        .replacen("tensile_strength = 20e3", "tensile_strength = 1e12", 1)
-        .replacen("cohesion = 100e3", "cohesion = 1e12", 1);
+    let text = scenes::static_search_relaxation(&text.replacen("element_size = 0.0026", "element_size = 0.004", 1));
     let statics = fdem::scene::Scene::from_toml(&text, "single-flaw (no flaw, static)", std::path::Path::new("."));
     let (_, mut sim) = fdem::run::build(&statics.unwrap_or_else(|e| panic!("{e}"))).unwrap();
     // (The first peak of the kinetic energy, a quarter period of the

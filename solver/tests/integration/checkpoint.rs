@@ -197,22 +197,11 @@ fn resumed_run_is_bit_identical_to_a_straight_run() {
 /// and kinetic damping with a search over three motions at its restarts,
 /// to the unbalanced-force ratio 1e-5 (about 9,300 steps, 31 searches).
 fn scene_search() -> Scene {
-    let text = scene_text();
-    let start = text.find("[[geometry.flaw]]").unwrap();
-    let end = start + text[start..].find("[material]").unwrap();
-    let text = [
-        ("kind = \"velocity\"\nvy = -8e-5", "kind = \"traction\"\nty = -1e5"),
-        ("\nstop_below_peak = 0.5", "\nstop_unbalanced_ratio = 1e-5\nmass = \"nodal\""),
-        ("\ninitial_velocity = \"uniaxial\"", "\n"),
-        ("alpha = 0.8\nmean_steps = 1000", "kind = \"kinetic\"\nsearch = 3"),
-        ("tensile_strength = 20e3", "tensile_strength = 1e12"),
-        ("cohesion = 100e3", "cohesion = 1e12"),
-    ]
-    .iter()
-    .fold(format!("{}{}", &text[..start], &text[end..]), |t, (a, b)| {
-        assert!(t.contains(a), "the scene has no `{a}`");
-        t.replacen(a, b, 1)
-    });
+    let text = super::scenes::static_search_relaxation(&scene_text()).replacen(
+        "\nsafety = 0.9",
+        "\nstop_unbalanced_ratio = 1e-5\nmass = \"nodal\"\nsafety = 0.9",
+        1,
+    );
     Scene::from_toml(&text, "single-flaw (no flaw, static, search)", Path::new(".")).unwrap()
 }
 

@@ -12,6 +12,8 @@ mod plot;
 mod rigid_motion;
 mod run_safety;
 mod scene_errors;
+#[path = "../common/scenes.rs"]
+mod scenes;
 mod timestep;
 
 /// The embedded single flaw, coarse (4 mm) and loaded eight times faster
