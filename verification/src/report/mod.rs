@@ -224,7 +224,9 @@ mod tests {
     /// again (its mesh-study figure's does not).
     #[test]
     fn every_study_figure_is_kept() {
-        for k in &KNOWN {
+        // (A study in a folder of its own keeps its figures there, where
+        // the report removes nothing.)
+        for k in KNOWN.iter().filter(|k| k.dir.is_empty()) {
             let name = k.figure();
             assert!(STUDY_FIGURES.iter().any(|p| name.starts_with(p)), "{name} would be removed by a new report");
         }

@@ -2,9 +2,12 @@
 //! `mesh-sensitivity`, `mesh-sample` and `mesh-fine` (`.json`, `.md` and
 //! `figures/NAME-wings.png`), `rate-study` writes `rate-sensitivity`
 //! (`.json`, `.md`, `figures/rate-sensitivity.png`), `fracture-study`
-//! writes `fracture-CASE` (`.json`, `.md`, `figures/fracture-CASE.png`).
-//! The report does not rerun them (they take 8 to 40 minutes each); it
-//! shows the results it finds, their tables built from the `.json` files.
+//! writes `fracture-CASE` (`.json`, `.md`, `figures/fracture-CASE.png`),
+//! beside the page or, for a variant of a study, in a folder of its own
+//! (`--out`: `fracture-griffith-window/`, `fracture-griffith-half/`).
+//! The report does not rerun them (they take 4 minutes to over an hour
+//! each); it shows the results it finds, their tables built from the
+//! `.json` files.
 //!
 //! A report written elsewhere than `reports/` copies the committed
 //! results it finds there beside its page, so that the page's links and
@@ -31,8 +34,12 @@ pub enum Kind {
 /// One study the page knows of.
 #[derive(Debug, Clone, Copy)]
 pub struct Known {
-    /// The files' stem.
+    /// Its name on the page (the heading's id).
     pub name: &'static str,
+    /// The folder of its files, relative to the page's (`""`: beside the
+    /// page), and their stem.
+    pub dir: &'static str,
+    pub stem: &'static str,
     pub kind: Kind,
     /// What it asks.
     pub title: &'static str,
@@ -41,15 +48,19 @@ pub struct Known {
 }
 
 /// Every study, in the page's order.
-pub const KNOWN: [Known; 11] = [
+pub const KNOWN: [Known; 14] = [
     Known {
         name: "mesh-sensitivity",
+        dir: "",
+        stem: "mesh-sensitivity",
         kind: Kind::Mesh,
         title: "The mesh sensitivity of the single-flaw case (three meshes at each of four element sizes)",
         command: "cargo run --release -p fdem-verification --bin mesh-study",
     },
     Known {
         name: "mesh-sample",
+        dir: "",
+        stem: "mesh-sample",
         kind: Kind::Mesh,
         title: "How often one mesh of the scene's size (nine meshes of about 10,000 elements) puts a wing angle \
                 outside its band",
@@ -58,12 +69,16 @@ pub const KNOWN: [Known; 11] = [
     },
     Known {
         name: "mesh-fine",
+        dir: "",
+        stem: "mesh-fine",
         kind: Kind::Mesh,
         title: "Whether finer meshes (1.7 and 1.4 mm, 24,000 to 38,000 elements) narrow the wing angles' scatter",
         command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0017,0.0014 --name mesh-fine",
     },
     Known {
         name: "mesh-softening",
+        dir: "",
+        stem: "mesh-softening",
         kind: Kind::Mesh,
         title: "The four sizes under the softening interface law (G_I = 1.5e-4, G_II = 3.75e-3 J/m^2: both \
                 characteristic lengths about 7.5 mm, twice the coarsest element)",
@@ -72,6 +87,8 @@ pub const KNOWN: [Known; 11] = [
     },
     Known {
         name: "mesh-softening-fine",
+        dir: "",
+        stem: "mesh-softening-fine",
         kind: Kind::Mesh,
         title: "The 1.7 mm size under the softening interface law",
         command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0017 \
@@ -79,6 +96,8 @@ pub const KNOWN: [Known; 11] = [
     },
     Known {
         name: "mesh-softening-finest",
+        dir: "",
+        stem: "mesh-softening-finest",
         kind: Kind::Mesh,
         title: "The 1.4 mm size under the softening interface law",
         command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0014 \
@@ -86,6 +105,8 @@ pub const KNOWN: [Known; 11] = [
     },
     Known {
         name: "mesh-softening-fine-more",
+        dir: "",
+        stem: "mesh-softening-fine-more",
         kind: Kind::Mesh,
         title: "Four more meshes of the 1.7 mm size under the softening interface law",
         command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0017 \
@@ -94,6 +115,8 @@ pub const KNOWN: [Known; 11] = [
     },
     Known {
         name: "mesh-softening-finest-more",
+        dir: "",
+        stem: "mesh-softening-finest-more",
         kind: Kind::Mesh,
         title: "Four more meshes of the 1.4 mm size under the softening interface law",
         command: "cargo run --release -p fdem-verification --bin mesh-study -- --sizes 0.0014 \
@@ -102,20 +125,56 @@ pub const KNOWN: [Known; 11] = [
     },
     Known {
         name: "rate-sensitivity",
+        dir: "",
+        stem: "rate-sensitivity",
         kind: Kind::Rate,
         title: "What the platen speed does to the single-flaw case past wing onset (the load against travel, the \
                 peak, the wing angles)",
         command: "cargo run --release -p fdem-verification --bin rate-study",
     },
     Known {
+        name: "rate-nodal",
+        dir: "",
+        stem: "rate-nodal",
+        kind: Kind::Rate,
+        title: "The single-flaw case with nodal masses at 4, 2 and 1 times the paper's platen speed (whether a \
+                better-conditioned relaxation allows a faster loading)",
+        command: "cargo run --release -p fdem-verification --bin rate-study -- --nodal --speeds 4,2,1",
+    },
+    Known {
         name: "fracture-griffith",
+        dir: "",
+        stem: "fracture-griffith",
         kind: Kind::Fracture,
         title: "Mode I growth against Griffith: a central crack in a plate under tension, two crack lengths, three \
                 mesh levels, both laws",
         command: "cargo run --release -p fdem-verification --bin fracture-study -- griffith",
     },
     Known {
+        name: "fracture-griffith-window",
+        dir: "fracture-griffith-window",
+        stem: "fracture-griffith",
+        kind: Kind::Fracture,
+        title: "The Griffith plate under the softening law with a sixteenth of the damping window (15.25 us), on \
+                four mesh levels down to 0.1 mm",
+        command: "cargo run --release -p fdem-verification --bin fracture-study -- griffith --window 1.525e-5 \
+                  --laws softening --levels 0.0008,0.0004,0.0002,0.0001 --out reports/fracture-griffith-window",
+    },
+    Known {
+        name: "fracture-griffith-half",
+        dir: "fracture-griffith-half",
+        stem: "fracture-griffith",
+        kind: Kind::Fracture,
+        title: "The same at half the platen speed: the error against the continuum cohesive crack falls at every \
+                refinement",
+        command: "cargo run --release -p fdem-verification --bin fracture-study -- griffith --window 1.525e-5 \
+                  --laws softening --levels 0.0008,0.0004,0.0002,0.0001 --speed 0.5 --out \
+                  reports/fracture-griffith-half",
+    },
+    Known {
         name: "fracture-beam",
+        dir: "",
+        stem: "fracture-beam",
         kind: Kind::Fracture,
         title: "A notched concrete beam in three-point bending against an experiment: the peak load and the load \
                 against crack-mouth opening on every mesh level, both laws",
@@ -124,21 +183,37 @@ pub const KNOWN: [Known; 11] = [
 ];
 
 impl Known {
-    /// The study program's figure, in `figures/`.
+    /// The study program's figure, in `figures/` of its folder.
     pub fn figure(&self) -> String {
         match self.kind {
-            Kind::Mesh => format!("{}-wings.png", self.name),
-            Kind::Rate | Kind::Fracture => format!("{}.png", self.name),
+            Kind::Mesh => format!("{}-wings.png", self.stem),
+            Kind::Rate | Kind::Fracture => format!("{}.png", self.stem),
         }
+    }
+
+    /// `file` in the study's folder, relative to the page's, as a link.
+    fn at(&self, file: &str) -> String {
+        if self.dir.is_empty() { file.to_string() } else { format!("{}/{file}", self.dir) }
+    }
+
+    /// Its `.json` file, relative to the page's folder.
+    pub fn json_path(&self) -> String {
+        self.at(&format!("{}.json", self.stem))
+    }
+
+    /// Its `.md` file, relative to the page's folder.
+    pub fn md_path(&self) -> String {
+        self.at(&format!("{}.md", self.stem))
+    }
+
+    /// Its figure, relative to the page's folder.
+    pub fn figure_path(&self) -> String {
+        self.at(&format!("figures/{}", self.figure()))
     }
 
     /// Its files, relative to the report's folder.
     fn files(&self) -> [PathBuf; 3] {
-        [
-            PathBuf::from(format!("{}.json", self.name)),
-            PathBuf::from(format!("{}.md", self.name)),
-            Path::new("figures").join(self.figure()),
-        ]
+        [self.json_path(), self.md_path(), self.figure_path()].map(PathBuf::from)
     }
 }
 
@@ -194,7 +269,7 @@ pub fn copy_missing(from: &Path, out: &Path) -> Result<usize, ReportError> {
     }
     let mut copied = 0;
     for k in &KNOWN {
-        if out.join(format!("{}.json", k.name)).is_file() {
+        if out.join(k.json_path()).is_file() {
             continue;
         }
         for f in k.files() {

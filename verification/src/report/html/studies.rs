@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use serde_json::Value;
 
-use super::table::{Col, Fmt, escape, figure, head, rows_table, td, tr};
+use super::table::{Col, Fmt, escape, figure, figure_at, head, rows_table, td, tr};
 use crate::report::format::{MISSING, int, num};
 use crate::report::studies::{Kind, Studies, Study, mesh_groups};
 
@@ -51,9 +51,10 @@ pub fn section(s: &mut String, studies: &Studies) {
 fn study_head(s: &mut String, st: &Study) {
     let name = st.known.name;
     let _ = writeln!(s, "<h3 id=\"{name}\">{}</h3>", escape(st.known.title));
-    let mut files = format!("<a href=\"{name}.json\">{name}.json</a>");
+    let link = |f: String| format!("<a href=\"{f}\">{f}</a>");
+    let mut files = link(st.known.json_path());
     if st.markdown {
-        let _ = write!(files, ", <a href=\"{name}.md\">{name}.md</a>");
+        let _ = write!(files, ", {}", link(st.known.md_path()));
     }
     let _ = writeln!(s, "<p>Written by <code>{}</code> ({files}).</p>", escape(st.known.command));
 }
@@ -83,11 +84,11 @@ fn fracture(s: &mut String, st: &Study) {
     if st.json.get("case").and_then(Value::as_str) == Some("beam") {
         return beam(s, st);
     }
-    let (file, json) = (format!("{}.json", st.known.name), &st.json);
+    let (file, json) = (st.known.json_path(), &st.json);
     if st.figure {
-        figure(
+        figure_at(
             s,
-            Some(&st.known.figure()),
+            &st.known.figure_path(),
             "peak load over the LEFM critical load against element size, and the load curves",
             "Left: the peak force across the crack's line over the LEFM critical load against the element edge on \
              the crack's line, the softening law in thick lines, the brittle law in thin ones; the grey lines are \
@@ -107,9 +108,12 @@ fn fracture(s: &mut String, st: &Study) {
          references/griffith_cohesive.py), which lies below P_c because l_ch / a is not zero: the limit the law \
          should converge to. Each run goes on until the plate is split. The load compared is \
          the peak of the force carried across the crack's line: the platen's own peak overshoots once the crack \
-         runs, until the unloading wave reaches it.</p>",
+         runs, until the unloading wave reaches it. The platen moves at {} m/s, and local damping measures each \
+         node's motion against its own mean over {} s.</p>",
         num(json.get("g_i").and_then(Value::as_f64).unwrap_or(f64::NAN), 3),
-        num(json.get("characteristic_length").and_then(Value::as_f64).unwrap_or(f64::NAN), 3)
+        num(json.get("characteristic_length").and_then(Value::as_f64).unwrap_or(f64::NAN), 3),
+        num(json.get("speed").and_then(Value::as_f64).unwrap_or(f64::NAN), 3),
+        num(json.get("mean_window").and_then(Value::as_f64).unwrap_or(f64::NAN), 4)
     );
     *s += &rows_table(
         Some(&file),
@@ -171,13 +175,13 @@ fn fracture(s: &mut String, st: &Study) {
 }
 
 fn beam(s: &mut String, st: &Study) {
-    let (file, json) = (format!("{}.json", st.known.name), &st.json);
+    let (file, json) = (st.known.json_path(), &st.json);
     let number = |key: &str| json.get(key).and_then(Value::as_f64).unwrap_or(f64::NAN);
     let published = |k: usize| json.pointer(&format!("/published_peak/{k}")).and_then(Value::as_f64);
     if st.figure {
-        figure(
+        figure_at(
             s,
-            Some(&st.known.figure()),
+            &st.known.figure_path(),
             "peak load against element size, load against crack-mouth opening and against deflection",
             "Left: the peak load against the element edge on the ligament under each law, with the experiment's \
              range over its tests in grey. Middle: the load against the crack-mouth opening on every level (the \
@@ -247,12 +251,12 @@ fn beam(s: &mut String, st: &Study) {
 }
 
 fn mesh(s: &mut String, st: &Study) {
-    let (file, json) = (format!("{}.json", st.known.name), &st.json);
+    let (file, json) = (st.known.json_path(), &st.json);
     let reach = json.get("reach_m").and_then(Value::as_f64).unwrap_or(f64::NAN);
     if st.figure {
-        figure(
+        figure_at(
             s,
-            Some(&st.known.figure()),
+            &st.known.figure_path(),
             &format!("{} crack patterns", st.known.name),
             &format!(
                 "Each panel: the broken bulk interfaces (red in tension, blue in shear) about the flaw (grey) when \
@@ -375,12 +379,12 @@ fn mesh(s: &mut String, st: &Study) {
 }
 
 fn rate(s: &mut String, st: &Study) {
-    let (file, json) = (format!("{}.json", st.known.name), &st.json);
+    let (file, json) = (st.known.json_path(), &st.json);
     if st.figure {
         let every = json.get("load_every_steps").and_then(Value::as_f64).unwrap_or(f64::NAN);
-        figure(
+        figure_at(
             s,
-            Some(&st.known.figure()),
+            &st.known.figure_path(),
             "platen load against travel at each platen speed",
             &format!(
                 "Each line: the platen load against its travel at one speed, read every {} steps; the dot marks \
@@ -389,9 +393,15 @@ fn rate(s: &mut String, st: &Study) {
             ),
         );
     }
-    *s += "<p>The embedded single-flaw scene (its own 2.6 mm mesh) at fractions of the paper's platen speed \
-          (1e-5 m/s), each run until its platen load has fallen to half its peak; the wings' angles as the crack \
-          analysis takes them, the lower tip's first.</p>\n";
+    let nodal = json.get("nodal_masses").and_then(Value::as_bool) == Some(true);
+    let _ = writeln!(
+        s,
+        "<p>The embedded single-flaw scene (its own 2.6 mm mesh) at {} the paper's platen speed (1e-5 m/s){}, each \
+         run until its platen load has fallen to half its peak; the wings' angles as the crack analysis takes \
+         them, the lower tip's first.</p>",
+        if nodal { "multiples of" } else { "fractions of" },
+        if nodal { ", with nodal masses (every node at the stability limit of the one time step)" } else { "" }
+    );
     *s += &rows_table(
         Some(&file),
         json,

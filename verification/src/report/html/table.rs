@@ -126,14 +126,19 @@ pub fn kv_table(root: &Value, pointer: &str, cols: &[Col]) -> String {
 /// A figure from `figures/`, if it was drawn; the caption is HTML.
 pub fn figure(s: &mut String, file: Option<&str>, alt: &str, caption: &str) {
     if let Some(f) = file {
-        let _ = writeln!(
-            s,
-            "<figure><img src=\"figures/{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
-            escape(f),
-            escape(alt),
-            caption
-        );
+        figure_at(s, &format!("figures/{f}"), alt, caption);
     }
+}
+
+/// A figure at `src`, relative to the page.
+pub fn figure_at(s: &mut String, src: &str, alt: &str, caption: &str) {
+    let _ = writeln!(
+        s,
+        "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
+        escape(src),
+        escape(alt),
+        caption
+    );
 }
 
 /// The string at `pointer`, if there is one.
