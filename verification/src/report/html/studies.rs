@@ -86,15 +86,25 @@ fn fracture(s: &mut String, st: &Study) {
     }
     let (file, json) = (st.known.json_path(), &st.json);
     if st.figure {
+        let brittle = json
+            .get("runs")
+            .and_then(Value::as_array)
+            .is_some_and(|r| r.iter().any(|run| run.get("law_name").and_then(Value::as_str) == Some("brittle")));
         figure_at(
             s,
             &st.known.figure_path(),
             "peak load over the LEFM critical load against element size, and the load curves",
-            "Left: the peak force across the crack's line over the LEFM critical load against the element edge on \
-             the crack's line, the softening law in thick lines, the brittle law in thin ones; the grey lines are \
-             10% either side. Right: the platen load against its travel under the softening law on every level, \
-             with each crack length's critical load in black (the platen's peak overshoots the force across the \
-             line once the crack runs).",
+            &format!(
+                "Left: the peak force across the crack's line over the LEFM critical load against the element edge \
+                 on the crack's line, {}; the grey lines are 10% either side. Right: the platen load against its \
+                 travel under the softening law on every level, with each crack length's critical load in black \
+                 (the platen's peak overshoots the force across the line once the crack runs).",
+                if brittle {
+                    "the softening law in thick lines, the brittle law in thin ones"
+                } else {
+                    "the softening law alone"
+                }
+            ),
         );
     }
     let _ = writeln!(
