@@ -267,13 +267,8 @@ impl Simulation {
         match (&self.search, &s.search) {
             (Some(here), Some(k)) => here.check(k)?,
             (None, None) => {}
-            (here, _) => {
-                return Err(if here.is_some() {
-                    "no search state, the scene searches at kinetic-damping restarts".to_string()
-                } else {
-                    "a search state, the scene has no search".to_string()
-                });
-            }
+            (Some(_), None) => return Err("no search state, the scene searches at kinetic-damping restarts".into()),
+            (None, Some(_)) => return Err("a search state, the scene has no search".into()),
         }
         let c = &s.contact;
         let edges = 3 * elements;
