@@ -21,9 +21,10 @@
 //! 820 N at step 108,050 and is under half of it at step 131,400, in
 //! 31.9, 29.2 and 31.1 s, the peak after 22.6 to 25.6 s; the en echelon
 //! pair takes 85,150 steps to half its peak (743 N on the bottom platen
-//! at step 62,700) in 22.3 to 28.7 s (median 22.9 s). `MAX_STEPS` leaves room for scenes that fall more slowly: damped
-//! against the uniaxial frame instead, the single flaw's load, past its
-//! peak (1,176 N at step 149,000), first read under half at step 750,800.
+//! at step 62,700) in 22.3 to 28.7 s (median 22.9 s). `MAX_STEPS` leaves
+//! room for scenes that fall more slowly: damped against the uniaxial
+//! frame instead, the single flaw's load, past its peak (1,176 N at step
+//! 149,000), first read under half at step 750,800.
 //! `benches/README.md` has the figures by date and machine.
 
 use std::time::Instant;
