@@ -1,13 +1,26 @@
 //! Which vector instructions the hot kernels may use, decided once per
 //! process at run time.
 //!
-//! The kernels keep a scalar reference version and, on x86-64, an AVX2
-//! version that performs the same IEEE operations in the same order (no
-//! fused multiply-add, no reassociation), so a run gives the same bits with
-//! or without it. `FDEM_SIMD=off` in the environment forces the scalar
-//! kernels (to compare the two, or to rule the vector path out).
+//! The kernels keep a scalar reference version and, on x86-64, vector
+//! versions (AVX2, four doubles a register; AVX-512, eight) that perform
+//! the same IEEE operations in the same order in every lane (no fused
+//! multiply-add, no reassociation, sums kept in the AVX2 kernels' lanes),
+//! so a run gives the same bits on any of them. `FDEM_SIMD` in the
+//! environment picks a narrower set: `off` forces the scalar kernels,
+//! `avx2` the AVX2 ones (to compare them, or to rule a vector path out).
 
 use std::sync::OnceLock;
+
+/// The widest instruction set `FDEM_SIMD` allows: 0 scalar, 1 AVX2,
+/// 2 AVX-512 (its default).
+fn allowed() -> u8 {
+    static LEVEL: OnceLock<u8> = OnceLock::new();
+    *LEVEL.get_or_init(|| match std::env::var("FDEM_SIMD").as_deref() {
+        Ok("off") => 0,
+        Ok("avx2") => 1,
+        _ => 2,
+    })
+}
 
 /// Whether the AVX2 kernels are used: the processor has AVX2 and
 /// `FDEM_SIMD` is not `off`.
@@ -15,12 +28,26 @@ use std::sync::OnceLock;
 pub fn avx2() -> bool {
     static USE: OnceLock<bool> = OnceLock::new();
     *USE.get_or_init(|| {
-        let allowed = std::env::var("FDEM_SIMD").map(|v| v != "off").unwrap_or(true);
         #[cfg(target_arch = "x86_64")]
         let has = std::arch::is_x86_feature_detected!("avx2");
         #[cfg(not(target_arch = "x86_64"))]
         let has = false;
-        allowed && has
+        allowed() >= 1 && has
+    })
+}
+
+/// Whether the AVX-512 kernels are used where a stage has them: the
+/// processor has AVX-512 F and DQ (and AVX2), and `FDEM_SIMD` is neither
+/// `off` nor `avx2`.
+#[inline]
+pub fn avx512() -> bool {
+    static USE: OnceLock<bool> = OnceLock::new();
+    *USE.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        let has = std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq");
+        #[cfg(not(target_arch = "x86_64"))]
+        let has = false;
+        allowed() >= 2 && has && avx2()
     })
 }
 

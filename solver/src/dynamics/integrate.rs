@@ -196,6 +196,12 @@ fn chunk(pos: &mut [[f64; 2]], vel: &mut [[f64; 2]], mean: &mut [[f64; 2]], r: &
         "a chunk's rows have one length"
     );
     #[cfg(target_arch = "x86_64")]
+    if crate::simd::avx512() {
+        // SAFETY: the processor has AVX-512 F and DQ and AVX2, and every
+        // row has the chunk's length (asserted above).
+        return unsafe { avx512::chunk(pos, vel, mean, r, k) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if crate::simd::avx2() {
         // SAFETY: the processor has AVX2, and every row has the chunk's
         // length (asserted above).
@@ -230,7 +236,46 @@ mod avx2 {
         r: &Rows,
         k: &Consts,
     ) -> Partial {
+        // SAFETY: the caller's duties.
+        unsafe { chunk_from(pos, vel, mean, r, k, 0, Lanes::default()) }
+    }
+
+    /// The running sums of the vector kernels, in the lanes of
+    /// [`super::Sums`]: what a chunk has summed so far.
+    #[derive(Clone, Copy)]
+    pub(super) struct Lanes {
+        pub damped: __m256d,
+        pub work_in: __m256d,
+        pub kinetic: __m256d,
+        pub bad: __m256d,
+        pub max_d2: __m256d,
+    }
+
+    impl Default for Lanes {
+        fn default() -> Lanes {
+            // SAFETY: SSE2 is part of x86-64 (a zeroed register).
+            let z = unsafe { _mm256_setzero_pd() };
+            Lanes { damped: z, work_in: z, kinetic: z, bad: z, max_d2: z }
+        }
+    }
+
+    /// Nodes `from..` of a chunk (`from` even), after sums `lanes` of
+    /// the nodes before.
+    ///
+    /// # Safety
+    /// As [`chunk`].
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn chunk_from(
+        pos: &mut [[f64; 2]],
+        vel: &mut [[f64; 2]],
+        mean: &mut [[f64; 2]],
+        r: &Rows,
+        k: &Consts,
+        from: usize,
+        lanes: Lanes,
+    ) -> Partial {
         let n = pos.len();
+        debug_assert!(from.is_multiple_of(2));
         let by_mean = k.mean_steps > 0.0;
         let (mp, tau) = (mean.as_mut_ptr() as *mut f64, _mm256_set1_pd(k.mean_steps));
         let mut s = Sums::default();
@@ -250,10 +295,8 @@ mod avx2 {
         let fr = k.frame;
         let (fa, fb) = (_mm256_setr_pd(fr.x0, fr.y0, fr.x0, fr.y0), _mm256_setr_pd(fr.xx, fr.yy, fr.xx, fr.yy));
         let max2 = _mm256_set1_pd(k.max2);
-        let mut bad = _mm256_setzero_pd();
-        let mut max_d2 = zero;
-        let (mut damped, mut work_in, mut kinetic) = (zero, zero, zero);
-        for q in 0..n / 2 {
+        let Lanes { mut damped, mut work_in, mut kinetic, mut bad, mut max_d2 } = lanes;
+        for q in from / 2..n / 2 {
             let j = 2 * q;
             let o = 2 * j;
             // SAFETY (all loads and stores): j + 1 < n, so lanes o..o + 4
@@ -335,6 +378,130 @@ mod avx2 {
             node(&mut pos[n - 1], &mut vel[n - 1], mean, r, n - 1, k, &mut s);
         }
         s.partial(k.dt)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    //! [`super::node`] on four nodes at a time: lanes `[x_j, y_j, ...,
+    //! x_j+3, y_j+3]`. Every lane does the scalar operations, and the
+    //! sums are taken in the AVX2 kernel's lanes and order: the lower half
+    //! of each register (nodes j, j + 1) is added before the upper half
+    //! (nodes j + 2, j + 3), as the AVX2 kernel's two iterations would. The
+    //! last one to three nodes are left to the AVX2 kernel, which goes on
+    //! from these sums.
+    use std::arch::x86_64::*;
+
+    use super::avx2::{Lanes, chunk_from};
+    use super::{Consts, Partial, Rows};
+
+    /// The lower and upper four lanes of `v`.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn halves(v: __m512d) -> (__m256d, __m256d) {
+        (_mm512_castpd512_pd256(v), _mm512_extractf64x4_pd::<1>(v))
+    }
+
+    /// # Safety
+    /// The processor must have AVX-512 F and DQ and AVX2, and every row of
+    /// `r` and `vel` must have the length of `pos`, and `mean` too if
+    /// `k.mean_steps > 0`.
+    #[target_feature(enable = "avx512f,avx512dq,avx2")]
+    pub(super) unsafe fn chunk(
+        pos: &mut [[f64; 2]],
+        vel: &mut [[f64; 2]],
+        mean: &mut [[f64; 2]],
+        r: &Rows,
+        k: &Consts,
+    ) -> Partial {
+        let n = pos.len();
+        let by_mean = k.mean_steps > 0.0;
+        let (mp, tau) = (mean.as_mut_ptr() as *mut f64, _mm512_set1_pd(k.mean_steps));
+        let (pp, vp) = (pos.as_mut_ptr() as *mut f64, vel.as_mut_ptr() as *mut f64);
+        let (fp, ep, x0p, bcp) = (
+            r.force.as_ptr() as *const f64,
+            r.ext.as_ptr() as *const f64,
+            r.pos0.as_ptr() as *const f64,
+            r.vel_bc.as_ptr() as *const f64,
+        );
+        let dt = _mm512_set1_pd(k.dt);
+        let kick = _mm512_set1_pd(k.kick);
+        let neg_alpha = _mm512_set1_pd(-k.alpha);
+        let (half, one, zero) = (_mm512_set1_pd(0.5), _mm512_set1_pd(1.0), _mm512_setzero_pd());
+        let sign_bit = _mm512_castsi512_pd(_mm512_set1_epi64(i64::MIN));
+        let fr = k.frame;
+        let fa = _mm512_setr_pd(fr.x0, fr.y0, fr.x0, fr.y0, fr.x0, fr.y0, fr.x0, fr.y0);
+        let fb = _mm512_setr_pd(fr.xx, fr.yy, fr.xx, fr.yy, fr.xx, fr.yy, fr.xx, fr.yy);
+        let max2 = _mm512_set1_pd(k.max2);
+        // Each node's mass in both of its lanes.
+        let pairs = _mm512_setr_epi64(0, 0, 1, 1, 2, 2, 3, 3);
+        let mut s = Lanes::default();
+        let mut bad: __mmask8 = 0;
+        let add = |a: __m256d, (lo, hi): (__m256d, __m256d)| _mm256_add_pd(_mm256_add_pd(a, lo), hi);
+        for q in 0..n / 4 {
+            let j = 4 * q;
+            let o = 2 * j;
+            // SAFETY (all loads and stores): j + 3 < n, so lanes o..o + 8
+            // lie inside every row.
+            let (old, f, x0, e, m4) = unsafe {
+                (
+                    _mm512_loadu_pd(vp.add(o)),
+                    _mm512_loadu_pd(fp.add(o)),
+                    _mm512_loadu_pd(x0p.add(o)),
+                    _mm512_loadu_pd(ep.add(o)),
+                    _mm512_permutexvar_pd(pairs, _mm512_castpd256_pd512(_mm256_loadu_pd(r.mass.as_ptr().add(j)))),
+                )
+            };
+            let fixed = |i: usize| r.fixed[j + i] & 3;
+            let mask: __mmask8 = fixed(0) | fixed(1) << 2 | fixed(2) << 4 | fixed(3) << 6;
+            let rel = if by_mean {
+                // SAFETY: mean has the chunk's length (the caller's duty).
+                unsafe { _mm512_loadu_pd(mp.add(o)) }
+            } else {
+                _mm512_add_pd(fa, _mm512_mul_pd(fb, x0))
+            };
+            let dv = _mm512_sub_pd(old, rel);
+            let sign = _mm512_sub_pd(
+                _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(dv, zero), one),
+                _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_LT_OQ>(dv, zero), one),
+            );
+            let fd = _mm512_mul_pd(_mm512_mul_pd(neg_alpha, _mm512_abs_pd(f)), sign);
+            let dtm = _mm512_div_pd(kick, m4);
+            let free = _mm512_add_pd(old, _mm512_mul_pd(_mm512_add_pd(f, fd), dtm));
+            // SAFETY: as above (a masked load reads only the lanes of mask).
+            let v = if mask == 0 { free } else { unsafe { _mm512_mask_loadu_pd(free, mask, bcp.add(o)) } };
+            let central = _mm512_mul_pd(half, _mm512_add_pd(old, v));
+            let dterm = _mm512_maskz_mov_pd(!mask, _mm512_mul_pd(fd, central));
+            let wfix = _mm512_xor_pd(_mm512_mul_pd(_mm512_sub_pd(f, e), central), sign_bit);
+            let wterm = _mm512_mask_blend_pd(mask, _mm512_mul_pd(e, central), wfix);
+            if by_mean {
+                let u = _mm512_add_pd(rel, _mm512_div_pd(_mm512_sub_pd(v, rel), tau));
+                // SAFETY: as for the load of rel.
+                unsafe { _mm512_storeu_pd(mp.add(o), u) };
+            }
+            let p = _mm512_add_pd(unsafe { _mm512_loadu_pd(pp.add(o)) }, _mm512_mul_pd(v, dt));
+            unsafe {
+                _mm512_storeu_pd(pp.add(o), p);
+                _mm512_storeu_pd(vp.add(o), v);
+            }
+            // m (cx^2 + cy^2) per node, in its x lane (the y lane too).
+            let c2 = _mm512_mul_pd(central, central);
+            let kin = _mm512_mul_pd(m4, _mm512_add_pd(c2, _mm512_permute_pd::<0b0101_0101>(c2)));
+            let u = _mm512_sub_pd(p, x0);
+            let u2 = _mm512_mul_pd(u, u);
+            let d2 = _mm512_add_pd(u2, _mm512_permute_pd::<0b0101_0101>(u2));
+            bad |= _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(d2, d2) | _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d2, max2);
+            let (lo, hi) = halves(d2);
+            s.max_d2 = _mm256_max_pd(_mm256_max_pd(s.max_d2, lo), hi);
+            s.damped = _mm256_sub_pd(_mm256_sub_pd(s.damped, halves(dterm).0), halves(dterm).1);
+            s.work_in = add(s.work_in, halves(wterm));
+            s.kinetic = add(s.kinetic, halves(kin));
+        }
+        if bad != 0 {
+            s.bad = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        }
+        // SAFETY: the caller's duties; the nodes from 4 (n / 4) on.
+        unsafe { chunk_from(pos, vel, mean, r, k, 4 * (n / 4), s) }
     }
 }
 
@@ -447,19 +614,21 @@ pub fn integrate(
 mod tests {
     use super::*;
 
-    /// The AVX2 kernel gives the scalar kernel's positions, velocities and
+    /// The AVX2 and AVX-512 kernels give the scalar kernel's positions, velocities and
     /// sums bit for bit: free, constrained and loaded nodes mixed, an odd
     /// chunk length (the scalar tail), a moving damping frame, and nodes at
     /// rest relative to it (where the damping's sign is zero).
     #[test]
-    fn avx2_chunk_matches_the_scalar_kernel() {
+    fn vector_chunks_match_the_scalar_kernel() {
         #[cfg(target_arch = "x86_64")]
         {
             if !std::arch::is_x86_feature_detected!("avx2") {
                 return;
             }
+            let avx512 =
+                std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq");
             let mut rnd = crate::testing::uniform(0x9e37_79b9_7f4a_7c15u64);
-            for n in [1usize, 2, 7, 2048, 2047] {
+            for n in [1usize, 2, 3, 4, 5, 6, 7, 2048, 2047, 2046, 2045] {
                 let frame = DampingFrame { x0: 1e-4, xx: -2e-3, y0: -3e-4, yy: 5e-3 };
                 let pos0: Vec<[f64; 2]> = (0..n).map(|_| [rnd(), rnd()]).collect();
                 let pos: Vec<[f64; 2]> = pos0.iter().map(|p| [p[0] + 1e-6 * rnd(), p[1] + 1e-6 * rnd()]).collect();
@@ -491,13 +660,24 @@ mod tests {
                     let a = chunk_scalar(&mut p1, &mut v1, &mut m1, &r, &k);
                     // SAFETY: AVX2 is present (checked above); equal lengths.
                     let b = unsafe { avx2::chunk(&mut p2, &mut v2, &mut m2, &r, &k) };
-                    assert!(bits(&p1) == bits(&p2), "positions differ (n = {n}, tau {mean_steps})");
-                    assert!(bits(&v1) == bits(&v2), "velocities differ (n = {n}, tau {mean_steps})");
-                    assert!(bits(&m1) == bits(&m2), "mean velocities differ (n = {n}, tau {mean_steps})");
-                    assert_eq!(bits(&m1) == bits(&mean0), mean_steps == 0.0, "the means move only when used");
                     let sums = |p: &Partial| [p.kinetic.to_bits(), p.damped.to_bits(), p.work_in.to_bits()];
-                    assert_eq!(sums(&a), sums(&b), "sums differ (n = {n}, tau {mean_steps})");
-                    assert_eq!(a.bad, b.bad);
+                    let same = |p2: &[[f64; 2]], v2: &[[f64; 2]], m2: &[[f64; 2]], b: &Partial, kernel: &str| {
+                        let at = format!("{kernel}, n = {n}, tau {mean_steps}");
+                        assert!(bits(&p1) == bits(p2), "positions differ ({at})");
+                        assert!(bits(&v1) == bits(v2), "velocities differ ({at})");
+                        assert!(bits(&m1) == bits(m2), "mean velocities differ ({at})");
+                        assert_eq!(sums(&a), sums(b), "sums differ ({at})");
+                        assert_eq!(a.bad, b.bad, "{at}");
+                    };
+                    same(&p2, &v2, &m2, &b, "AVX2");
+                    assert_eq!(bits(&m1) == bits(&mean0), mean_steps == 0.0, "the means move only when used");
+                    if avx512 {
+                        let (mut p3, mut v3, mut m3) = (pos.clone(), vel.clone(), mean0.clone());
+                        // SAFETY: AVX-512 F and DQ are present (checked
+                        // above); equal lengths.
+                        let c = unsafe { avx512::chunk(&mut p3, &mut v3, &mut m3, &r, &k) };
+                        same(&p3, &v3, &m3, &c, "AVX-512");
+                    }
                 }
                 let k = Consts { dt: 1e-3, kick: 1e-3, alpha: 0.8, frame, mean_steps: 0.0, max2: 0.25 };
                 // A node beyond the travel limit, and a non-finite one, are
@@ -509,6 +689,12 @@ mod tests {
                     assert!(chunk_scalar(&mut p3, &mut v3, &mut [], &r, &k).bad);
                     // SAFETY: as above.
                     assert!(unsafe { avx2::chunk(&mut p4, &mut v4, &mut [], &r, &k) }.bad);
+                    if avx512 {
+                        let (mut p5, mut v5) = (p3.clone(), vel.clone());
+                        p5[n / 2] = poison;
+                        // SAFETY: as above.
+                        assert!(unsafe { avx512::chunk(&mut p5, &mut v5, &mut [], &r, &k) }.bad);
+                    }
                 }
             }
         }
