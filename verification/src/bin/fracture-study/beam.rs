@@ -274,6 +274,10 @@ pub fn study(o: super::Options) -> Result<()> {
     let mut speed = beam::SPEED * o.speed;
     let mut stop = o.stop.unwrap_or(beam::STOP_BELOW_PEAK);
     let mut window = o.window.unwrap_or(beam::MEAN_WINDOW);
+    // An earlier study to merge, read (and its settings checked) first.
+    let settings =
+        [("speed", speed, f64::NAN), ("mean_window", window, 2e-5), ("stop_below_peak", stop, beam::STOP_BELOW_PEAK)];
+    let earlier = o.merge.as_deref().map(|path| super::earlier_runs::<Run>(path, &settings)).transpose()?;
     let mut runs: Vec<Run> = match &o.render {
         Some(path) => {
             let (runs, s, v) = super::read_render::<Run>(path)?;
@@ -316,6 +320,10 @@ pub fn study(o: super::Options) -> Result<()> {
             })?
         }
     };
+    if let Some(earlier) = earlier {
+        let kept = super::merge(&mut runs, earlier, |r: &Run| (r.h, r.law_name.clone()));
+        eprintln!("fracture-study: {kept} runs kept from the merged study");
+    }
     runs.sort_by(|x, y| x.law_name.cmp(&y.law_name).reverse().then(y.h.total_cmp(&x.h)));
     let trends: Vec<Trend> = ["softening", "brittle"]
         .into_iter()

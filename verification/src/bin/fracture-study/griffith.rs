@@ -350,6 +350,9 @@ pub fn study(o: super::Options) -> Result<()> {
     let mut window = o.window.unwrap_or(griffith::MEAN_WINDOW);
     let (out, meshes, jobs, render) = (o.out, o.meshes, o.jobs, o.render);
     ensure!(lengths.iter().all(|&a| 2.0 * a < griffith::W), "--lengths: a crack must be shorter than the plate");
+    // An earlier study to merge, read (and its settings checked) first.
+    let settings = [("speed", speed, f64::NAN), ("mean_window", window, griffith::MEAN_WINDOW)];
+    let earlier = o.merge.as_deref().map(|path| super::earlier_runs::<Run>(path, &settings)).transpose()?;
     let mut runs = match &render {
         Some(path) => {
             let (runs, s, v) = super::read_render::<Run>(path)?;
@@ -366,6 +369,13 @@ pub fn study(o: super::Options) -> Result<()> {
         }
         None => run_all(&levels, &lengths, &laws, &meshes, jobs, speed, window)?,
     };
+    if let Some(earlier) = earlier {
+        let kept = super::merge(&mut runs, earlier, |r: &Run| (r.a, r.h, r.law_name.clone()));
+        eprintln!("fracture-study: {kept} runs kept from the merged study");
+        lengths.extend(runs.iter().map(|r| r.a));
+        lengths.sort_by(f64::total_cmp);
+        lengths.dedup();
+    }
     runs.sort_by(|x, y| x.a.total_cmp(&y.a).then(x.law_name.cmp(&y.law_name).reverse()).then(y.h.total_cmp(&x.h)));
     for r in &mut runs {
         r.cohesive_error = (r.law_name == "softening")

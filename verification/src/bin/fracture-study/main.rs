@@ -12,13 +12,18 @@
 //! gmsh==4.13.1`) into `--meshes` (default `target/fracture-meshes`),
 //! once. Runs go `--jobs` at a time (default 2), each on one thread.
 //!
-//! Usage: `cargo run --release -p fdem-verification --bin fracture-study -- CASE [--out reports] [--levels H,...] [--laws softening,brittle] [--meshes DIR] [--jobs 2] [--speed FACTOR] [--stop FRACTION] [--window SECONDS] [--render FILE.json]`
+//! Usage: `cargo run --release -p fdem-verification --bin fracture-study -- CASE [--out reports] [--levels H,...] [--laws softening,brittle] [--meshes DIR] [--jobs 2] [--speed FACTOR] [--stop FRACTION] [--window SECONDS] [--render FILE.json] [--merge FILE.json]`
 //!
 //! `--speed` runs the platen at that factor of its default speed (a
 //! loading-rate check). `beam` also takes `--stop FRACTION`: each run stops
 //! once the load has fallen below that fraction of its peak (default 0.5;
 //! 0.9 is enough to find the peak in about half the steps). `--render FILE.json` writes the markdown, the JSON
 //! and the figure again from an earlier run's JSON without running.
+//! `--merge FILE.json` runs what the other options ask and keeps beside
+//! it the runs of an earlier study's JSON that it does not run again (a
+//! level, law or crack length of its own), so that a study can grow a
+//! level at a time; the earlier study must have the same platen speed,
+//! damping window and (`beam`) stop, or it is refused.
 //! `griffith` also takes `--lengths A,...` (crack half-lengths, m).
 //! `--window SECONDS` is the time local damping averages each node's
 //! motion over (default `griffith::MEAN_WINDOW`, 0.244 ms, and
@@ -49,6 +54,8 @@ pub struct Options {
     pub stop: Option<f64>,
     /// Local damping's mean-motion window, s.
     pub window: Option<f64>,
+    /// An earlier study's JSON whose other runs join this one's.
+    pub merge: Option<PathBuf>,
 }
 
 pub fn parse_list(s: &str, what: &str) -> Result<Vec<f64>> {
@@ -96,6 +103,32 @@ pub fn mesh(dir: &Path, name: &str, script: &str, before: &[String], after: &[St
     }
     std::fs::rename(&partial, &path).with_context(|| format!("writing {}", path.display()))?;
     Ok(path)
+}
+
+/// The runs of the earlier study at `path`, for [`merge`], read before
+/// anything is run. `settings` are the JSON keys of the settings both
+/// studies must share, with this study's value and the one a JSON without
+/// the key was run with; a difference is refused with both values.
+pub fn earlier_runs<R: serde::de::DeserializeOwned>(path: &Path, settings: &[(&str, f64, f64)]) -> Result<Vec<R>> {
+    let (earlier, speed, v) = read_render::<R>(path)?;
+    for &(name, ours, default) in settings {
+        let theirs = if name == "speed" { speed } else { v[name].as_f64().unwrap_or(default) };
+        ensure!(
+            (theirs - ours).abs() <= 1e-12 * ours.abs(),
+            "--merge {}: its runs have {name} = {theirs:e}, this study {ours:e}; only runs of the same settings merge",
+            path.display()
+        );
+    }
+    Ok(earlier)
+}
+
+/// The `earlier` runs that `runs` does not have (by `key`), appended to
+/// `runs`; how many.
+pub fn merge<R, K: PartialEq>(runs: &mut Vec<R>, earlier: Vec<R>, key: impl Fn(&R) -> K) -> usize {
+    let kept: Vec<R> = earlier.into_iter().filter(|e| !runs.iter().any(|r| key(r) == key(e))).collect();
+    let n = kept.len();
+    runs.extend(kept);
+    n
 }
 
 /// `one` over every job of `todo`, `jobs` at a time, each on a pool of one
@@ -151,6 +184,7 @@ fn main() -> Result<()> {
         lengths: None,
         stop: None,
         window: None,
+        merge: None,
     };
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or_else(|| anyhow!("{a} needs a value"));
@@ -164,12 +198,70 @@ fn main() -> Result<()> {
             "--jobs" => o.jobs = value()?.parse().context("--jobs")?,
             "--speed" => o.speed = parse_list(&value()?, "--speed")?[0],
             "--render" => o.render = Some(PathBuf::from(value()?)),
+            "--merge" => o.merge = Some(PathBuf::from(value()?)),
             "--laws" => o.laws = Some(value()?.split(',').map(|l| l.trim().to_string()).collect()),
             other => bail!("unknown option `{other}` for `{case}`"),
         }
     }
+    ensure!(o.render.is_none() || o.merge.is_none(), "--render and --merge: one or the other (--render runs nothing)");
     match case.as_str() {
         "griffith" => griffith::study(o),
         _ => beam::study(o),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, serde::Deserialize, PartialEq)]
+    struct R {
+        h: f64,
+        law_name: String,
+        peak: f64,
+    }
+
+    fn study(dir: &Path, speed: f64, window: Option<f64>) -> PathBuf {
+        let mut v = serde_json::json!({
+            "speed": speed,
+            "runs": [
+                {"h": 0.004, "law_name": "softening", "peak": 1.0},
+                {"h": 0.002, "law_name": "softening", "peak": 2.0},
+                {"h": 0.002, "law_name": "brittle", "peak": 3.0},
+            ],
+        });
+        if let Some(w) = window {
+            v["mean_window"] = w.into();
+        }
+        let path = dir.join(format!("study-{speed}-{window:?}.json"));
+        std::fs::write(&path, v.to_string()).expect("a temporary file");
+        path
+    }
+
+    /// A merged study keeps the earlier runs it does not run again and
+    /// its own in their place; an earlier study of another speed or
+    /// window is refused with both values, a missing window read as the
+    /// default given.
+    #[test]
+    fn merge_keeps_the_runs_not_run_again_and_refuses_other_settings() {
+        let dir = std::env::temp_dir().join(format!("fracture-study-merge-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a temporary folder");
+        let key = |r: &R| (r.h, r.law_name.clone());
+        let path = study(&dir, 1e-3, Some(2e-5));
+        let earlier = earlier_runs::<R>(&path, &[("speed", 1e-3, f64::NAN), ("mean_window", 2e-5, 1.0)]).expect("read");
+        let mut runs = vec![R { h: 0.002, law_name: "softening".into(), peak: 9.0 }];
+        assert_eq!(merge(&mut runs, earlier, key), 2);
+        let peaks: Vec<(f64, &str, f64)> = runs.iter().map(|r| (r.h, r.law_name.as_str(), r.peak)).collect();
+        assert_eq!(peaks, [(0.002, "softening", 9.0), (0.004, "softening", 1.0), (0.002, "brittle", 3.0)]);
+
+        let e = earlier_runs::<R>(&path, &[("speed", 2e-3, f64::NAN)]).expect_err("another speed");
+        assert!(e.to_string().contains("speed = 1e-3, this study 2e-3"), "{e}");
+        let e = earlier_runs::<R>(&path, &[("mean_window", 4e-5, 1.0)]).expect_err("another window");
+        assert!(e.to_string().contains("mean_window = 2e-5, this study 4e-5"), "{e}");
+
+        let without = study(&dir, 1e-3, None);
+        let earlier = earlier_runs::<R>(&without, &[("mean_window", 2e-5, 2e-5)]).expect("the default window");
+        assert_eq!(earlier.len(), 3);
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
