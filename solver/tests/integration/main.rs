@@ -14,6 +14,7 @@ mod run_safety;
 mod scene_errors;
 #[path = "../common/scenes.rs"]
 mod scenes;
+mod simd;
 mod timestep;
 
 /// The embedded single flaw, coarse (4 mm) and loaded eight times faster
