@@ -266,6 +266,17 @@ fn markdown(runs: &[Run], trends: &[Trend], speed: f64, window: f64, stop: f64) 
     Ok(md)
 }
 
+/// The platen speed, stop and damping window an earlier study's JSON was
+/// run with (its `speed` and the JSON).
+fn settings_of(speed: f64, v: &serde_json::Value) -> [(&'static str, f64); 3] {
+    [
+        ("speed", speed),
+        ("stop_below_peak", v["stop_below_peak"].as_f64().unwrap_or(beam::STOP_BELOW_PEAK)),
+        // Runs written before the window was an option used 20 us.
+        ("mean_window", v["mean_window"].as_f64().unwrap_or(2e-5)),
+    ]
+}
+
 pub fn study(o: super::Options) -> Result<()> {
     let mut levels = o.levels.unwrap_or_else(|| vec![0.004, 0.002, 0.001, 0.0005]);
     levels.sort_by(|x, y| y.total_cmp(x));
@@ -275,16 +286,13 @@ pub fn study(o: super::Options) -> Result<()> {
     let mut stop = o.stop.unwrap_or(beam::STOP_BELOW_PEAK);
     let mut window = o.window.unwrap_or(beam::MEAN_WINDOW);
     // An earlier study to merge, read (and its settings checked) first.
-    let settings =
-        [("speed", speed, f64::NAN), ("mean_window", window, 2e-5), ("stop_below_peak", stop, beam::STOP_BELOW_PEAK)];
-    let earlier = o.merge.as_deref().map(|path| super::earlier_runs::<Run>(path, &settings)).transpose()?;
+    let earlier =
+        o.merge.as_deref().map(|path| super::earlier_runs::<Run, 3>(path, settings_of, [speed, stop, window]));
+    let earlier = earlier.transpose()?;
     let mut runs: Vec<Run> = match &o.render {
         Some(path) => {
             let (runs, s, v) = super::read_render::<Run>(path)?;
-            speed = s;
-            stop = v["stop_below_peak"].as_f64().unwrap_or(beam::STOP_BELOW_PEAK);
-            // Runs written before the window was an option used 20 us.
-            window = v["mean_window"].as_f64().unwrap_or(2e-5);
+            [(_, speed), (_, stop), (_, window)] = settings_of(s, &v);
             runs
         }
         None => {

@@ -341,6 +341,13 @@ fn run_all(
     })
 }
 
+/// The platen speed and damping window an earlier study's JSON was run
+/// with (its `speed` and the JSON).
+fn settings_of(speed: f64, v: &serde_json::Value) -> [(&'static str, f64); 2] {
+    // Runs written before the window was an option used the default.
+    [("speed", speed), ("mean_window", v["mean_window"].as_f64().unwrap_or(griffith::MEAN_WINDOW))]
+}
+
 pub fn study(o: super::Options) -> Result<()> {
     let levels = o.levels.unwrap_or_else(|| vec![0.0008, 0.0004, 0.0002]);
     let mut lengths = o.lengths.unwrap_or_else(|| vec![0.0125, 0.0175]);
@@ -351,14 +358,12 @@ pub fn study(o: super::Options) -> Result<()> {
     let (out, meshes, jobs, render) = (o.out, o.meshes, o.jobs, o.render);
     ensure!(lengths.iter().all(|&a| 2.0 * a < griffith::W), "--lengths: a crack must be shorter than the plate");
     // An earlier study to merge, read (and its settings checked) first.
-    let settings = [("speed", speed, f64::NAN), ("mean_window", window, griffith::MEAN_WINDOW)];
-    let earlier = o.merge.as_deref().map(|path| super::earlier_runs::<Run>(path, &settings)).transpose()?;
+    let earlier = o.merge.as_deref().map(|path| super::earlier_runs::<Run, 2>(path, settings_of, [speed, window]));
+    let earlier = earlier.transpose()?;
     let mut runs = match &render {
         Some(path) => {
             let (runs, s, v) = super::read_render::<Run>(path)?;
-            speed = s;
-            // Runs written before the window was an option used the default.
-            window = v["mean_window"].as_f64().unwrap_or(griffith::MEAN_WINDOW);
+            [(_, speed), (_, window)] = settings_of(s, &v);
             if let Some(r) = runs.iter().find(|r| r.law_name != "softening" && r.law_name != "brittle") {
                 bail!("{}: a run of law `{}`", path.display(), r.law_name);
             }

@@ -105,14 +105,21 @@ pub fn mesh(dir: &Path, name: &str, script: &str, before: &[String], after: &[St
     Ok(path)
 }
 
+/// The settings an earlier study's JSON was run with, by name, from its
+/// `speed` and the whole JSON (the case's own reading, shared by
+/// `--render` and `--merge`).
+pub type SettingsOf<const N: usize> = fn(f64, &serde_json::Value) -> [(&'static str, f64); N];
+
 /// The runs of the earlier study at `path`, for [`merge`], read before
-/// anything is run. `settings` are the JSON keys of the settings both
-/// studies must share, with this study's value and the one a JSON without
-/// the key was run with; a difference is refused with both values.
-pub fn earlier_runs<R: serde::de::DeserializeOwned>(path: &Path, settings: &[(&str, f64, f64)]) -> Result<Vec<R>> {
+/// anything is run. Its settings (`settings_of`) must be this study's
+/// (`ours`, in the same order); a difference is refused with both values.
+pub fn earlier_runs<R: serde::de::DeserializeOwned, const N: usize>(
+    path: &Path,
+    settings_of: SettingsOf<N>,
+    ours: [f64; N],
+) -> Result<Vec<R>> {
     let (earlier, speed, v) = read_render::<R>(path)?;
-    for &(name, ours, default) in settings {
-        let theirs = if name == "speed" { speed } else { v[name].as_f64().unwrap_or(default) };
+    for ((name, theirs), ours) in settings_of(speed, &v).into_iter().zip(ours) {
         ensure!(
             (theirs - ours).abs() <= 1e-12 * ours.abs(),
             "--merge {}: its runs have {name} = {theirs:e}, this study {ours:e}; only runs of the same settings merge",
@@ -242,25 +249,29 @@ mod tests {
     /// its own in their place; an earlier study of another speed or
     /// window is refused with both values, a missing window read as the
     /// default given.
+    fn settings(speed: f64, v: &serde_json::Value) -> [(&'static str, f64); 2] {
+        [("speed", speed), ("mean_window", v["mean_window"].as_f64().unwrap_or(2e-5))]
+    }
+
     #[test]
     fn merge_keeps_the_runs_not_run_again_and_refuses_other_settings() {
         let dir = std::env::temp_dir().join(format!("fracture-study-merge-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("a temporary folder");
         let key = |r: &R| (r.h, r.law_name.clone());
         let path = study(&dir, 1e-3, Some(2e-5));
-        let earlier = earlier_runs::<R>(&path, &[("speed", 1e-3, f64::NAN), ("mean_window", 2e-5, 1.0)]).expect("read");
+        let earlier = earlier_runs::<R, 2>(&path, settings, [1e-3, 2e-5]).expect("read");
         let mut runs = vec![R { h: 0.002, law_name: "softening".into(), peak: 9.0 }];
         assert_eq!(merge(&mut runs, earlier, key), 2);
         let peaks: Vec<(f64, &str, f64)> = runs.iter().map(|r| (r.h, r.law_name.as_str(), r.peak)).collect();
         assert_eq!(peaks, [(0.002, "softening", 9.0), (0.004, "softening", 1.0), (0.002, "brittle", 3.0)]);
 
-        let e = earlier_runs::<R>(&path, &[("speed", 2e-3, f64::NAN)]).expect_err("another speed");
+        let e = earlier_runs::<R, 2>(&path, settings, [2e-3, 2e-5]).expect_err("another speed");
         assert!(e.to_string().contains("speed = 1e-3, this study 2e-3"), "{e}");
-        let e = earlier_runs::<R>(&path, &[("mean_window", 4e-5, 1.0)]).expect_err("another window");
+        let e = earlier_runs::<R, 2>(&path, settings, [1e-3, 4e-5]).expect_err("another window");
         assert!(e.to_string().contains("mean_window = 2e-5, this study 4e-5"), "{e}");
 
         let without = study(&dir, 1e-3, None);
-        let earlier = earlier_runs::<R>(&without, &[("mean_window", 2e-5, 2e-5)]).expect("the default window");
+        let earlier = earlier_runs::<R, 2>(&without, settings, [1e-3, 2e-5]).expect("the default window");
         assert_eq!(earlier.len(), 3);
         std::fs::remove_dir_all(&dir).ok();
     }
