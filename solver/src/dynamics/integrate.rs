@@ -493,7 +493,8 @@ mod avx512 {
             bad |= _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(d2, d2) | _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d2, max2);
             let (lo, hi) = halves(d2);
             s.max_d2 = _mm256_max_pd(_mm256_max_pd(s.max_d2, lo), hi);
-            s.damped = _mm256_sub_pd(_mm256_sub_pd(s.damped, halves(dterm).0), halves(dterm).1);
+            let (dlo, dhi) = halves(dterm);
+            s.damped = _mm256_sub_pd(_mm256_sub_pd(s.damped, dlo), dhi);
             s.work_in = add(s.work_in, halves(wterm));
             s.kinetic = add(s.kinetic, halves(kin));
         }
