@@ -57,7 +57,8 @@ fn run(scene: &Scene, max_steps: u64) -> Outcome {
     sim.platen.expect("the scene has a platen");
     // The scene's own stops, as the `fdem` program's (past the peak on the
     // platen's load read at each history row), capped at `max_steps`.
-    let mut rules = Rules::of_scene(scene, &sim, Some(max_steps));
+    // (As the `fdem` program's: fields stored at its history rows.)
+    let mut rules = Rules::of_scene(scene, &sim, Some(max_steps)).fields_every(scene.output.history_every);
     let start = Instant::now();
     let mut last = 0.0f64;
     let mut seconds_to_peak = 0.0;

@@ -7,7 +7,9 @@
 //! see every step. One step of the loop is:
 //!
 //! 1. [`Simulation::step`]; an error (divergence, an inverted element)
-//!    stops the drive with [`Stop::Error`];
+//!    stops the drive with [`Stop::Error`]; with [`Rules::fields_every`],
+//!    [`Simulation::step_storing`], which stores the fields for output
+//!    (stresses, strains, spring forces) only at the steps it names;
 //! 2. the rules take their readings of the new state, each at its own
 //!    stated interval of the step count `n` (counted from step 0, so that
 //!    a resumed run reads at the same steps as an uninterrupted one, or
@@ -28,6 +30,11 @@
 //!    stalled (the ratio read this step above `factor` times the one read a
 //!    window earlier), the step count reached (`n >= until`), interrupted
 //!    (the flag set).
+//!
+//! With a fields schedule, a stop an observer asks for or an interrupt
+//! after a step that did not store the fields takes one more step, which
+//! does, and stops there; the rules' own stops fall on steps that store
+//! them (their reading steps, and the step count's last).
 //!
 //! The rules only read the state, so a drive gives the same bits as the
 //! same number of bare steps. The loop runs on a worker of the thread
@@ -193,12 +200,17 @@ pub struct Rules {
     pub peak: Option<PeakRule>,
     pub stall: Option<Stall>,
     /// Stop at the end of the step in which this becomes true (before
-    /// [`Rules::until`] only: a run that has taken all its steps is done).
+    /// [`Rules::until`] only: a run that has taken all its steps is done;
+    /// with [`Rules::fields_every`], at the end of the first step from
+    /// then on that stores the fields).
     pub interrupt: Option<Arc<AtomicBool>>,
     /// The step the reading intervals count from: 0 (absolute, the default;
     /// a resumed run reads where the uninterrupted one did) or the step a
     /// relaxation started at ([`Rules::counted_from`]).
     pub origin: u64,
+    /// The steps at which the observers read the stored fields
+    /// ([`Rules::fields_every`]); `None`: every step stores them.
+    pub fields_every: Option<u64>,
     pub readings: Readings,
 }
 
@@ -212,6 +224,7 @@ impl Rules {
             stall: None,
             interrupt: None,
             origin: 0,
+            fields_every: None,
             readings: Readings { ratio: f64::INFINITY, stall_earlier: f64::INFINITY, ..Readings::default() },
         }
     }
@@ -259,6 +272,37 @@ impl Rules {
     pub fn counted_from(mut self, sim: &Simulation) -> Rules {
         self.origin = sim.step;
         self
+    }
+
+    /// Store the fields a step leaves for output (element stresses and
+    /// strains, spring forces: [`Simulation::step_storing`]) only every
+    /// `every` steps (counted as the readings are), at the rules' reading
+    /// steps and at the last step: for a drive whose observers read them
+    /// only there (history rows, frames, checkpoints every `every` steps
+    /// or a multiple of it). The state the steps leave is otherwise the
+    /// same bits. Skipping them saves about a tenth of a step on a
+    /// fracture scene.
+    pub fn fields_every(mut self, every: u64) -> Rules {
+        assert!(every > 0, "fields every 0 steps");
+        self.fields_every = Some(every);
+        self
+    }
+
+    /// Whether the next step stores the fields: on the schedule of
+    /// [`Rules::fields_every`], at each step a rule reads or stops at, and
+    /// at every step without a schedule.
+    fn fields_next(&self, sim: &Simulation) -> bool {
+        let Some(every) = self.fields_every else { return true };
+        let n = sim.step + 1 - self.origin;
+        n.is_multiple_of(every)
+            || sim.step + 1 >= self.until
+            || self.peak.is_some_and(|p| n.is_multiple_of(p.every))
+            || self.converged.is_some_and(|c| {
+                // (A search decides during the step whether the ratio is
+                // read after it.)
+                n.is_multiple_of(c.every) || (sim.search.is_some() && sim.params().damping == Damping::Kinetic)
+            })
+            || self.stall.is_some_and(|s| n.is_multiple_of(s.window))
     }
 
     /// Also stop when `flag` becomes true.
@@ -416,8 +460,12 @@ pub fn drive(sim: &mut Simulation, rules: &mut Rules, observers: &mut [&mut dyn 
         return Outcome { stop: Stop::Steps, error: None, steps: 0 };
     }
     let (stop, error) = rayon::scope(|_| {
+        // A stop asked after a step that did not store the fields, for the
+        // next step, which does.
+        let mut pending = None;
         loop {
-            if let Err(e) = sim.step() {
+            let fields = pending.is_some() || rules.fields_next(sim);
+            if let Err(e) = sim.step_storing(fields) {
                 return (Stop::Error(e.to_string()), Some(e));
             }
             rules.read(sim);
@@ -431,11 +479,10 @@ pub fn drive(sim: &mut Simulation, rules: &mut Rules, observers: &mut [&mut dyn 
                     Err(e) => return (Stop::Error(e.to_string()), Some(e)),
                 }
             }
-            if let Some(why) = asked {
-                return (Stop::Observer(why), None);
-            }
-            if let Some(stop) = rules.decide(sim) {
-                return (stop, None);
+            let stop = asked.map(Stop::Observer).or_else(|| rules.decide(sim));
+            match pending.take().or(stop) {
+                Some(stop) if fields => return (stop, None),
+                later => pending = later,
             }
         }
     });

@@ -294,14 +294,31 @@ impl Simulation {
     /// that steps in a loop does better still to run the loop inside the
     /// pool (`rayon::scope`), as `run` does: then no step pays a hand-over.
     pub fn step(&mut self) -> Result<(), SolverError> {
-        if rayon::current_thread_index().is_none() && rayon::current_num_threads() > 1 {
-            return rayon::scope(|_| self.step_in_pool());
-        }
-        self.step_in_pool()
+        self.step_storing(true)
     }
 
-    /// [`Simulation::step`] on the calling thread.
-    fn step_in_pool(&mut self) -> Result<(), SolverError> {
+    /// [`Simulation::step`], storing the fields a step leaves for output
+    /// only if `fields`: the element stresses and strains
+    /// (`model.elements.stress`, `strain`) and the end forces of the
+    /// intact springs (`model.interfaces.normal`, `shear`). Nothing in a
+    /// step reads them, except the softening law its springs' forces
+    /// (which it then always stores), so positions, velocities, forces,
+    /// states and breaks are the same bits either way; with `fields` false
+    /// they keep the values of an earlier step. They are what
+    /// [`Simulation::energies`], frames and checkpoints read: a caller
+    /// that reads them after a step must have stored them in it. The first
+    /// step always stores them (it records the initial energy). A drive
+    /// stores them on the schedule of [`crate::drive::Rules::fields_every`].
+    pub fn step_storing(&mut self, fields: bool) -> Result<(), SolverError> {
+        if rayon::current_thread_index().is_none() && rayon::current_num_threads() > 1 {
+            return rayon::scope(|_| self.step_in_pool(fields));
+        }
+        self.step_in_pool(fields)
+    }
+
+    /// [`Simulation::step_storing`] on the calling thread.
+    fn step_in_pool(&mut self, fields: bool) -> Result<(), SolverError> {
+        let fields = fields || self.step == 0;
         let p = self.params;
         let mut lap = Lap::start();
         let m = &mut self.model;
@@ -316,7 +333,7 @@ impl Simulation {
         let (grad, area) = (&el.grad, &el.area);
         let run = |pos, ext, grad, area, force, stress, strain| {
             let inputs = batch::Inputs { pos, ext, grad, area, lame: p.elastic.lame, thickness: p.elastic.thickness };
-            batch::forces(&inputs, &mut batch::Outputs { force, stress, strain })
+            batch::forces(&inputs, &mut batch::Outputs { force, stress, strain, fields })
         };
         // A small model, or a pool of one thread, runs on the calling
         // thread: there a parallel stage costs more to start than it saves.
@@ -369,6 +386,7 @@ impl Simulation {
             p.springs.fracture.then_some(&fracture),
             &mut m.nodes.force,
             &mut self.breaks,
+            fields,
         );
         if p.springs.softening.is_some() && first_new < self.breaks.len() {
             // The damage onsets (events of springs still intact) go to

@@ -287,7 +287,12 @@ pub fn run(
     if !resumed {
         frame(&sim, &mut frames)?;
     }
-    let mut rules = Rules::of_scene(scene, &sim, Some(steps)).interrupt(opts.interrupt.clone());
+    // The fields (stresses, strains, spring forces) are read at history
+    // rows, frames and checkpoints only.
+    let reads = [Some(o.history_every), Some(o.every), checkpoint_every];
+    let fields_every = reads.into_iter().flatten().fold(0, gcd).max(1);
+    let mut rules =
+        Rules::of_scene(scene, &sim, Some(steps)).interrupt(opts.interrupt.clone()).fields_every(fields_every);
     // A resumed run's peak so far.
     if let (Some(p), Some(watch)) = (&mut rules.peak, peak) {
         p.watch = watch;
@@ -409,4 +414,9 @@ fn write_summary(s: &Summary, path: &Path) -> Result<(), SolverError> {
         serde_json::to_writer_pretty(&mut *w, s).map_err(std::io::Error::other)?;
         std::io::Write::write_all(w, b"\n")
     })
+}
+
+/// Greatest common divisor (`gcd(0, b) = b`).
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 { a } else { gcd(b, a % b) }
 }

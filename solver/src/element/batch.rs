@@ -12,6 +12,11 @@
 //! through [`super::cst::element`]'s operations at once, eight with
 //! AVX-512, lane by lane the same IEEE operations in the same order, so
 //! the bits are the same.
+//!
+//! The stresses and strains are what the step leaves for output (history
+//! energies, frames, checkpoints); nothing in a step reads them. A run
+//! with [`Outputs::fields`] false leaves them as they were and skips their
+//! rotation to the global frame: the forces are the same bits either way.
 
 use super::cst;
 
@@ -33,6 +38,9 @@ pub struct Outputs<'a> {
     pub force: &'a mut [[f64; 2]],
     pub stress: &'a mut [[f64; 3]],
     pub strain: &'a mut [[f64; 3]],
+    /// Whether the stresses and strains are written (false: left as they
+    /// were).
+    pub fields: bool,
 }
 
 /// Evaluate the run. Returns whether any element is inverted or
@@ -72,8 +80,10 @@ fn scalar(i: &Inputs, o: &mut Outputs, from: usize) -> bool {
             let ext = i.ext[3 * e + k];
             o.force[3 * e + k] = [ext[0] + r.force[k][0], ext[1] + r.force[k][1]];
         }
-        o.stress[e] = r.stress;
-        o.strain[e] = r.strain;
+        if o.fields {
+            o.stress[e] = r.stress;
+            o.strain[e] = r.strain;
+        }
         bad |= r.jacobian.is_nan() || r.jacobian <= 0.0;
     }
     bad
@@ -189,25 +199,27 @@ mod avx2 {
             }
             // SAFETY: as for the loads.
             unsafe { store_nodes(o.force.as_mut_ptr().add(3 * e) as *mut f64, force) };
-            // Global-frame stress and strain, as cst::element's `rot`.
-            let (cc, ss, cs) = (mul(c, c), mul(s, s), mul(c, s));
-            let two_cs = mul(two, cs);
-            let rot = |a: __m256d, b: __m256d, d: __m256d| {
-                [
-                    add(sub(mul(cc, a), mul(two_cs, d)), mul(ss, b)),
-                    add(add(mul(ss, a), mul(two_cs, d)), mul(cc, b)),
-                    add(mul(cs, sub(a, b)), mul(sub(cc, ss), d)),
-                ]
-            };
-            let (st, sn) = (rot(sxx, syy, sxy), rot(exx, eyy, exy));
-            let mut lanes = [[0.0f64; 4]; 6];
-            for (k, v) in st.into_iter().chain(sn).enumerate() {
-                // SAFETY: a local array of four doubles.
-                unsafe { _mm256_storeu_pd(lanes[k].as_mut_ptr(), v) };
-            }
-            for l in 0..4 {
-                o.stress[e + l] = [lanes[0][l], lanes[1][l], lanes[2][l]];
-                o.strain[e + l] = [lanes[3][l], lanes[4][l], lanes[5][l]];
+            if o.fields {
+                // Global-frame stress and strain, as cst::element's `rot`.
+                let (cc, ss, cs) = (mul(c, c), mul(s, s), mul(c, s));
+                let two_cs = mul(two, cs);
+                let rot = |a: __m256d, b: __m256d, d: __m256d| {
+                    [
+                        add(sub(mul(cc, a), mul(two_cs, d)), mul(ss, b)),
+                        add(add(mul(ss, a), mul(two_cs, d)), mul(cc, b)),
+                        add(mul(cs, sub(a, b)), mul(sub(cc, ss), d)),
+                    ]
+                };
+                let (st, sn) = (rot(sxx, syy, sxy), rot(exx, eyy, exy));
+                let mut lanes = [[0.0f64; 4]; 6];
+                for (k, v) in st.into_iter().chain(sn).enumerate() {
+                    // SAFETY: a local array of four doubles.
+                    unsafe { _mm256_storeu_pd(lanes[k].as_mut_ptr(), v) };
+                }
+                for l in 0..4 {
+                    o.stress[e + l] = [lanes[0][l], lanes[1][l], lanes[2][l]];
+                    o.strain[e + l] = [lanes[3][l], lanes[4][l], lanes[5][l]];
+                }
             }
             let jac = sub(mul(f00, f11), mul(f01, f10));
             bad = _mm256_or_pd(bad, _mm256_cmp_pd::<_CMP_NGT_UQ>(jac, zero));
@@ -327,21 +339,23 @@ mod avx512 {
                 store_nodes(f, lo);
                 store_nodes(f.add(24), hi);
             }
-            // Global-frame stress and strain, as cst::element's `rot`.
-            let (cc, ss, cs) = (mul(c, c), mul(s, s), mul(c, s));
-            let two_cs = mul(two, cs);
-            let rot = |a: __m512d, b: __m512d, d: __m512d| {
-                [
-                    add(sub(mul(cc, a), mul(two_cs, d)), mul(ss, b)),
-                    add(add(mul(ss, a), mul(two_cs, d)), mul(cc, b)),
-                    add(mul(cs, sub(a, b)), mul(sub(cc, ss), d)),
-                ]
-            };
-            let (st, sn) = (rot(sxx, syy, sxy), rot(exx, eyy, exy));
-            // SAFETY: elements e..e + 8 have stress and strain rows.
-            unsafe {
-                store_rows(o.stress.as_mut_ptr().add(e) as *mut f64, st[0], st[1], st[2]);
-                store_rows(o.strain.as_mut_ptr().add(e) as *mut f64, sn[0], sn[1], sn[2]);
+            if o.fields {
+                // Global-frame stress and strain, as cst::element's `rot`.
+                let (cc, ss, cs) = (mul(c, c), mul(s, s), mul(c, s));
+                let two_cs = mul(two, cs);
+                let rot = |a: __m512d, b: __m512d, d: __m512d| {
+                    [
+                        add(sub(mul(cc, a), mul(two_cs, d)), mul(ss, b)),
+                        add(add(mul(ss, a), mul(two_cs, d)), mul(cc, b)),
+                        add(mul(cs, sub(a, b)), mul(sub(cc, ss), d)),
+                    ]
+                };
+                let (st, sn) = (rot(sxx, syy, sxy), rot(exx, eyy, exy));
+                // SAFETY: elements e..e + 8 have stress and strain rows.
+                unsafe {
+                    store_rows(o.stress.as_mut_ptr().add(e) as *mut f64, st[0], st[1], st[2]);
+                    store_rows(o.strain.as_mut_ptr().add(e) as *mut f64, sn[0], sn[1], sn[2]);
+                }
             }
             let jac = sub(mul(f00, f11), mul(f01, f10));
             bad |= _mm512_cmp_pd_mask::<_CMP_NGT_UQ>(jac, zero);
@@ -358,7 +372,9 @@ mod tests {
 
     /// The AVX2 and AVX-512 runs give the scalar run's forces, stresses and
     /// strains bit for bit, on strained, rotated, inverted and degenerate
-    /// elements, with run lengths that leave AVX2 and scalar tails.
+    /// elements, with run lengths that leave AVX2 and scalar tails; a run
+    /// without the fields gives the same forces and leaves the stresses and
+    /// strains alone.
     #[test]
     fn vector_runs_match_the_scalar_loop() {
         #[cfg(target_arch = "x86_64")]
@@ -394,31 +410,41 @@ mod tests {
                     (0..3 * n).map(|j| if j % 4 == 0 { [rnd(), rnd()] } else { [0.0; 2] }).collect();
                 let inputs =
                     Inputs { pos: &pos, ext: &ext, grad: &grad, area: &area, lame: (8e9, 8e9), thickness: 0.1 };
-                let mut a = (vec![[0.0; 2]; 3 * n], vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
-                let mut b = a.clone();
-                let bad_a = scalar(&inputs, &mut Outputs { force: &mut a.0, stress: &mut a.1, strain: &mut a.2 }, 0);
-                // SAFETY: AVX2 is present (checked above); matching lengths.
-                let bad_b = unsafe {
-                    avx2::forces(&inputs, &mut Outputs { force: &mut b.0, stress: &mut b.1, strain: &mut b.2 }, 0)
-                };
-                assert_eq!(bad_a, bad_b, "n = {n}");
-                assert_eq!(bad_a, n > 7, "the inverted element is seen (n = {n})");
                 let bits2 = |v: &[[f64; 2]]| v.iter().flat_map(|p| p.map(f64::to_bits)).collect::<Vec<_>>();
                 let bits3 = |v: &[[f64; 3]]| v.iter().flat_map(|p| p.map(f64::to_bits)).collect::<Vec<_>>();
-                assert!(bits2(&a.0) == bits2(&b.0), "forces differ (n = {n})");
-                assert!(bits3(&a.1) == bits3(&b.1), "stresses differ (n = {n})");
-                assert!(bits3(&a.2) == bits3(&b.2), "strains differ (n = {n})");
-                if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq") {
-                    let mut c = (vec![[0.0; 2]; 3 * n], vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
-                    // SAFETY: AVX-512 F and DQ and AVX2 are present; matching
-                    // lengths.
-                    let bad_c = unsafe {
-                        avx512::forces(&inputs, &mut Outputs { force: &mut c.0, stress: &mut c.1, strain: &mut c.2 })
-                    };
-                    assert_eq!(bad_a, bad_c, "AVX-512, n = {n}");
-                    assert!(bits2(&a.0) == bits2(&c.0), "AVX-512 forces differ (n = {n})");
-                    assert!(bits3(&a.1) == bits3(&c.1), "AVX-512 stresses differ (n = {n})");
-                    assert!(bits3(&a.2) == bits3(&c.2), "AVX-512 strains differ (n = {n})");
+                let mut a = (vec![[0.0; 2]; 3 * n], vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
+                type Rows = (Vec<[f64; 2]>, Vec<[f64; 3]>, Vec<[f64; 3]>);
+                fn out(a: &mut Rows, fields: bool) -> Outputs<'_> {
+                    Outputs { force: &mut a.0, stress: &mut a.1, strain: &mut a.2, fields }
+                }
+                let bad_a = scalar(&inputs, &mut out(&mut a, true), 0);
+                assert_eq!(bad_a, n > 7, "the inverted element is seen (n = {n})");
+                let avx512 =
+                    std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq");
+                // Each kernel with and without the fields; without, the
+                // stresses and strains keep what was there (a marker).
+                for fields in [true, false] {
+                    let marker = vec![[-7.5; 3]; n];
+                    let mut runs = Vec::new();
+                    let mut b = (vec![[0.0; 2]; 3 * n], marker.clone(), marker.clone());
+                    runs.push(("scalar", scalar(&inputs, &mut out(&mut b, fields), 0), b));
+                    let mut b = (vec![[0.0; 2]; 3 * n], marker.clone(), marker.clone());
+                    // SAFETY: AVX2 is present (checked above); matching lengths.
+                    runs.push(("AVX2", unsafe { avx2::forces(&inputs, &mut out(&mut b, fields), 0) }, b));
+                    if avx512 {
+                        let mut b = (vec![[0.0; 2]; 3 * n], marker.clone(), marker.clone());
+                        // SAFETY: AVX-512 F and DQ and AVX2 are present;
+                        // matching lengths.
+                        runs.push(("AVX-512", unsafe { avx512::forces(&inputs, &mut out(&mut b, fields)) }, b));
+                    }
+                    for (kernel, bad, b) in runs {
+                        let at = format!("{kernel}, n = {n}, fields {fields}");
+                        assert_eq!(bad_a, bad, "{at}");
+                        assert!(bits2(&a.0) == bits2(&b.0), "forces differ ({at})");
+                        let (stress, strain) = if fields { (&a.1, &a.2) } else { (&marker, &marker) };
+                        assert!(bits3(stress) == bits3(&b.1), "stresses differ ({at})");
+                        assert!(bits3(strain) == bits3(&b.2), "strains differ ({at})");
+                    }
                 }
             }
         }

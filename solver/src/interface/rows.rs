@@ -21,6 +21,13 @@ pub(super) struct Rows<'a> {
     /// [`Interfaces::unbreakable`] of the rows (empty: every row may
     /// break).
     pub unbreakable: &'a [bool],
+    /// Whether `normal` and `shear` are written for every row. False lets
+    /// the vector kernel leave them as they were for its blocks of intact,
+    /// unbroken brittle ends: nothing in a step reads them under the
+    /// brittle law (they are output: energies, frames, checkpoints). Rows
+    /// the scalar loop takes (breaks, the softening law) are always
+    /// written.
+    pub store: bool,
 }
 
 impl<'a> Rows<'a> {
@@ -37,6 +44,7 @@ impl<'a> Rows<'a> {
             softening: &mut ifs.softening,
             soft: &mut ifs.soft,
             unbreakable: &ifs.unbreakable,
+            store: true,
         }
     }
 

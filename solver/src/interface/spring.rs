@@ -36,6 +36,23 @@ pub fn add_spring_forces(
     run_rows(&mut Rows::all(ifs), pos, kn, ks, fracture, &mut Direct(force), breaks);
 }
 
+/// [`add_spring_forces`], storing the end forces only where
+/// [`Rows::store`] says it must with `store` false.
+#[allow(clippy::too_many_arguments)]
+fn add_spring_forces_storing(
+    ifs: &mut Interfaces,
+    pos: &[[f64; 2]],
+    kn: f64,
+    ks: f64,
+    fracture: Option<&Fracture>,
+    force: &mut [[f64; 2]],
+    breaks: &mut Vec<Break>,
+    store: bool,
+) {
+    let mut rows = Rows { store, ..Rows::all(ifs) };
+    run_rows(&mut rows, pos, kn, ks, fracture, &mut Direct(force), breaks);
+}
+
 /// The interfaces of `rows` in order, with AVX2 where the processor has it
 /// (the same bits).
 fn run_rows<S: Sink>(
@@ -177,7 +194,9 @@ impl SpringStage {
         kept as f64 / (4 * RANGE * self.deferred.len()).max(1) as f64
     }
 
-    /// [`add_spring_forces`], in parallel.
+    /// [`add_spring_forces`], in parallel. With `store` false the stored
+    /// end forces need only be written where the force law reads them
+    /// ([`Rows::store`]); the forces, states and breaks are the same bits.
     #[allow(clippy::too_many_arguments)]
     pub fn run(
         &mut self,
@@ -188,12 +207,13 @@ impl SpringStage {
         fracture: Option<&Fracture>,
         force: &mut [[f64; 2]],
         breaks: &mut Vec<Break>,
+        store: bool,
     ) {
         use rayon::prelude::*;
         if ifs.len() < 2 * RANGE || rayon::current_num_threads() == 1 {
             // Too few (a model under about 2,700 elements), or one thread:
             // the serial loop, the same bits.
-            add_spring_forces(ifs, pos, kn, ks, fracture, force, breaks);
+            add_spring_forces_storing(ifs, pos, kn, ks, fracture, force, breaks, store);
             return;
         }
         assert_eq!(self.owner.len(), force.len(), "the stage was made for this model");
@@ -229,7 +249,7 @@ impl SpringStage {
                 brk.clear();
                 let unbreakable = unbreakable.get(r * RANGE..(r * RANGE + RANGE).min(unbreakable.len())).unwrap_or(&[]);
                 let first = r * RANGE;
-                let mut rows = Rows { first, a, b, length, state, normal, shear, softening, soft, unbreakable };
+                let mut rows = Rows { first, a, b, length, state, normal, shear, softening, soft, unbreakable, store };
                 let w = RangeWriter { force: shared, owner, range: r as u32, kept: deferred };
                 let mut sink = Owned { w, owned_block };
                 run_rows(&mut rows, pos, kn, ks, fracture, &mut sink, brk);
@@ -253,7 +273,9 @@ mod tests {
     /// forces and break records bit for bit, on a jumbled mesh where many
     /// springs break in both modes; and again with every interface's two
     /// sides swapped, so that the forces kept for after the parallel pass
-    /// are on the other side's nodes (those that take `-f`).
+    /// are on the other side's nodes (those that take `-f`). Its first pass
+    /// does not store the end forces, the second does: the second's stored
+    /// forces are the serial loop's all the same.
     #[test]
     fn parallel_stage_matches_the_serial_loop() {
         let model = explode(&structured(0.1, 0.1, 50, 50));
@@ -274,9 +296,9 @@ mod tests {
             let share = stage.kept_share();
             assert!(share > 0.0 && share < 0.2, "kept for after the parallel pass: {share}");
             let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");
-            for _ in 0..2 {
+            for store in [false, true] {
                 add_spring_forces(&mut s_ifs, &pos, 1e11, 1e11, Some(&fr), &mut s_force, &mut s_breaks);
-                pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut p_force, &mut p_breaks));
+                pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut p_force, &mut p_breaks, store));
             }
             let tension = s_breaks.iter().filter(|b| b.mode == SpringState::Tension).count();
             assert!(tension > 10 && s_breaks.len() - tension > 10, "both modes: {tension} of {}", s_breaks.len());
@@ -293,7 +315,10 @@ mod tests {
     /// The AVX2 loop gives the scalar loop's forces, stored forces, states
     /// and break records bit for bit: intact blocks, blocks with broken
     /// ends, a few breaks, with and without fracture, and an interface
-    /// count that leaves a scalar tail.
+    /// count that leaves a scalar tail. Twice over: a first pass that
+    /// leaves the stored forces alone where it may ([`Rows::store`] false)
+    /// gives the same forces, states and breaks, and the second, storing,
+    /// the same stored forces as the scalar loop's second.
     #[test]
     fn avx2_loop_matches_the_scalar_loop() {
         #[cfg(target_arch = "x86_64")]
@@ -323,21 +348,23 @@ mod tests {
                 let (mut s_ifs, mut v_ifs) = (ifs.clone(), ifs.clone());
                 let (mut s_force, mut v_force) = (vec![[0.5, -0.25]; n], vec![[0.5, -0.25]; n]);
                 let (mut s_breaks, mut v_breaks) = (Vec::new(), Vec::new());
-                let mut sink = Direct(&mut s_force);
-                let mut rows = Rows::all(&mut s_ifs);
-                run_rows_range(0..rows.len(), &mut rows, &pos, 1e11, 1e11, fracture, &mut sink, &mut s_breaks);
-                let (mut rows, mut sink) = (Rows::all(&mut v_ifs), Direct(&mut v_force));
-                // SAFETY: AVX2 is present (checked above).
-                unsafe {
-                    super::super::spring_avx2::run(&mut rows, &pos, 1e11, 1e11, fracture, &mut sink, &mut v_breaks)
-                };
+                let bits = |v: &[[f64; 2]]| v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
+                for store in [false, true] {
+                    let mut sink = Direct(&mut s_force);
+                    let mut rows = Rows::all(&mut s_ifs);
+                    run_rows_range(0..rows.len(), &mut rows, &pos, 1e11, 1e11, fracture, &mut sink, &mut s_breaks);
+                    let (mut rows, mut sink) = (Rows { store, ..Rows::all(&mut v_ifs) }, Direct(&mut v_force));
+                    // SAFETY: AVX2 is present (checked above).
+                    unsafe {
+                        super::super::spring_avx2::run(&mut rows, &pos, 1e11, 1e11, fracture, &mut sink, &mut v_breaks)
+                    };
+                    assert!(bits(&s_force) == bits(&v_force), "forces differ (store {store})");
+                    assert_eq!(s_ifs.state, v_ifs.state);
+                }
                 if fracture.is_some() {
                     assert!(!s_breaks.is_empty() && s_breaks.len() < ifs.len() / 8, "{} breaks", s_breaks.len());
                 }
-                let bits = |v: &[[f64; 2]]| v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
-                assert!(bits(&s_force) == bits(&v_force), "forces differ");
                 assert!(bits(&s_ifs.normal) == bits(&v_ifs.normal) && bits(&s_ifs.shear) == bits(&v_ifs.shear));
-                assert_eq!(s_ifs.state, v_ifs.state);
                 let key = |b: &Break| (b.interface, b.end, b.mode, b.normal.to_bits(), b.shear.to_bits());
                 assert!(s_breaks.iter().map(key).eq(v_breaks.iter().map(key)), "break records differ");
             }
@@ -347,7 +374,8 @@ mod tests {
     /// the AVX2 loop and the parallel stage give the scalar loop's forces,
     /// stored forces, states, the law's memory and the records of onsets
     /// and breaks bit for bit, with springs softening, snapping and
-    /// breaking after softening.
+    /// breaking after softening; with [`Rows::store`] false, which the
+    /// softening law overrides.
     #[test]
     fn softening_kernels_match_the_scalar_loop() {
         use crate::interface::softening::Softening;
@@ -385,7 +413,9 @@ mod tests {
             );
             #[cfg(target_arch = "x86_64")]
             if avx2 {
-                let mut rows = Rows::all(&mut v_ifs);
+                // (Not storing the forces is not asked of the softening
+                // law, which reads them: the comparisons below check so.)
+                let mut rows = Rows { store: false, ..Rows::all(&mut v_ifs) };
                 // SAFETY: AVX2 is present (checked above).
                 unsafe {
                     super::super::spring_avx2::run(
@@ -399,7 +429,7 @@ mod tests {
                     )
                 };
             }
-            pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut p_force, &mut p_breaks));
+            pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut p_force, &mut p_breaks, false));
             let bits = |v: &[[f64; 2]]| v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
             let key = |b: &Break| (b.interface, b.end, b.mode, b.normal.to_bits(), b.shear.to_bits());
             let memory = |f: &Interfaces| {
@@ -482,7 +512,7 @@ mod tests {
                         super::super::spring_avx2::run(&mut rows, &pos, 1e11, 1e11, Some(&fr), sink, &mut v_breaks)
                     };
                 }
-                pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut force[2], &mut p_breaks));
+                pool.install(|| stage.run(&mut p_ifs, &pos, 1e11, 1e11, Some(&fr), &mut force[2], &mut p_breaks, true));
                 // Without fracture: the elastic forces.
                 add_spring_forces(&mut e_ifs, &pos, 1e11, 1e11, None, &mut force[3], &mut e_breaks);
                 let bits = |v: &[[f64; 2]]| v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();

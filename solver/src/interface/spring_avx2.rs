@@ -11,7 +11,8 @@
 //! scalar loop alone, in its place in the order, and the block's other
 //! lanes through the vector code. An interface of an unbreakable zone
 //! that is beyond its envelope sends its block through the scalar loop,
-//! which keeps it elastic.
+//! which keeps it elastic. With [`Rows::store`] false, under the brittle
+//! law, the vector blocks compute the end forces without storing them.
 
 use std::arch::x86_64::*;
 
@@ -75,6 +76,8 @@ pub(super) unsafe fn run<S: Sink>(
     );
     let nodes = pos.len();
     let soft = fracture.is_some_and(|f| f.softening.is_some());
+    // (The softening law reads the stored forces of its next step.)
+    let store = rows.store || soft;
     assert!(
         !soft || (rows.softening.len() == n && rows.soft.len() == n),
         "a softening law's memory for every interface"
@@ -173,23 +176,26 @@ pub(super) unsafe fn run<S: Sink>(
                 continue;
             }
         }
-        // Stored forces: zero (+0.0, as the scalar loop) at ends not intact.
-        let (n0, n1) = (_mm256_and_pd(fnor[0], mask[0]), _mm256_and_pd(fnor[1], mask[1]));
-        let (s0, s1) = (_mm256_and_pd(fsh[0], mask[0]), _mm256_and_pd(fsh[1], mask[1]));
-        // The softening lanes keep their stored forces for the scalar loop
-        // (which reads them as the forces before a break).
-        // (Copied only where there is one: built every block, the copy's
-        // narrow stores read back wide stall the loop.)
-        let kept: Option<[[[f64; 2]; 2]; 4]> =
-            (soft_lanes != 0).then(|| std::array::from_fn(|l| [rows.normal[i + l], rows.shear[i + l]]));
-        // SAFETY: rows i..i + 4 of normal and shear: 8 doubles each.
-        unsafe {
-            store_pairs(rows.normal.as_mut_ptr().add(i) as *mut f64, n0, n1);
-            store_pairs(rows.shear.as_mut_ptr().add(i) as *mut f64, s0, s1);
-        }
-        if let Some(kept) = kept {
-            for l in (0..4).filter(|l| soft_lanes & (1 << l) != 0) {
-                [rows.normal[i + l], rows.shear[i + l]] = kept[l];
+        if store {
+            // Stored forces: zero (+0.0, as the scalar loop) at ends not
+            // intact.
+            let (n0, n1) = (_mm256_and_pd(fnor[0], mask[0]), _mm256_and_pd(fnor[1], mask[1]));
+            let (s0, s1) = (_mm256_and_pd(fsh[0], mask[0]), _mm256_and_pd(fsh[1], mask[1]));
+            // The softening lanes keep their stored forces for the scalar
+            // loop (which reads them as the forces before a break).
+            // (Copied only where there is one: built every block, the
+            // copy's narrow stores read back wide stall the loop.)
+            let kept: Option<[[[f64; 2]; 2]; 4]> =
+                (soft_lanes != 0).then(|| std::array::from_fn(|l| [rows.normal[i + l], rows.shear[i + l]]));
+            // SAFETY: rows i..i + 4 of normal and shear: 8 doubles each.
+            unsafe {
+                store_pairs(rows.normal.as_mut_ptr().add(i) as *mut f64, n0, n1);
+                store_pairs(rows.shear.as_mut_ptr().add(i) as *mut f64, s0, s1);
+            }
+            if let Some(kept) = kept {
+                for l in (0..4).filter(|l| soft_lanes & (1 << l) != 0) {
+                    [rows.normal[i + l], rows.shear[i + l]] = kept[l];
+                }
             }
         }
         // The end forces fn n + fs tau, then added in interface order.

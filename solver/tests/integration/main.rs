@@ -8,6 +8,7 @@ mod determinism;
 mod energy;
 #[path = "../common/errors.rs"]
 mod errors;
+mod fields;
 mod plot;
 mod rigid_motion;
 mod run_safety;
