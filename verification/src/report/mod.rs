@@ -146,8 +146,18 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
     }
     plots::register_font()?;
 
-    let elastic = elastic::run_all(&cfg.elastic, progress)?;
-    let stability = stability::collect(cfg.mode == "quick", progress);
+    // The elastic relaxations and the stability cases are small models,
+    // each stepped on one core: the cases run beside the relaxations, on
+    // the other core (their wall times are each run's own).
+    let quick = cfg.mode == "quick";
+    let (elastic, stability) = std::thread::scope(|s| {
+        let cases = s.spawn(move || stability::collect(quick));
+        let elastic = elastic::run_all(&cfg.elastic, progress);
+        progress.start("stability cases", 1);
+        (elastic, cases.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+    });
+    let elastic = elastic?;
+    progress.finish(&stability::line(&stability));
     let mut scene_results = Vec::new();
     let mut scene_data = Vec::new();
     for run in &cfg.scenes {

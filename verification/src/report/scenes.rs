@@ -242,7 +242,8 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
     history.push(record(&sim, 0, 0));
     // The scene's own stops, as the `fdem` program's: past the peak on the
     // platen's load read at each of its history rows.
-    let mut rules = Rules::of_scene(&scene, &sim, Some(steps));
+    // (The observer below reads positions, loads and spring states only.)
+    let mut rules = Rules::of_scene(&scene, &sim, Some(steps)).fields_every(HISTORY_EVERY);
     progress.start(&format!("scene {name} ({} elements)", sim.model.elements.len()), steps);
     let mut observe = |sim: &mut fdem::Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
         for b in &sim.breaks[counted..] {

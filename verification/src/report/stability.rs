@@ -10,8 +10,6 @@
 
 use serde::Serialize;
 
-use super::Progress;
-
 /// One stability case: the cases' own row.
 pub use crate::stability::StabilityRow as Row;
 
@@ -31,13 +29,16 @@ fn rows(quick: bool) -> Result<Vec<Row>, String> {
     Ok(crate::stability::cases(true))
 }
 
-/// Run the stability cases, if they exist.
-pub fn collect(quick: bool, progress: &dyn Progress) -> StabilityResult {
-    progress.start("stability cases", 1);
-    let r = match rows(quick) {
+/// Run the stability cases, if they exist (quietly: the report runs them
+/// beside its elastic relaxations, whose progress it shows).
+pub fn collect(quick: bool) -> StabilityResult {
+    match rows(quick) {
         Ok(rows) => StabilityResult { rows, missing: None },
         Err(why) => StabilityResult { rows: vec![], missing: Some(why) },
-    };
-    progress.finish(&format!("stability: {} cases", r.rows.len()));
-    r
+    }
+}
+
+/// What the cases gave, in a line.
+pub fn line(r: &StabilityResult) -> String {
+    format!("stability: {} cases", r.rows.len())
 }
