@@ -19,9 +19,10 @@
 //! `fdem` program does). Measured on 2026-12-25 on a 2 vCPU AMD EPYC VM
 //! (Zen 5, AVX-512), shared host, two threads: the single flaw peaks at
 //! 820 N at step 108,050 and is under half of it at step 131,400, in
-//! 22.9, 22.8 and 23.8 s, the peak after 17.7 to 18.7 s; the en echelon
-//! pair takes 85,150 steps to half its peak (743 N on the bottom platen
-//! at step 62,700) in 15.5 to 19.9 s (median 18.3 s). `MAX_STEPS` leaves
+//! 20.0, 20.3 and 23.6 s in a quiet stretch, the peak after 15.4 to
+//! 18.5 s; the en echelon pair takes 85,150 steps to half its peak (743 N
+//! on the bottom platen at step 62,700) in 14.5 to 16.7 s (median
+//! 14.9 s). `MAX_STEPS` leaves
 //! room for scenes that fall more slowly: damped against the uniaxial
 //! frame instead, the single flaw's load, past its peak (1,176 N at step
 //! 149,000), first read under half at step 750,800.

@@ -154,7 +154,9 @@ pub struct RunOptions {
     /// scene into `out`).
     pub resume: Option<PathBuf>,
     /// When this becomes true (a signal handler sets it), the run stops at
-    /// the end of the step, writes a checkpoint and its files, and reports
+    /// the end of the step (or of the next: the first that stores the
+    /// fields, [`Rules::fields_every`]), writes a checkpoint and its
+    /// files, and reports
     /// [`Stop::Interrupted`].
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Remove the files of another run in `out` first (only those:

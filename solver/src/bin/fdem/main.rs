@@ -32,8 +32,9 @@ struct Cli {
 enum Command {
     /// Run a scene: a TOML file, or `builtin:NAME` (default: builtin:single-flaw).
     ///
-    /// SIGINT (Ctrl-C) or SIGTERM stops the run within a step, with
-    /// a checkpoint and all its files written (a second signal ends it at
+    /// SIGINT (Ctrl-C) or SIGTERM stops the run at the end of the step (or
+    /// of the next, which stores the stresses its files show) with a
+    /// checkpoint and all its files written (a second signal ends it at
     /// once); `--resume` continues it.
     Run {
         /// Scene file or `builtin:NAME` (on `--resume`, default: the scene
