@@ -280,8 +280,8 @@ impl Rules {
     /// steps and at the last step: for a drive whose observers read them
     /// only there (history rows, frames, checkpoints every `every` steps
     /// or a multiple of it). The state the steps leave is otherwise the
-    /// same bits. Skipping them saves about a tenth of a step on a
-    /// fracture scene.
+    /// same bits. Skipping them took the single flaw's run to half its
+    /// peak from 21.9 to 20.3 s (`benches/README.md`).
     pub fn fields_every(mut self, every: u64) -> Rules {
         assert!(every > 0, "fields every 0 steps");
         self.fields_every = Some(every);

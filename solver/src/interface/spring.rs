@@ -36,23 +36,6 @@ pub fn add_spring_forces(
     run_rows(&mut Rows::all(ifs), pos, kn, ks, fracture, &mut Direct(force), breaks);
 }
 
-/// [`add_spring_forces`], storing the end forces only where
-/// [`Rows::store`] says it must with `store` false.
-#[allow(clippy::too_many_arguments)]
-fn add_spring_forces_storing(
-    ifs: &mut Interfaces,
-    pos: &[[f64; 2]],
-    kn: f64,
-    ks: f64,
-    fracture: Option<&Fracture>,
-    force: &mut [[f64; 2]],
-    breaks: &mut Vec<Break>,
-    store: bool,
-) {
-    let mut rows = Rows { store, ..Rows::all(ifs) };
-    run_rows(&mut rows, pos, kn, ks, fracture, &mut Direct(force), breaks);
-}
-
 /// The interfaces of `rows` in order, with AVX2 where the processor has it
 /// (the same bits).
 fn run_rows<S: Sink>(
@@ -195,8 +178,9 @@ impl SpringStage {
     }
 
     /// [`add_spring_forces`], in parallel. With `store` false the stored
-    /// end forces need only be written where the force law reads them
-    /// ([`Rows::store`]); the forces, states and breaks are the same bits.
+    /// end forces need only be written where the force law reads them (it
+    /// may leave those of intact ends under the brittle law as they were);
+    /// the forces, states and breaks are the same bits.
     #[allow(clippy::too_many_arguments)]
     pub fn run(
         &mut self,
@@ -213,7 +197,7 @@ impl SpringStage {
         if ifs.len() < 2 * RANGE || rayon::current_num_threads() == 1 {
             // Too few (a model under about 2,700 elements), or one thread:
             // the serial loop, the same bits.
-            add_spring_forces_storing(ifs, pos, kn, ks, fracture, force, breaks, store);
+            run_rows(&mut Rows { store, ..Rows::all(ifs) }, pos, kn, ks, fracture, &mut Direct(force), breaks);
             return;
         }
         assert_eq!(self.owner.len(), force.len(), "the stage was made for this model");
