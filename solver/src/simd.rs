@@ -7,9 +7,14 @@
 //! multiply-add, no reassociation, sums kept in the AVX2 kernels' lanes),
 //! so a run gives the same bits on any of them. `FDEM_SIMD` in the
 //! environment picks a narrower set: `off` forces the scalar kernels,
-//! `avx2` the AVX2 ones (to compare them, or to rule a vector path out).
+//! `avx2` the AVX2 ones (to compare them, or to rule a vector path out),
+//! `avx512` (as unset) the widest the processor has. The programs refuse
+//! any other value ([`unknown_setting`]).
 
 use std::sync::OnceLock;
+
+/// The values `FDEM_SIMD` may take, narrowest first.
+pub const SETTINGS: [&str; 3] = ["off", "avx2", "avx512"];
 
 /// The widest instruction set `FDEM_SIMD` allows: 0 scalar, 1 AVX2,
 /// 2 AVX-512 (its default).
@@ -20,6 +25,22 @@ fn allowed() -> u8 {
         Ok("avx2") => 1,
         _ => 2,
     })
+}
+
+/// An error naming `FDEM_SIMD`'s value when it is set to none of
+/// [`SETTINGS`] (the kernels would then take the widest set, as unset):
+/// for a program to refuse it rather than run with a setting it was not
+/// asked for.
+pub fn check_setting() -> Result<(), String> {
+    let Some(v) = std::env::var_os("FDEM_SIMD") else { return Ok(()) };
+    match v.to_str() {
+        Some(s) if SETTINGS.contains(&s) => Ok(()),
+        _ => Err(format!(
+            "FDEM_SIMD={:?} is not one of {} (or unset, for the widest the processor has)",
+            v.to_string_lossy(),
+            SETTINGS.join(", ")
+        )),
+    }
 }
 
 /// Whether the AVX2 kernels are used: the processor has AVX2 and

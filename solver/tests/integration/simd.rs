@@ -7,7 +7,7 @@
 //! every column but the stage timers, the break records and the crack
 //! report are compared byte for byte. (The kernels' own tests compare them
 //! lane by lane; this holds the stages, their parallel paths and the
-//! program's output together.)
+//! program's output together.) A setting it does not know is refused.
 
 use std::path::Path;
 use std::process::Command;
@@ -69,4 +69,19 @@ fn every_kernel_set_gives_the_same_run() {
 #[test]
 fn every_kernel_set_gives_the_same_run_softening() {
     same_run_on_every_kernel_set("softening", true);
+}
+
+/// A kernel set the program does not know is refused, naming the value
+/// and the known ones; each known one is taken.
+#[test]
+fn an_unknown_kernel_set_is_refused() {
+    let fdem = |set: &str| Command::new(env!("CARGO_BIN_EXE_fdem")).arg("scenes").env("FDEM_SIMD", set).output();
+    let res = fdem("avx3").expect("fdem runs");
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert_eq!(res.status.code(), Some(1), "{err}");
+    assert!(err.contains("FDEM_SIMD=\"avx3\"") && err.contains("off, avx2, avx512"), "{err}");
+    for set in fdem::simd::SETTINGS {
+        let res = fdem(set).expect("fdem runs");
+        assert!(res.status.success(), "{set}: {}", String::from_utf8_lossy(&res.stderr));
+    }
 }

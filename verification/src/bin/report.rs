@@ -87,6 +87,7 @@ impl Progress for Bars {
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
+    fdem::simd::check_setting().map_err(anyhow::Error::msg)?;
     if let Some(files) = cli.compare {
         let read = |p: &PathBuf| -> Result<serde_json::Value> {
             let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;

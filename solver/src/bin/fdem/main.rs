@@ -167,6 +167,7 @@ impl LogProgress {
 
 fn main_inner() -> Result<ExitCode> {
     let cli = Cli::parse();
+    fdem::simd::check_setting().map_err(anyhow::Error::msg)?;
     match cli.command {
         Command::Plot { dir, steps } => plot::plot(&dir, steps.as_deref())?,
         Command::Scenes => {

@@ -177,6 +177,7 @@ pub fn read_render<R: serde::de::DeserializeOwned>(path: &Path) -> Result<(Vec<R
 }
 
 fn main() -> Result<()> {
+    fdem::simd::check_setting().map_err(anyhow::Error::msg)?;
     let mut args = std::env::args().skip(1);
     let case = args.next().ok_or_else(|| anyhow!("usage: fracture-study griffith|beam [options]"))?;
     ensure!(case == "griffith" || case == "beam", "unknown case `{case}`: the cases are `griffith` and `beam`");
