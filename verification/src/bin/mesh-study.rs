@@ -330,7 +330,10 @@ fn fmt_range(r: Option<(f64, f64)>, digits: usize) -> String {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    fdem::simd::check_setting()?;
+    if let Err(e) = fdem::simd::check_setting() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
     let mut out = PathBuf::from("reports");
     let mut sizes = vec![0.004, 0.0032, 0.0026, 0.0021];
     let mut name = "mesh-sensitivity".to_string();

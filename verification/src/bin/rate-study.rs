@@ -179,7 +179,10 @@ fn figure(runs: &[Speed], path: &Path) -> Result<(), Box<dyn std::error::Error>>
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    fdem::simd::check_setting()?;
+    if let Err(e) = fdem::simd::check_setting() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
     let mut out = PathBuf::from("reports");
     let mut factors = vec![1.0, 0.5, 0.25, 0.125, 0.0625];
     let mut nodal = false;
