@@ -9,7 +9,7 @@
 //! environment picks a narrower set: `off` forces the scalar kernels,
 //! `avx2` the AVX2 ones (to compare them, or to rule a vector path out),
 //! `avx512` (as unset) the widest the processor has. The programs refuse
-//! any other value ([`unknown_setting`]).
+//! any other value ([`check_setting`]).
 
 use std::sync::OnceLock;
 

@@ -329,11 +329,22 @@ fn fmt_range(r: Option<(f64, f64)>, digits: usize) -> String {
     r.map_or("-".into(), |(lo, hi)| format!("{lo:.digits$} .. {hi:.digits$} (spread {:.digits$})", hi - lo))
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    if let Err(e) = fdem::simd::check_setting() {
-        eprintln!("error: {e}");
-        std::process::exit(1);
+const USAGE: &str = "usage: mesh-study [OUT_DIR] [--sizes 0.004,0.0032,0.0026,0.0021] [--factors 0.98,1,1.02] \
+                     [--name mesh-sensitivity] [--softening G_I[,G_II]] [--max-steps 250000]";
+
+fn main() -> std::process::ExitCode {
+    // The error's message (not its debug form, which quotes it).
+    match study() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
     }
+}
+
+fn study() -> Result<(), Box<dyn std::error::Error>> {
+    fdem::simd::check_setting()?;
     let mut out = PathBuf::from("reports");
     let mut sizes = vec![0.004, 0.0032, 0.0026, 0.0021];
     let mut name = "mesh-sensitivity".to_string();
@@ -364,6 +375,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 [g1, g2] => Some((g1, g2)),
                 _ => return Err("--softening needs G_I[,G_II] in J/m^2".into()),
             };
+        } else if a == "--help" || a == "-h" {
+            println!("{USAGE}");
+            return Ok(());
+        } else if a.starts_with('-') {
+            return Err(format!("unknown option `{a}`\n{USAGE}").into());
         } else {
             out = PathBuf::from(a);
         }

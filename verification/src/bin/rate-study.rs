@@ -178,11 +178,21 @@ fn figure(runs: &[Speed], path: &Path) -> Result<(), Box<dyn std::error::Error>>
     Ok(())
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    if let Err(e) = fdem::simd::check_setting() {
-        eprintln!("error: {e}");
-        std::process::exit(1);
+const USAGE: &str = "usage: rate-study [OUT_DIR] [--speeds 1,0.5,0.25] [--nodal]";
+
+fn main() -> std::process::ExitCode {
+    // The error's message (not its debug form, which quotes it).
+    match study() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
     }
+}
+
+fn study() -> Result<(), Box<dyn std::error::Error>> {
+    fdem::simd::check_setting()?;
     let mut out = PathBuf::from("reports");
     let mut factors = vec![1.0, 0.5, 0.25, 0.125, 0.0625];
     let mut nodal = false;
@@ -196,6 +206,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if let Some(bad) = factors.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
                 return Err(format!("--speeds: {bad} is not a positive factor").into());
             }
+        } else if a == "--help" || a == "-h" {
+            println!("{USAGE}");
+            return Ok(());
+        } else if a.starts_with('-') {
+            return Err(format!("unknown option `{a}`\n{USAGE}").into());
         } else {
             out = PathBuf::from(a);
         }
