@@ -1,11 +1,24 @@
-//! Helpers of the study binaries (`mesh-study`, `rate-study`): the
-//! embedded scenes with a few of their lines changed.
+//! Helpers of the study binaries (`mesh-study`, `rate-study`): their
+//! `main`, the embedded scenes with a few of their lines changed.
 
 use std::io::IsTerminal;
 use std::path::Path;
 
 use fdem::scene::{Scene, builtin};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+/// A study program's `main`: refuse an unknown `FDEM_SIMD`, run `study`,
+/// and print an error as its message (not its debug form, which quotes
+/// it) with a failure code.
+pub fn main_of(study: fn() -> Result<(), Box<dyn std::error::Error>>) -> std::process::ExitCode {
+    match fdem::simd::check_setting().map_err(Into::into).and_then(|()| study()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
 
 /// The embedded scene `name` with each `(line, replacement)` of `edits`
 /// made once. A line the scene does not have is an error that names it, so

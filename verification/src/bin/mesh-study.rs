@@ -333,18 +333,10 @@ const USAGE: &str = "usage: mesh-study [OUT_DIR] [--sizes 0.004,0.0032,0.0026,0.
                      [--name mesh-sensitivity] [--softening G_I[,G_II]] [--max-steps 250000]";
 
 fn main() -> std::process::ExitCode {
-    // The error's message (not its debug form, which quotes it).
-    match study() {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    fdem_verification::study::main_of(study)
 }
 
 fn study() -> Result<(), Box<dyn std::error::Error>> {
-    fdem::simd::check_setting()?;
     let mut out = PathBuf::from("reports");
     let mut sizes = vec![0.004, 0.0032, 0.0026, 0.0021];
     let mut name = "mesh-sensitivity".to_string();

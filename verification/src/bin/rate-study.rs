@@ -181,18 +181,10 @@ fn figure(runs: &[Speed], path: &Path) -> Result<(), Box<dyn std::error::Error>>
 const USAGE: &str = "usage: rate-study [OUT_DIR] [--speeds 1,0.5,0.25] [--nodal]";
 
 fn main() -> std::process::ExitCode {
-    // The error's message (not its debug form, which quotes it).
-    match study() {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    fdem_verification::study::main_of(study)
 }
 
 fn study() -> Result<(), Box<dyn std::error::Error>> {
-    fdem::simd::check_setting()?;
     let mut out = PathBuf::from("reports");
     let mut factors = vec![1.0, 0.5, 0.25, 0.125, 0.0625];
     let mut nodal = false;

@@ -157,7 +157,7 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
         (elastic, cases.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
     });
     let elastic = elastic?;
-    progress.finish(&stability::line(&stability));
+    progress.finish(&format!("stability: {} cases", stability.rows.len()));
     let mut scene_results = Vec::new();
     let mut scene_data = Vec::new();
     for run in &cfg.scenes {

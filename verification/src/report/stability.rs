@@ -37,8 +37,3 @@ pub fn collect(quick: bool) -> StabilityResult {
         Err(why) => StabilityResult { rows: vec![], missing: Some(why) },
     }
 }
-
-/// What the cases gave, in a line.
-pub fn line(r: &StabilityResult) -> String {
-    format!("stability: {} cases", r.rows.len())
-}
