@@ -8,7 +8,8 @@
 //!   of mesh sizes and spring stiffnesses, beside scikit-fem's and
 //!   dolfinx's P1 (error against wall time; convergence slopes);
 //! * [`scenes`]: the paper's two crack cases, stepped by hand with
-//!   snapshots of the crack pattern and the displacement field;
+//!   snapshots of the crack pattern and the displacement field, side by
+//!   side on the thread pool;
 //! * [`stability`]: the stiff and extreme cases of the stability suite, where present;
 //! * [`bench`](mod@bench): the latest criterion results, where present;
 //! * [`studies`]: the mesh and loading-rate studies' results beside the
@@ -158,13 +159,7 @@ pub fn generate(cfg: &Config, out: &Path, progress: &dyn Progress) -> Result<Rep
     });
     let elastic = elastic?;
     progress.finish(&format!("stability: {} cases", stability.rows.len()));
-    let mut scene_results = Vec::new();
-    let mut scene_data = Vec::new();
-    for run in &cfg.scenes {
-        let (r, d) = scenes::run(run, progress)?;
-        scene_results.push(r);
-        scene_data.push(d);
-    }
+    let (scene_results, scene_data): (Vec<_>, Vec<_>) = scenes::run_all(&cfg.scenes, progress)?.into_iter().unzip();
     let performance = bench::collect(&cfg.bench_dirs).or(earlier);
 
     progress.start("figures", 1);

@@ -10,6 +10,7 @@
 //! displacements.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use fdem::analysis::cracks::analyse;
@@ -190,8 +191,54 @@ pub fn load(run: &SceneRun) -> Result<Scene, ReportError> {
     Scene::from_toml(&text, &format!("builtin:{name}"), Path::new(".")).map_err(|e| scene_err(name, e))
 }
 
-/// Run one scene.
-pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, SceneData), ReportError> {
+/// Run the scenes side by side on the thread pool, each a task of its
+/// own whose steps take the threads the others leave free: on two cores
+/// the two paper cases first step one core each, and the longer one takes
+/// both once the other is done. A step's result is the same bits on any
+/// number of threads ([`fdem::Simulation::step`]), so every number but the
+/// wall times is what the scenes give one after the other; a scene's wall
+/// time and element-steps per second are then shares of the machine, not
+/// a benchmark (the scenes bench times each scene alone). The progress
+/// bar counts the steps of all scenes; the results come in the order of
+/// `runs`, and the first error in that order is returned.
+pub fn run_all(runs: &[SceneRun], progress: &dyn Progress) -> Result<Vec<(SceneResult, SceneData)>, ReportError> {
+    use rayon::prelude::*;
+    if runs.is_empty() {
+        return Ok(Vec::new());
+    }
+    let budgets =
+        runs.iter().map(|r| Ok(r.steps.unwrap_or(load(r)?.time.steps))).collect::<Result<Vec<u64>, ReportError>>()?;
+    let names: Vec<&str> = runs.iter().map(|r| r.builtin.as_str()).collect();
+    progress.start(&format!("scenes {}, side by side", names.join(", ")), budgets.iter().sum());
+    let done: Vec<AtomicU64> = runs.iter().map(|_| AtomicU64::new(0)).collect();
+    let start = Instant::now();
+    let results: Vec<_> = runs
+        .par_iter()
+        .enumerate()
+        .with_max_len(1)
+        .map(|(i, r)| {
+            let tick = |step: u64| {
+                done[i].store(step, Ordering::Relaxed);
+                progress.set(done.iter().map(|d| d.load(Ordering::Relaxed)).sum());
+            };
+            let out = run(r, progress, &tick);
+            // A scene that stopped before its budget counts as done.
+            tick(budgets[i]);
+            out
+        })
+        .collect();
+    let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    progress.finish(&format!("scenes: {} side by side, {:.1} s", results.len(), start.elapsed().as_secs_f64()));
+    Ok(results)
+}
+
+/// Run one scene, passing its step to `tick` every 500 steps and noting
+/// its start and end on `progress`.
+pub fn run(
+    run: &SceneRun,
+    progress: &dyn Progress,
+    tick: &(dyn Fn(u64) + Sync),
+) -> Result<(SceneResult, SceneData), ReportError> {
     let scene = load(run)?;
     let name = scene.name.clone();
     let (width, height) = match &scene.mesh {
@@ -244,7 +291,7 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
     // platen's load read at each of its history rows.
     // (The observer below reads positions, loads and spring states only.)
     let mut rules = Rules::of_scene(&scene, &sim, Some(steps)).fields_every(HISTORY_EVERY);
-    progress.start(&format!("scene {name} ({} elements)", sim.model.elements.len()), steps);
+    progress.note(&format!("scene {name} ({} elements) ...", sim.model.elements.len()));
     let mut observe = |sim: &mut fdem::Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
         for b in &sim.breaks[counted..] {
             if b.mode == SpringState::Tension {
@@ -266,7 +313,7 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
             });
         }
         if sim.step.is_multiple_of(500) {
-            progress.set(sim.step);
+            tick(sim.step);
         }
         Ok(Flow::Continue)
     };
@@ -455,7 +502,7 @@ pub fn run(run: &SceneRun, progress: &dyn Progress) -> Result<(SceneResult, Scen
         wall_seconds: wall,
         element_steps_per_second: elements as f64 * sim.step as f64 / wall.max(1e-9),
     };
-    progress.finish(&format!("scene {name}: {} steps, {} tensile and {} shear breaks, {wall:.1} s", sim.step, nt, ns));
+    progress.note(&format!("scene {name}: {} steps, {} tensile and {} shear breaks, {wall:.1} s", sim.step, nt, ns));
     let data = SceneData { pos0, iface_nodes, iface_flaw, snapshots, history, breaks, paper_marks };
     Ok((result, data))
 }

@@ -319,3 +319,36 @@ fn the_checks_catch_a_changed_number() {
     other["rows"][0]["steps"] = 4401.into();
     assert_eq!(json::compare(&json, &other, 0.0).len(), 1);
 }
+
+/// The scenes run side by side give, in the order asked, every number
+/// but the timings that each gives alone: two quick single-flaw runs of
+/// different lengths, on a pool of two threads (each scene steps on one
+/// thread while the other runs, then on both). A scene whose edit does
+/// not apply is refused, by name, before any scene runs.
+#[test]
+fn scenes_side_by_side_give_what_each_gives_alone() {
+    use fdem_verification::report::scenes::{run, run_all};
+    let quick = Config::quick().unwrap_or_else(|e| panic!("{e}"));
+    let long = quick.scenes[0].clone();
+    let short = fdem_verification::report::scenes::SceneRun { steps: Some(700), ..long.clone() };
+    let runs = [long, short];
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");
+    let together = pool.install(|| run_all(&runs, &Silent)).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(together.len(), 2);
+    for (r, (result, data)) in runs.iter().zip(&together) {
+        let (alone, alone_data) = run(r, &Silent, &|_| {}).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(result.steps, r.steps.expect("steps"), "a result out of order");
+        let (a, b) = (serde_json::to_value(result).unwrap(), serde_json::to_value(&alone).unwrap());
+        let diffs = json::compare(&a, &b, 0.0);
+        assert!(diffs.is_empty(), "side by side against alone:\n{}", diffs.join("\n"));
+        let bits = |d: &fdem_verification::report::scenes::SceneData| {
+            d.snapshots.iter().flat_map(|s| s.pos.iter().flatten().map(|x| x.to_bits())).collect::<Vec<_>>()
+        };
+        assert!(!data.snapshots.is_empty() && bits(data) == bits(&alone_data), "snapshots differ");
+    }
+    let mut bad = runs.clone();
+    bad[1].edits.push(("no such text".into(), "x".into()));
+    let Err(err) = pool.install(|| run_all(&bad, &Silent)) else { panic!("a bad edit was not refused") };
+    let err = err.to_string();
+    assert!(err.contains("single-flaw") && err.contains("no such text"), "{err}");
+}

@@ -24,7 +24,10 @@ pub fn section(s: &mut String, v: &Value) {
     *s += "<h2 id=\"scenes\">The paper's cases</h2>\n<p>The embedded scenes (<code>fdem scenes</code>), stepped with \
           the solver's own time step. The paper does not say what its step is in time or platen travel, so only \
           the order of events compares with its step windows; the wing angle compares with the maximum tangential \
-          stress prediction for a closed sliding flaw. Stress and strain are compressive positive.</p>\n";
+          stress prediction for a closed sliding flaw. Stress and strain are compressive positive. The scenes run \
+          side by side, each stepping on the cores the other leaves free, so a scene's wall time and \
+          element-steps per second are its share of the machine, not a benchmark (the scenes bench in \
+          <code>benches/</code> times each scene alone).</p>\n";
     for (i, sc) in scenes(v).iter().enumerate() {
         let base = format!("/scenes/{i}");
         let name = str_at(sc, "/name").unwrap_or("?");
