@@ -206,8 +206,8 @@ pub fn run_all(runs: &[SceneRun], progress: &dyn Progress) -> Result<Vec<(SceneR
     if runs.is_empty() {
         return Ok(Vec::new());
     }
-    let budgets =
-        runs.iter().map(|r| Ok(r.steps.unwrap_or(load(r)?.time.steps))).collect::<Result<Vec<u64>, ReportError>>()?;
+    let scenes = runs.iter().map(load).collect::<Result<Vec<Scene>, ReportError>>()?;
+    let budgets: Vec<u64> = runs.iter().zip(&scenes).map(|(r, s)| budget(r, s)).collect();
     let names: Vec<&str> = runs.iter().map(|r| r.builtin.as_str()).collect();
     progress.start(&format!("scenes {}, side by side", names.join(", ")), budgets.iter().sum());
     let done: Vec<AtomicU64> = runs.iter().map(|_| AtomicU64::new(0)).collect();
@@ -221,7 +221,7 @@ pub fn run_all(runs: &[SceneRun], progress: &dyn Progress) -> Result<Vec<(SceneR
                 done[i].store(step, Ordering::Relaxed);
                 progress.set(done.iter().map(|d| d.load(Ordering::Relaxed)).sum());
             };
-            let out = run(r, progress, &tick);
+            let out = run(r, &scenes[i], progress, &tick);
             // A scene that stopped before its budget counts as done.
             tick(budgets[i]);
             out
@@ -232,14 +232,19 @@ pub fn run_all(runs: &[SceneRun], progress: &dyn Progress) -> Result<Vec<(SceneR
     Ok(results)
 }
 
-/// Run one scene, passing its step to `tick` every 500 steps and noting
-/// its start and end on `progress`.
+/// The steps `run` may take of `scene` (its own, unless the run sets them).
+fn budget(run: &SceneRun, scene: &Scene) -> u64 {
+    run.steps.unwrap_or(scene.time.steps)
+}
+
+/// Run one scene, `scene` as [`load`] read it for `run`, passing its step
+/// to `tick` every 500 steps and noting its start and end on `progress`.
 pub fn run(
     run: &SceneRun,
+    scene: &Scene,
     progress: &dyn Progress,
     tick: &(dyn Fn(u64) + Sync),
 ) -> Result<(SceneResult, SceneData), ReportError> {
-    let scene = load(run)?;
     let name = scene.name.clone();
     let (width, height) = match &scene.mesh {
         MeshSource::Generated(s) => (s.width, s.height),
@@ -247,8 +252,8 @@ pub fn run(
     };
     let thickness = scene.material.thickness;
     let start = Instant::now();
-    let (_, mut sim) = build(&scene).map_err(|e| scene_err(&name, e))?;
-    let steps = run.steps.unwrap_or(scene.time.steps);
+    let (_, mut sim) = build(scene).map_err(|e| scene_err(&name, e))?;
+    let steps = budget(run, scene);
     let group = |g: &str| sim.model.groups.iter().position(|x| x.name == g);
     let (top, bottom) = (
         group("top").ok_or_else(|| scene_err(&name, "no top edge"))?,
@@ -290,7 +295,7 @@ pub fn run(
     // The scene's own stops, as the `fdem` program's: past the peak on the
     // platen's load read at each of its history rows.
     // (The observer below reads positions, loads and spring states only.)
-    let mut rules = Rules::of_scene(&scene, &sim, Some(steps)).fields_every(HISTORY_EVERY);
+    let mut rules = Rules::of_scene(scene, &sim, Some(steps)).fields_every(HISTORY_EVERY);
     progress.note(&format!("scene {name} ({} elements) ...", sim.model.elements.len()));
     let mut observe = |sim: &mut fdem::Simulation, _: &Rules| -> Result<Flow, fdem::SolverError> {
         for b in &sim.breaks[counted..] {

@@ -327,7 +327,7 @@ fn the_checks_catch_a_changed_number() {
 /// not apply is refused, by name, before any scene runs.
 #[test]
 fn scenes_side_by_side_give_what_each_gives_alone() {
-    use fdem_verification::report::scenes::{run, run_all};
+    use fdem_verification::report::scenes::{load, run, run_all};
     let quick = Config::quick().unwrap_or_else(|e| panic!("{e}"));
     let long = quick.scenes[0].clone();
     let short = fdem_verification::report::scenes::SceneRun { steps: Some(700), ..long.clone() };
@@ -336,7 +336,8 @@ fn scenes_side_by_side_give_what_each_gives_alone() {
     let together = pool.install(|| run_all(&runs, &Silent)).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(together.len(), 2);
     for (r, (result, data)) in runs.iter().zip(&together) {
-        let (alone, alone_data) = run(r, &Silent, &|_| {}).unwrap_or_else(|e| panic!("{e}"));
+        let scene = load(r).unwrap_or_else(|e| panic!("{e}"));
+        let (alone, alone_data) = run(r, &scene, &Silent, &|_| {}).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(result.steps, r.steps.expect("steps"), "a result out of order");
         let (a, b) = (serde_json::to_value(result).unwrap(), serde_json::to_value(&alone).unwrap());
         let diffs = json::compare(&a, &b, 0.0);
